@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.20)
+project(rheodem VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only DEM kernels and dense-granular rheology analysis")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(RHEODEM_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(RHEODEM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
+option(RHEODEM_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
+option(RHEODEM_USE_OPENMP "Use OpenMP when it is found" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# The library: an INTERFACE target, consumed as rheodem::rheodem.
+add_library(rheodem INTERFACE)
+add_library(rheodem::rheodem ALIAS rheodem)
+target_include_directories(rheodem INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(rheodem INTERFACE cxx_std_20)
+target_link_libraries(rheodem INTERFACE Eigen3::Eigen)
+if(RHEODEM_USE_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(rheodem INTERFACE OpenMP::OpenMP_CXX)
+    target_compile_definitions(rheodem INTERFACE RHEODEM_HAVE_OPENMP=1)
+  endif()
+endif()
+
+install(TARGETS rheodem EXPORT rheodemTargets)
+install(DIRECTORY include/rheodem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rheodemTargets NAMESPACE rheodem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rheodem)
+configure_package_config_file(cmake/rheodemConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/rheodemConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rheodem)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rheodemConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rheodemConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/rheodemConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rheodem)
+
+# Flags for our own executables (not imposed on consumers): -fno-math-errno lets compilers
+# vectorise sqrt and changes no computed value.
+add_library(rheodem_build_flags INTERFACE)
+target_compile_options(rheodem_build_flags INTERFACE -Wall -Wextra -fno-math-errno)
+
+if(RHEODEM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(RHEODEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RHEODEM_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ skipped (apt-get install libbenchmark-dev)")
+  endif()
+endif()

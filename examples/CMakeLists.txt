@@ -1,0 +1,2 @@
+add_executable(two_grain_collision two_grain_collision.cpp)
+target_link_libraries(two_grain_collision PRIVATE rheodem::rheodem rheodem_build_flags)

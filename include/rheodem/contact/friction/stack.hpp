@@ -1,0 +1,40 @@
+#pragma once
+// Stack<First, Second>: two friction stages applied in order (e.g. sliding, then rolling) as one
+// FrictionModel. Histories are concatenated [First | Second]; nest stacks for more stages.
+#include "rheodem/contact/concepts.hpp"
+
+namespace rheodem::contact::friction {
+
+template <FrictionModel First, FrictionModel Second>
+struct Stack {
+  First first{};
+  Second second{};
+
+  static constexpr std::size_t history_size = First::history_size + Second::history_size;
+  static constexpr bool uses_spin = First::uses_spin || Second::uses_spin;
+  static constexpr std::string_view keyword = "stack";
+  static constexpr std::array<std::int8_t, history_size> history_parity = [] {
+    std::array<std::int8_t, history_size> a{};
+    std::size_t k = 0;
+    for (auto s : First::history_parity) a[k++] = s;
+    for (auto s : Second::history_parity) a[k++] = s;
+    return a;
+  }();
+
+  struct Params {
+    typename First::Params first;
+    typename Second::Params second;
+  };
+
+  Params mix(const Material& a, const Material& b, const PairProps& ab) const {
+    return {first.mix(a, b, ab), second.mix(a, b, ab)};
+  }
+
+  void apply(const Params& p, const ContactGeometry& g, const NormalForce& nf, std::span<real> hist,
+             PairForce& out) const {
+    first.apply(p.first, g, nf, hist.first(First::history_size), out);
+    second.apply(p.second, g, nf, hist.subspan(First::history_size, Second::history_size), out);
+  }
+};
+
+}  // namespace rheodem::contact::friction

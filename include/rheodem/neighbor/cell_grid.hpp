@@ -1,0 +1,110 @@
+#pragma once
+// CellGrid: bins grains into cubic-ish cells at least `min_cell` wide (the largest interaction
+// range: 2 R_max + skin), with a counting sort, so a neighbour search looks only at the 3x3x3
+// block of cells around a grain. Along open (non-periodic) axes the grid spans the grains'
+// current extent. The number of cells is capped at ~4 per grain so one far-flung grain cannot
+// blow up memory; cells then grow along z.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <span>
+#include <vector>
+
+#include "rheodem/boundary/concepts.hpp"
+#include "rheodem/particles/particle_store.hpp"
+
+namespace rheodem::neighbor {
+
+class CellGrid {
+ public:
+  void build(const ParticleStore& s, const boundary::Box& box, real min_cell) {
+    const std::size_t n = s.size();
+    lo_ = box.lo;
+    Vec3 hi = box.hi;
+    periodic_ = box.periodic;
+    for (int k = 0; k < 3; ++k) {
+      if (periodic_[k] || n == 0) continue;
+      real a = INFINITY, b = -INFINITY;
+      for (std::size_t i = 0; i < n; ++i) {
+        a = std::min(a, s.x[i][k]);
+        b = std::max(b, s.x[i][k]);
+      }
+      lo_[k] = a;
+      hi[k] = b;
+    }
+    std::size_t total = 1;
+    for (int k = 0; k < 3; ++k) {
+      const real len = hi[k] - lo_[k];
+      nc_[k] = std::max(1, static_cast<int>(std::floor(len / min_cell)));
+      if (k == 2) {  // cap along z only (x, y are bounded by the periodic box)
+        const std::size_t cap = std::max<std::size_t>(27, 4 * n) / total;
+        nc_[k] = std::max(1, std::min(nc_[k], static_cast<int>(std::min<std::size_t>(cap, 1 << 30))));
+      }
+      total *= static_cast<std::size_t>(nc_[k]);
+      inv_size_[k] = len > 0 ? nc_[k] / len : 0.0;
+    }
+    cell_of_.resize(n);
+    start_.assign(total + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      cell_of_[i] = cell_index(s.x[i]);
+      ++start_[cell_of_[i] + 1];
+    }
+    for (std::size_t c = 0; c < total; ++c) start_[c + 1] += start_[c];
+    items_.resize(n);
+    fill_ = std::vector<std::uint32_t>(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
+  std::uint32_t cell_index(const Vec3& x) const {
+    std::array<int, 3> c{};
+    for (int k = 0; k < 3; ++k)
+      c[k] = std::clamp(static_cast<int>(std::floor((x[k] - lo_[k]) * inv_size_[k])), 0, nc_[k] - 1);
+    return static_cast<std::uint32_t>((c[2] * nc_[1] + c[1]) * nc_[0] + c[0]);
+  }
+  std::uint32_t cell_of(std::size_t i) const { return cell_of_[i]; }
+  std::size_t cell_count() const { return start_.size() - 1; }
+  const std::array<int, 3>& dims() const { return nc_; }
+
+  // Grains of cell c, as indices into the store.
+  std::span<const std::uint32_t> members(std::uint32_t c) const {
+    return {items_.data() + start_[c], items_.data() + start_[c + 1]};
+  }
+
+  // Calls fn(c2) once for each distinct cell in the 3x3x3 block around cell c (wrapping periodic
+  // axes; with fewer than 3 cells along an axis the wrapped offsets coincide and are visited once).
+  template <class Fn>
+  void for_each_neighbor_cell(std::uint32_t c, Fn&& fn) const {
+    const int cx = static_cast<int>(c % nc_[0]);
+    const int cy = static_cast<int>((c / nc_[0]) % nc_[1]);
+    const int cz = static_cast<int>(c / (nc_[0] * nc_[1]));
+    std::array<std::array<int, 3>, 3> cand{};
+    std::array<int, 3> count{};
+    const std::array<int, 3> cc{cx, cy, cz};
+    for (int k = 0; k < 3; ++k) {
+      for (int o = -1; o <= 1; ++o) {
+        int v = cc[k] + o;
+        if (periodic_[k]) {
+          v = (v % nc_[k] + nc_[k]) % nc_[k];
+        } else if (v < 0 || v >= nc_[k]) {
+          continue;
+        }
+        bool seen = false;
+        for (int q = 0; q < count[k]; ++q) seen |= cand[k][q] == v;
+        if (!seen) cand[k][count[k]++] = v;
+      }
+    }
+    for (int a = 0; a < count[2]; ++a)
+      for (int b = 0; b < count[1]; ++b)
+        for (int d = 0; d < count[0]; ++d)
+          fn(static_cast<std::uint32_t>((cand[2][a] * nc_[1] + cand[1][b]) * nc_[0] + cand[0][d]));
+  }
+
+ private:
+  Vec3 lo_ = Vec3::Zero();
+  Vec3 inv_size_ = Vec3::Zero();
+  std::array<int, 3> nc_{1, 1, 1};
+  std::array<bool, 3> periodic_{};
+  std::vector<std::uint32_t> cell_of_, start_, items_, fill_;
+};
+
+}  // namespace rheodem::neighbor

@@ -1,0 +1,120 @@
+#pragma once
+// VerletList<H>: a half neighbour list in CSR form (each pair once, stored with the lower index
+// i as owner: partner[offset[i] .. offset[i+1])), built from a CellGrid with a skin, and the
+// per-contact history (H reals per pair) stored beside it: hist[k*H .. k*H+H) belongs to pair k.
+//
+// History survives rebuilds and re-sorts: before a rebuild, save_history() records every pair
+// with non-zero history by the grains' ids (orientation normalised so the lower id comes first,
+// using the stage's swap parity); after the rebuild, restore_history() looks each new pair up.
+// The lookup is a CSR table over ids, so a rebuild costs O(N), with no hash maps and no N^2 springs.
+// Pairs of two frozen grains are never listed (they cannot interact).
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rheodem/core/error.hpp"
+#include "rheodem/neighbor/cell_grid.hpp"
+
+namespace rheodem::neighbor {
+
+template <std::size_t H>
+class VerletList {
+ public:
+  static constexpr std::size_t history_size = H;
+
+  std::vector<std::uint32_t> offset;   // size n+1
+  std::vector<std::uint32_t> partner;  // size = pair count
+  std::vector<real> hist;              // size = pair count * H
+
+  std::size_t pair_count() const { return partner.size(); }
+  std::span<real> history(std::size_t k) { return {hist.data() + k * H, H}; }
+
+  // Builds the list for interaction range r_i + r_j + skin, using the boundary's min_image.
+  template <class B>
+  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin) {
+    const std::size_t n = s.size();
+    const std::size_t n_mobile = s.n_mobile();
+    offset.assign(n + 1, 0);
+    partner.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      offset[i] = static_cast<std::uint32_t>(partner.size());
+      if (i >= n_mobile) continue;  // frozen owners would only list frozen partners (j > i)
+      const Vec3 xi = s.x[i];
+      const real ri = s.radius[i];
+      grid.for_each_neighbor_cell(grid.cell_of(i), [&](std::uint32_t c) {
+        for (std::uint32_t j : grid.members(c)) {
+          if (j <= i) continue;
+          Vec3 d = xi - s.x[j];
+          boundary.min_image(d);
+          const real cut = ri + s.radius[j] + skin;
+          if (d.squaredNorm() < cut * cut) partner.push_back(j);
+        }
+      });
+    }
+    offset[n] = static_cast<std::uint32_t>(partner.size());
+    hist.assign(partner.size() * H, 0.0);
+  }
+
+  // Records the non-zero histories by id pair. Call with the store *before* any re-sort.
+  void save_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity) {
+    if constexpr (H == 0) return;
+    saved_.clear();
+    const std::size_t n = offset.empty() ? 0 : offset.size() - 1;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
+        const real* h = hist.data() + std::size_t{k} * H;
+        bool any = false;
+        for (std::size_t q = 0; q < H; ++q) any |= h[q] != 0.0;
+        if (!any) continue;
+        const std::uint32_t a = s.id[i], b = s.id[partner[k]];
+        Saved rec{std::min(a, b), std::max(a, b), {}};
+        for (std::size_t q = 0; q < H; ++q) rec.h[q] = a < b ? h[q] : parity[q] * h[q];
+        saved_.push_back(rec);
+      }
+    // CSR by lower id (ids are dense: 0 .. max id)
+    std::uint32_t max_id = 0;
+    for (auto id : s.id) max_id = std::max(max_id, id);
+    by_lo_.assign(std::size_t{max_id} + 2, 0);
+    for (const auto& r : saved_) ++by_lo_[r.lo + 1];
+    for (std::size_t q = 1; q < by_lo_.size(); ++q) by_lo_[q] += by_lo_[q - 1];
+    sorted_.resize(saved_.size());
+    fill_ = std::vector<std::uint32_t>(by_lo_.begin(), by_lo_.end() - 1);
+    for (const auto& r : saved_) sorted_[fill_[r.lo]++] = r;
+  }
+
+  // Puts the saved histories back on the freshly built list (store may have been re-sorted).
+  void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity) {
+    if constexpr (H == 0) return;
+    if (sorted_.empty()) return;
+    const std::size_t n = offset.size() - 1;
+    std::size_t restored = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
+        const std::uint32_t a = s.id[i], b = s.id[partner[k]];
+        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+        if (std::size_t{lo} + 1 >= by_lo_.size()) continue;
+        for (std::uint32_t q = by_lo_[lo]; q < by_lo_[lo + 1]; ++q) {
+          if (sorted_[q].hi != hi) continue;
+          real* h = hist.data() + std::size_t{k} * H;
+          for (std::size_t c = 0; c < H; ++c) h[c] = a < b ? sorted_[q].h[c] : parity[c] * sorted_[q].h[c];
+          ++restored;
+          break;
+        }
+      }
+    // A contact with history is always within the interaction range, so it must be re-listed.
+    RHEODEM_ASSERT(restored == sorted_.size(), "contact history lost at neighbour rebuild");
+    sorted_.clear();
+  }
+
+ private:
+  struct Saved {
+    std::uint32_t lo, hi;
+    std::array<real, H == 0 ? 1 : H> h;
+  };
+  std::vector<Saved> saved_, sorted_;
+  std::vector<std::uint32_t> by_lo_, fill_;
+};
+
+}  // namespace rheodem::neighbor

@@ -1,0 +1,107 @@
+#pragma once
+// ParticleStore: spheres in structure-of-arrays form, one std::vector per named field.
+// Mobile grains occupy [0, n_mobile()), immobile ("glued", frozen) grains [n_mobile(), size()):
+// integrators loop over the mobile range only, without a per-grain branch.
+// Each grain keeps a stable `id` (its creation order); storage order changes at neighbour
+// rebuilds (cell-order sort), so anything that outlives a step must use ids, not indices.
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "rheodem/core/error.hpp"
+#include "rheodem/core/vec.hpp"
+
+namespace rheodem {
+
+struct GrainInit {
+  Vec3 x = Vec3::Zero();      // m
+  Vec3 v = Vec3::Zero();      // m/s
+  Vec3 omega = Vec3::Zero();  // rad/s
+  real radius = 0.5e-3;       // m
+  real density = 2500.0;      // kg/m^3
+  std::uint32_t type = 0;     // material type (0-based)
+  bool frozen = false;        // glued grain: takes part in contacts, never integrated
+};
+
+class ParticleStore {
+ public:
+  // Fields, reached by name. Vectors are xyz-contiguous (Eigen 3-vectors packed back to back).
+  std::vector<Vec3> x, v, omega, force, torque;
+  std::vector<real> radius, mass, inv_mass, inv_inertia;
+  std::vector<std::uint32_t> id, type;
+  std::vector<Vec3i> image;  // periodic image counts: unwrapped = x + image .* box length
+
+  std::size_t size() const { return x.size(); }
+  std::size_t n_mobile() const { return n_mobile_; }
+  bool is_frozen(std::size_t i) const { return i >= n_mobile_; }
+
+  // Adds a grain and returns its id. Mobile grains are inserted before the frozen range so the
+  // partition invariant holds at all times.
+  std::uint32_t add(const GrainInit& g) {
+    require_positive("radius", g.radius, "m");
+    require_positive("density", g.density, "kg/m^3");
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(g.x[k])) throw ParameterError("x", "non-finite", "finite coordinates");
+      if (!std::isfinite(g.v[k]) || !std::isfinite(g.omega[k]))
+        throw ParameterError("v/omega", "non-finite", "finite values");
+    }
+    const real m = 4.0 / 3.0 * std::numbers::pi * g.radius * g.radius * g.radius * g.density;
+    const std::uint32_t new_id = static_cast<std::uint32_t>(size());
+    const std::size_t at = g.frozen ? size() : n_mobile_;
+    auto ins = [at](auto& vec, auto val) { vec.insert(vec.begin() + static_cast<std::ptrdiff_t>(at), val); };
+    ins(x, g.x);
+    ins(v, g.frozen ? Vec3::Zero().eval() : g.v);
+    ins(omega, g.frozen ? Vec3::Zero().eval() : g.omega);
+    ins(force, Vec3::Zero().eval());
+    ins(torque, Vec3::Zero().eval());
+    ins(radius, g.radius);
+    ins(mass, m);
+    ins(inv_mass, 1.0 / m);
+    // Solid sphere, I = 0.4 m R^2 (LIGGGHTS fix nve/sphere INERTIA = 0.4).
+    ins(inv_inertia, 1.0 / (0.4 * m * g.radius * g.radius));
+    ins(id, new_id);
+    ins(type, g.type);
+    ins(image, Vec3i::Zero().eval());
+    if (!g.frozen) ++n_mobile_;
+    return new_id;
+  }
+
+  // Applies `perm` (new index k takes old index perm[k]) to every field. The permutation must
+  // keep the mobile/frozen partition (callers sort the two ranges separately).
+  void permute(const std::vector<std::uint32_t>& perm) {
+    RHEODEM_ASSERT(perm.size() == size(), "permutation size");
+    apply(x, perm); apply(v, perm); apply(omega, perm); apply(force, perm); apply(torque, perm);
+    apply(radius, perm); apply(mass, perm); apply(inv_mass, perm); apply(inv_inertia, perm);
+    apply(id, perm); apply(type, perm); apply(image, perm);
+  }
+
+  real max_radius() const {
+    real r = 0;
+    for (real ri : radius) r = std::max(r, ri);
+    return r;
+  }
+
+ private:
+  // Gather into a scratch vector, then swap: the scratch keeps the old capacity, so after the
+  // first permute no allocation happens.
+  template <class T>
+  static void apply_with(std::vector<T>& f, std::vector<T>& scratch, const std::vector<std::uint32_t>& perm) {
+    scratch.resize(f.size());
+    for (std::size_t k = 0; k < f.size(); ++k) scratch[k] = f[perm[k]];
+    f.swap(scratch);
+  }
+  void apply(std::vector<Vec3>& f, const std::vector<std::uint32_t>& p) { apply_with(f, s_vec_, p); }
+  void apply(std::vector<real>& f, const std::vector<std::uint32_t>& p) { apply_with(f, s_real_, p); }
+  void apply(std::vector<std::uint32_t>& f, const std::vector<std::uint32_t>& p) { apply_with(f, s_u32_, p); }
+  void apply(std::vector<Vec3i>& f, const std::vector<std::uint32_t>& p) { apply_with(f, s_veci_, p); }
+
+  std::size_t n_mobile_ = 0;
+  std::vector<Vec3> s_vec_;
+  std::vector<real> s_real_;
+  std::vector<std::uint32_t> s_u32_;
+  std::vector<Vec3i> s_veci_;
+};
+
+}  // namespace rheodem

@@ -1,0 +1,17 @@
+#pragma once
+// rheodem: header-only DEM kernels and dense-granular rheology analysis. Umbrella header.
+#include "rheodem/core/config.hpp"
+#include "rheodem/core/error.hpp"
+#include "rheodem/core/material.hpp"
+#include "rheodem/core/vec.hpp"
+#include "rheodem/particles/particle_store.hpp"
+#include "rheodem/neighbor/cell_grid.hpp"
+#include "rheodem/neighbor/verlet_list.hpp"
+#include "rheodem/contact/concepts.hpp"
+#include "rheodem/contact/geometry.hpp"
+#include "rheodem/boundary/concepts.hpp"
+#include "rheodem/boundary/periodic_xy.hpp"
+#include "rheodem/integrate/velocity_verlet.hpp"
+#include "rheodem/sim/simulator.hpp"
+#include "rheodem/sim/presets.hpp"
+#include "rheodem/sim/timestep.hpp"

@@ -1,0 +1,335 @@
+#pragma once
+// Simulator<Law, Friction, Boundary, Integrator>: a DEM engine composed at compile time from
+// policies (C++20 concepts; no virtual call in the inner loop). One step is, as in LIGGGHTS:
+//   half kick + drift (integrator) -> neighbour rebuild if some grain moved more than skin/2
+//   -> forces (pairs, walls, body forces) -> half kick.
+// The forces of step n therefore see positions x(n) and half-step velocities v(n - 1/2).
+// Frozen ("glued") grains take part in contacts but are never integrated.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rheodem/boundary/concepts.hpp"
+#include "rheodem/contact/concepts.hpp"
+#include "rheodem/core/error.hpp"
+#include "rheodem/core/material.hpp"
+#include "rheodem/integrate/velocity_verlet.hpp"
+#include "rheodem/neighbor/cell_grid.hpp"
+#include "rheodem/neighbor/verlet_list.hpp"
+#include "rheodem/particles/particle_store.hpp"
+
+namespace rheodem {
+
+// How a frozen grain counts in the effective mass m* of a contact with a mobile grain.
+enum class FrozenMass {
+  mobile_mass,  // m* = m of the mobile grain: LIGGGHTS with the base in a `fix freeze` group
+  two_body,     // m* = m_i m_j / (m_i + m_j): LIGGGHTS when the base is merely not integrated
+};
+
+struct SimulatorOptions {
+  real dt = 1e-6;                              // time step, s
+  real skin = 0.1e-3;                          // neighbour skin, m
+  FrozenMass frozen_mass = FrozenMass::mobile_mass;
+  bool sort_on_rebuild = true;                 // re-sort grains in cell order at each rebuild
+};
+
+// One contact, as the pair loop saw it in the last force computation (for analysis: stress etc.).
+struct ContactRecord {
+  std::uint32_t i, j;   // store indices; j == UINT32_MAX for a wall contact
+  Vec3 branch;          // x_i - x_j (minimum image), m
+  Vec3 force;           // total contact force on i, N
+};
+
+template <contact::ContactLaw Law, contact::FrictionModel Friction, boundary::Boundary Bnd,
+          integrate::Integrator Integ = integrate::VelocityVerlet>
+class Simulator {
+ public:
+  using law_type = Law;
+  using friction_type = Friction;
+  using boundary_type = Bnd;
+  static constexpr std::size_t H = Friction::history_size;
+
+  Simulator(ParticleStore particles, MaterialTable materials, Bnd boundary, SimulatorOptions options,
+            Law law = {}, Friction friction = {}, Integ integrator = {})
+      : s_(std::move(particles)),
+        materials_(std::move(materials)),
+        boundary_(std::move(boundary)),
+        opt_(options),
+        law_(law),
+        friction_(friction),
+        integrator_(integrator) {
+    require_positive("dt", opt_.dt, "s");
+    require_range("skin", opt_.skin, 0.0, INFINITY, true, true, "m");
+    for (std::size_t i = 0; i < s_.size(); ++i)
+      if (s_.type[i] >= materials_.ntypes())
+        throw ParameterError("grain type", std::to_string(s_.type[i]),
+                             "[0, " + std::to_string(materials_.ntypes() - 1) + "]");
+    const std::size_t nt = materials_.ntypes();
+    law_params_.resize(nt * nt);
+    fric_params_.resize(nt * nt);
+    for (std::size_t a = 0; a < nt; ++a)
+      for (std::size_t b = 0; b < nt; ++b) {
+        law_params_[a * nt + b] = law_.mix(materials_.material(a), materials_.material(b), materials_.pair(a, b));
+        fric_params_[a * nt + b] =
+            friction_.mix(materials_.material(a), materials_.material(b), materials_.pair(a, b));
+      }
+    if constexpr (boundary::HasWalls<Bnd>)
+      for (const auto& w : boundary_.walls())
+        if (w.type >= nt) throw ParameterError("wall type", std::to_string(w.type), "< ntypes");
+    const boundary::Box box = boundary_.domain();
+    const real range = 2.0 * s_.max_radius() + opt_.skin;
+    for (int k = 0; k < 3; ++k)
+      if (box.periodic[k] && box.length()[k] < 2.0 * range)
+        throw ParameterError(std::string("box length ") + "xyz"[k], detail::format_real(box.length()[k]) + " m",
+                             ">= 2 (2 R_max + skin) = " + detail::format_real(2.0 * range) + " m");
+  }
+
+  // --- running ---------------------------------------------------------------------------
+  // Initial neighbour list and forces, without advancing contact history (LIGGGHTS `setup`).
+  void setup() {
+    rebuild();
+    compute_forces(false);
+    set_up_ = true;
+  }
+
+  void step() {
+    if (!set_up_) setup();
+    integrator_.kick_drift(s_, opt_.dt);
+    if (needs_rebuild()) rebuild();
+    compute_forces(true);
+    integrator_.kick(s_, opt_.dt);
+    time_ += opt_.dt;
+    ++steps_;
+  }
+
+  // Runs n steps, calling obs(*this) after each one (obs may be a no-op lambda).
+  template <class Observer>
+  void run(std::size_t n, Observer&& obs) {
+    for (std::size_t k = 0; k < n; ++k) {
+      step();
+      obs(*this);
+    }
+  }
+  void run(std::size_t n) {
+    run(n, [](const Simulator&) {});
+  }
+
+  // --- state -------------------------------------------------------------------------------
+  const ParticleStore& particles() const { return s_; }
+  ParticleStore& particles() { return s_; }  // changing positions between steps: call invalidate()
+  const Bnd& boundary() const { return boundary_; }
+  Bnd& boundary() { return boundary_; }      // e.g. tilt gravity during a run
+  const MaterialTable& materials() const { return materials_; }
+  const SimulatorOptions& options() const { return opt_; }
+  const Law& law() const { return law_; }
+  real time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+  std::uint64_t rebuild_count() const { return rebuilds_; }
+  std::size_t pair_count() const { return list_.pair_count(); }
+  const neighbor::VerletList<H>& neighbor_list() const { return list_; }
+  // Store index of grain `id` (valid until the next rebuild).
+  std::uint32_t index_of(std::uint32_t id) const { return index_of_id_.at(id); }
+  // Forces a neighbour rebuild before the next force computation (after editing positions).
+  void invalidate() { force_rebuild_ = true; }
+
+  // Contacts of the last force computation (filled only when record_contacts(true)).
+  void record_contacts(bool on) { record_ = on; }
+  const std::vector<ContactRecord>& contacts() const { return contacts_; }
+
+  real kinetic_energy() const {
+    real e = 0;
+    for (std::size_t i = 0; i < s_.n_mobile(); ++i)
+      e += 0.5 * s_.mass[i] * s_.v[i].squaredNorm() + 0.5 / s_.inv_inertia[i] * s_.omega[i].squaredNorm();
+    return e;
+  }
+  Vec3 momentum() const {
+    Vec3 p = Vec3::Zero();
+    for (std::size_t i = 0; i < s_.n_mobile(); ++i) p += s_.mass[i] * s_.v[i];
+    return p;
+  }
+
+ private:
+  bool needs_rebuild() const {
+    if (force_rebuild_) return true;
+    const real lim2 = 0.25 * opt_.skin * opt_.skin;
+    for (std::size_t i = 0; i < s_.n_mobile(); ++i) {
+      Vec3 d = s_.x[i] - x_ref_[i];
+      boundary_.min_image(d);
+      if (d.squaredNorm() > lim2) return true;
+    }
+    return false;
+  }
+
+  void rebuild() {
+    boundary_.wrap(s_);
+    const real range = 2.0 * s_.max_radius() + opt_.skin;
+    list_.save_history(s_, Friction::history_parity);
+    grid_.build(s_, boundary_.domain(), range);
+    if (opt_.sort_on_rebuild) {
+      sort_by_cell();
+      grid_.build(s_, boundary_.domain(), range);
+    }
+    list_.build(s_, boundary_, grid_, opt_.skin);
+    list_.restore_history(s_, Friction::history_parity);
+    x_ref_ = s_.x;
+    index_of_id_.assign(s_.size(), 0);
+    for (std::size_t i = 0; i < s_.size(); ++i) {
+      if (s_.id[i] >= index_of_id_.size()) index_of_id_.resize(s_.id[i] + 1);
+      index_of_id_[s_.id[i]] = static_cast<std::uint32_t>(i);
+    }
+    force_rebuild_ = false;
+    ++rebuilds_;
+  }
+
+  // Counting sort by cell, separately over the mobile and frozen ranges (keeps the partition).
+  void sort_by_cell() {
+    const std::size_t n = s_.size(), nm = s_.n_mobile(), nc = grid_.cell_count();
+    perm_.resize(n);
+    auto sort_range = [&](std::size_t a, std::size_t b) {
+      count_.assign(nc + 1, 0);
+      for (std::size_t i = a; i < b; ++i) ++count_[grid_.cell_of(i) + 1];
+      for (std::size_t c = 0; c < nc; ++c) count_[c + 1] += count_[c];
+      for (std::size_t i = a; i < b; ++i) perm_[a + count_[grid_.cell_of(i)]++] = static_cast<std::uint32_t>(i);
+    };
+    sort_range(0, nm);
+    sort_range(nm, n);
+    s_.permute(perm_);
+    if constexpr (boundary::HasWalls<Bnd>) {
+      const std::size_t nw = boundary_.walls().size();
+      if (nw > 0 && H > 0) {
+        wall_scratch_.resize(wall_hist_.size());
+        for (std::size_t k = 0; k < nm; ++k)
+          std::copy_n(wall_hist_.begin() + perm_[k] * nw * H, nw * H, wall_scratch_.begin() + k * nw * H);
+        wall_hist_.swap(wall_scratch_);
+      }
+    }
+  }
+
+  contact::ContactGeometry geometry_base(std::size_t i, bool update) const {
+    contact::ContactGeometry g;
+    g.dt = opt_.dt;
+    g.update_history = update;
+    g.m_i = s_.mass[i];
+    g.r_i = s_.radius[i];
+    return g;
+  }
+
+  void compute_forces(bool update_history) {
+    const std::size_t n = s_.size(), nm = s_.n_mobile(), nt = materials_.ntypes();
+    for (std::size_t i = 0; i < n; ++i) {
+      s_.force[i].setZero();
+      s_.torque[i].setZero();
+    }
+    if (record_) contacts_.clear();
+    const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
+    for (std::size_t i = 0; i < nm; ++i) {
+      const Vec3 xi = s_.x[i], vi = s_.v[i], wi = s_.omega[i];
+      const real ri = s_.radius[i], mi = s_.mass[i];
+      const std::size_t ti = s_.type[i] * nt;
+      contact::ContactGeometry g = geometry_base(i, update_history);
+      for (std::uint32_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+        const std::uint32_t j = list_.partner[k];
+        Vec3 d = xi - s_.x[j];
+        boundary_.min_image(d);
+        const real rj = s_.radius[j];
+        const real radsum = ri + rj;
+        const real r2 = d.squaredNorm();
+        if (r2 >= radsum * radsum) {
+          if constexpr (H > 0) std::fill_n(list_.hist.data() + std::size_t{k} * H, H, 0.0);
+          continue;
+        }
+        const real r = std::sqrt(r2);
+        const real mj = s_.mass[j];
+        g.n = d / r;
+        g.overlap = radsum - r;
+        g.r_eff = ri * rj / radsum;
+        g.m_eff = (j >= nm && !two_body) ? mi : mi * mj / (mi + mj);
+        g.m_j = mj;
+        g.r_j = rj;
+        g.c_i = ri - 0.5 * g.overlap;
+        g.c_j = rj - 0.5 * g.overlap;
+        g.is_wall = false;
+        const Vec3 vr = vi - s_.v[j];
+        g.v_n = vr.dot(g.n);
+        const Vec3 wj = s_.omega[j];
+        g.v_tr = (vr - g.v_n * g.n) - (g.c_i * wi + g.c_j * wj).cross(g.n);
+        g.omega_rel = wi - wj;
+        const std::size_t tp = ti + s_.type[j];
+        const contact::NormalForce nf = law_.normal(law_params_[tp], g);
+        contact::PairForce pf;
+        friction_.apply(fric_params_[tp], g, nf, std::span<real>(list_.hist.data() + std::size_t{k} * H, H), pf);
+        const Vec3 f = nf.fn * g.n + pf.force;
+        s_.force[i] += f;
+        s_.force[j] -= f;
+        s_.torque[i] += pf.torque_i;
+        s_.torque[j] += pf.torque_j;
+        if (record_) contacts_.push_back({static_cast<std::uint32_t>(i), j, d, f});
+      }
+    }
+    if constexpr (boundary::HasWalls<Bnd>) compute_wall_forces(update_history);
+    boundary_.add_body_forces(s_, time_);
+  }
+
+  void compute_wall_forces(bool update_history) {
+    const auto& walls = boundary_.walls();
+    const std::size_t nw = walls.size(), nm = s_.n_mobile(), nt = materials_.ntypes();
+    if (nw == 0) return;
+    wall_hist_.resize(nm * nw * H);
+    for (std::size_t i = 0; i < nm; ++i)
+      for (std::size_t w = 0; w < nw; ++w) {
+        const real dist = walls[w].normal_sign * (s_.x[i][2] - walls[w].z0);
+        const real overlap = s_.radius[i] - dist;
+        real* h = wall_hist_.data() + (i * nw + w) * H;
+        if (overlap <= 0) {
+          if constexpr (H > 0) std::fill_n(h, H, 0.0);
+          continue;
+        }
+        contact::ContactGeometry g = geometry_base(i, update_history);
+        g.n = Vec3(0, 0, walls[w].normal_sign);
+        g.overlap = overlap;
+        g.r_eff = s_.radius[i];
+        g.m_eff = s_.mass[i];
+        g.m_j = 0;
+        g.r_j = 0;
+        g.c_i = s_.radius[i] - 0.5 * overlap;
+        g.c_j = 0;
+        g.is_wall = true;
+        const Vec3 vr = s_.v[i];
+        g.v_n = vr.dot(g.n);
+        g.v_tr = (vr - g.v_n * g.n) - (g.c_i * s_.omega[i]).cross(g.n);
+        g.omega_rel = s_.omega[i];
+        const std::size_t tp = s_.type[i] * nt + walls[w].type;
+        const contact::NormalForce nf = law_.normal(law_params_[tp], g);
+        contact::PairForce pf;
+        friction_.apply(fric_params_[tp], g, nf, std::span<real>(h, H), pf);
+        const Vec3 f = nf.fn * g.n + pf.force;
+        s_.force[i] += f;
+        s_.torque[i] += pf.torque_i;
+        if (record_)
+          contacts_.push_back({static_cast<std::uint32_t>(i), UINT32_MAX, dist * g.n, f});
+      }
+  }
+
+  ParticleStore s_;
+  MaterialTable materials_;
+  Bnd boundary_;
+  SimulatorOptions opt_;
+  Law law_;
+  Friction friction_;
+  Integ integrator_;
+  std::vector<typename Law::Params> law_params_;
+  std::vector<typename Friction::Params> fric_params_;
+  neighbor::CellGrid grid_;
+  neighbor::VerletList<H> list_;
+  std::vector<Vec3> x_ref_;
+  std::vector<std::uint32_t> perm_, count_, index_of_id_;
+  std::vector<real> wall_hist_, wall_scratch_;
+  std::vector<ContactRecord> contacts_;
+  real time_ = 0;
+  std::uint64_t steps_ = 0, rebuilds_ = 0;
+  bool set_up_ = false, force_rebuild_ = false, record_ = false;
+};
+
+}  // namespace rheodem

@@ -1,0 +1,31 @@
+find_package(doctest REQUIRED)
+
+add_library(rheodem_test_main STATIC test_main.cpp)
+target_link_libraries(rheodem_test_main PUBLIC rheodem::rheodem doctest::doctest rheodem_build_flags)
+target_include_directories(rheodem_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# One executable per test source; each is registered with ctest under its folder/name.
+function(rheodem_add_test src)
+  get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
+  set(target ${dir}_${name})
+  add_executable(${target} ${src})
+  target_link_libraries(${target} PRIVATE rheodem_test_main)
+  add_test(NAME ${dir}/${name} COMMAND ${target})
+  set_tests_properties(${dir}/${name} PROPERTIES ENVIRONMENT "RHEODEM_TEST_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/work")
+endfunction()
+
+file(GLOB_RECURSE test_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+list(FILTER test_sources EXCLUDE REGEX "^package_consumer/")
+foreach(src ${test_sources})
+  rheodem_add_test(${src})
+endforeach()
+
+# Install the package into a scratch prefix and build a tiny consumer against it.
+add_test(NAME package/find_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer_work
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run_consumer_test.cmake)
