@@ -12,7 +12,8 @@ function(rheodem_add_test src)
   add_executable(${target} ${src})
   target_link_libraries(${target} PRIVATE rheodem_test_main)
   add_test(NAME ${dir}/${name} COMMAND ${target})
-  set_tests_properties(${dir}/${name} PROPERTIES ENVIRONMENT "RHEODEM_TEST_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/work")
+  set_tests_properties(${dir}/${name} PROPERTIES ENVIRONMENT "RHEODEM_TEST_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/work"
+                       SKIP_RETURN_CODE 77)
 endfunction()
 
 file(GLOB_RECURSE test_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS

@@ -199,6 +199,7 @@ class Simulator {
     if constexpr (boundary::HasWalls<Bnd>) {
       const std::size_t nw = boundary_.walls().size();
       if (nw > 0 && H > 0) {
+        wall_hist_.resize(nm * nw * H, 0.0);
         wall_scratch_.resize(wall_hist_.size());
         for (std::size_t k = 0; k < nm; ++k)
           std::copy_n(wall_hist_.begin() + perm_[k] * nw * H, nw * H, wall_scratch_.begin() + k * nw * H);
@@ -299,7 +300,10 @@ class Simulator {
         const Vec3 vr = s_.v[i];
         g.v_n = vr.dot(g.n);
         g.v_tr = (vr - g.v_n * g.n) - (g.c_i * s_.omega[i]).cross(g.n);
-        g.omega_rel = s_.omega[i];
+        // LIGGGHTS passes a wall's rolling models w_i scaled by (R - d/2)/(R - d) (its wr for walls
+        // is c_i w_i / r with r the centre-wall distance); kept for force-for-force agreement. cdt
+        // only uses the direction; epsd sees a relative difference of order overlap/(2R).
+        g.omega_rel = (g.c_i / dist) * s_.omega[i];
         const std::size_t tp = s_.type[i] * nt + walls[w].type;
         const contact::NormalForce nf = law_.normal(law_params_[tp], g);
         contact::PairForce pf;
