@@ -1,0 +1,170 @@
+// Neighbour lists against a brute-force O(N^2) search, on random polydisperse periodic
+// configurations (including boxes only 1-2 cells wide), before and after many rebuilds of a
+// running simulation; and contact history that follows its contact through cell-order re-sorts.
+#include <doctest/doctest.h>
+
+#include <map>
+#include <random>
+#include <set>
+
+#include "rheodem/rheodem.hpp"
+#include "support/approx.hpp"
+
+using namespace rheodem;
+
+namespace {
+
+using PairSet = std::set<std::pair<std::uint32_t, std::uint32_t>>;  // by id, (lo, hi)
+
+template <class B>
+PairSet brute_force(const ParticleStore& s, const B& b, double skin) {
+  PairSet out;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    for (std::size_t j = i + 1; j < s.size(); ++j) {
+      if (s.is_frozen(i) && s.is_frozen(j)) continue;
+      Vec3 d = s.x[i] - s.x[j];
+      b.min_image(d);
+      const double cut = s.radius[i] + s.radius[j] + skin;
+      if (d.squaredNorm() < cut * cut) out.insert({std::min(s.id[i], s.id[j]), std::max(s.id[i], s.id[j])});
+    }
+  return out;
+}
+
+template <std::size_t H>
+PairSet listed(const ParticleStore& s, const neighbor::VerletList<H>& list, bool& duplicates) {
+  PairSet out;
+  duplicates = false;
+  for (std::size_t i = 0; i + 1 < list.offset.size(); ++i)
+    for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+      const auto a = s.id[i], b = s.id[list.partner[k]];
+      duplicates |= !out.insert({std::min(a, b), std::max(a, b)}).second;
+    }
+  return out;
+}
+
+ParticleStore random_grains(std::size_t n, Vec3 lo, Vec3 hi, std::uint64_t seed, double frozen_fraction) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  ParticleStore s;
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 x;
+    for (int c = 0; c < 3; ++c) x[c] = lo[c] + u(rng) * (hi[c] - lo[c]);
+    s.add({.x = x,
+           .v = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * 0.5,
+           .radius = 0.4e-3 + 0.2e-3 * u(rng),
+           .frozen = u(rng) < frozen_fraction});
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("Verlet half list equals brute force on random periodic configurations") {
+  const double skin = 0.15e-3;
+  // Box widths from 2.2 interaction ranges (1-2 cells per axis: wrapped stencils coincide) to many cells.
+  for (double lx : {3.2e-3, 5.0e-3, 12e-3}) {
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      CAPTURE(lx);
+      CAPTURE(seed);
+      const Vec3 lo(0, 0, 0), hi(lx, 0.8 * lx + 1e-3, 6e-3);
+      ParticleStore s = random_grains(300, lo, hi, seed, 0.2);
+      boundary::PeriodicXY b(lo, hi);
+      neighbor::CellGrid grid;
+      grid.build(s, b.domain(), 2 * s.max_radius() + skin);
+      neighbor::VerletList<3> list;
+      list.build(s, b, grid, skin);
+      bool dup = false;
+      const PairSet got = listed(s, list, dup);
+      CHECK_FALSE(dup);
+      CHECK(got == brute_force(s, b, skin));
+      CHECK(got.size() > 100);
+    }
+  }
+}
+
+TEST_CASE("the list stays complete through many rebuilds and re-sorts of a running gas") {
+  const Vec3 lo(0, 0, 0), hi(6e-3, 6e-3, 6e-3);
+  ParticleStore s = random_grains(250, lo, hi, 7, 0.0);
+  for (auto& v : s.v) v *= 4.0;  // fast grains: frequent rebuilds
+  const double skin = 0.1e-3;
+  using F = contact::friction::Stack<contact::friction::SlidingHistory, contact::friction::RollingCdt>;
+  Simulator<contact::Hertz, F, boundary::PeriodicXY> sim(std::move(s), MaterialTable(Material{}, PairProps{0.9, 0.5, 0.01, 0}),
+                                                         boundary::PeriodicXY(lo, hi, true),
+                                                         SimulatorOptions{.dt = 1e-6, .skin = skin});
+  sim.setup();  // the setup build is checked by the previous test; compare every later rebuild
+  std::uint64_t last = sim.rebuild_count();
+  int checked = 0, mismatches = 0;
+  bool permuted = false;
+  for (int n = 0; n < 3000; ++n) {
+    sim.step();
+    if (sim.rebuild_count() != last) {
+      last = sim.rebuild_count();
+      bool dup = false;
+      const auto& p = sim.particles();
+      if (listed(p, sim.neighbor_list(), dup) != brute_force(p, sim.boundary(), skin) || dup) ++mismatches;
+      for (std::size_t i = 0; i < p.size(); ++i) permuted |= p.id[i] != i;
+      ++checked;
+    }
+  }
+  CHECK(checked > 20);
+  CHECK(mismatches == 0);
+  CHECK(permuted);  // the cell-order sort really reordered the store
+}
+
+TEST_CASE("tangential history follows its contact through re-sorts") {
+  // The same dense frictional system run with and without the cell-order re-sort: the histories
+  // (by id pair, oriented lower id first) and trajectories must agree to rounding.
+  auto make = [](bool sort) {
+    const Vec3 lo(0, 0, 0), hi(6e-3, 6e-3, 6e-3);
+    ParticleStore s;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < 6; ++b)
+        for (int c = 0; c < 6; ++c)  // slightly overlapping lattice: many lasting contacts
+          s.add({.x = Vec3(a + 0.5, b + 0.5, c + 0.5) * 0.99e-3, .v = Vec3(u(rng), u(rng), u(rng)) * 0.5,
+                 .omega = Vec3(u(rng), u(rng), u(rng)) * 200});
+    using F = contact::friction::Stack<contact::friction::SlidingHistory, contact::friction::RollingEpsd>;
+    return Simulator<contact::Hertz, F, boundary::PeriodicXY>(
+        std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.05, 0.3}), boundary::PeriodicXY(lo, hi, true),
+        SimulatorOptions{.dt = 1e-6, .skin = 0.02e-3, .sort_on_rebuild = sort});
+  };
+  auto sorted = make(true);
+  auto unsorted = make(false);
+  sorted.run(400);
+  unsorted.run(400);
+  CHECK(sorted.rebuild_count() > 10);
+  auto histories = [](const auto& sim) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::array<double, 6>> out;
+    const auto& p = sim.particles();
+    const auto& l = sim.neighbor_list();
+    constexpr auto parity = std::decay_t<decltype(sim)>::friction_type::history_parity;
+    for (std::size_t i = 0; i + 1 < l.offset.size(); ++i)
+      for (std::uint32_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+        const auto a = p.id[i], b = p.id[l.partner[k]];
+        std::array<double, 6> h{};
+        bool any = false;
+        for (int q = 0; q < 6; ++q) {
+          h[q] = l.hist[k * 6 + q] * (a < b ? 1 : parity[q]);
+          any |= h[q] != 0;
+        }
+        if (any) out[{std::min(a, b), std::max(a, b)}] = h;
+      }
+    return out;
+  };
+  const auto hs = histories(sorted), hu = histories(unsorted);
+  CHECK(hs.size() > 100);
+  REQUIRE(hs.size() == hu.size());
+  double scale = 0, worst = 0;
+  for (const auto& [key, h] : hu)
+    for (int q = 0; q < 3; ++q) scale = std::max(scale, std::abs(h[q]));
+  for (const auto& [key, h] : hs) {
+    REQUIRE(hu.count(key) == 1);
+    for (int q = 0; q < 3; ++q) worst = std::max(worst, std::abs(h[q] - hu.at(key)[q]));
+  }
+  CHECK(worst < 1e-9 * scale);
+  double dx = 0;
+  for (std::uint32_t id = 0; id < 216; ++id)
+    dx = std::max(dx, (sorted.particles().x[sorted.index_of(id)] - unsorted.particles().x[unsorted.index_of(id)]).norm());
+  CHECK(dx < 1e-15);
+}
