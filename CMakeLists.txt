@@ -47,6 +47,10 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rheodemConfig.cmake ${CMAKE_CURRENT_BI
 # vectorise sqrt and changes no computed value.
 add_library(rheodem_build_flags INTERFACE)
 target_compile_options(rheodem_build_flags INTERFACE -Wall -Wextra -fno-math-errno)
+option(RHEODEM_NATIVE "Tune our own executables for this CPU (-march=native)" ON)
+if(RHEODEM_NATIVE)
+  target_compile_options(rheodem_build_flags INTERFACE -march=native)
+endif()
 
 if(RHEODEM_BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -37,6 +37,8 @@
 #include <ostream>
 #include <ranges>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "rheodem/analysis/slab_volume.hpp"
@@ -134,18 +136,26 @@ struct ProfileSnapshot {
   }
   real thickness() const { return free_surface() - z_base; }
 
-  // CSV with a header line naming each column and its unit.
-  void write_csv(std::ostream& os) const {
+  // CSV with a header line naming each column and its unit; `extra` appends caller columns
+  // (name with unit, one value per slab), e.g. a hydrostatic pressure for comparison.
+  void write_csv(std::ostream& os,
+                 const std::vector<std::pair<std::string, std::vector<real>>>& extra = {}) const {
+    for (const auto& [name, col] : extra)
+      RHEODEM_ASSERT(col.size() == size(), "write_csv: extra column " + name + " has the wrong length");
     os << "z_m,phi,vx_m_per_s,vy_m_per_s,vz_m_per_s,dvx2_m2_per_s2,dvx2_local_m2_per_s2,dvz2_m2_per_s2,"
           "gammadot_per_s,rho_p_kg_per_m3,sxx_Pa,syy_Pa,szz_Pa,sxy_Pa,sxz_Pa,syz_Pa,szz_kinetic_Pa,"
-          "P_Pa,mu,I\n";
+          "P_Pa,mu,I";
+    for (const auto& [name, col] : extra) os << ',' << name;
+    os << '\n';
     const auto old_precision = os.precision(10);
     for (std::size_t k = 0; k < size(); ++k) {
       const Mat3& s = sigma[k];
       os << z[k] << ',' << phi[k] << ',' << vx[k] << ',' << vy[k] << ',' << vz[k] << ',' << dvx2[k] << ','
          << dvx2_local[k] << ',' << dvz2[k] << ',' << gammadot[k] << ',' << rho_p[k] << ',' << s(0, 0) << ','
          << s(1, 1) << ',' << s(2, 2) << ',' << s(0, 1) << ',' << s(0, 2) << ',' << s(1, 2) << ','
-         << sigma_kinetic[k](2, 2) << ',' << pressure[k] << ',' << mu[k] << ',' << inertial[k] << '\n';
+         << sigma_kinetic[k](2, 2) << ',' << pressure[k] << ',' << mu[k] << ',' << inertial[k];
+      for (const auto& [name, col] : extra) os << ',' << col[k];
+      os << '\n';
     }
     os.precision(old_precision);
   }

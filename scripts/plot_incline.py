@@ -1,0 +1,115 @@
+#!/usr/bin/python3
+"""Plots of an incline run (the paper's Fig. 1a snapshot and Fig. S2 profiles).
+
+usage: /usr/bin/python3 scripts/plot_incline.py OUTDIR
+Reads OUTDIR/profiles.csv, summary.json, dump.lammpstrj (last frame) and timeseries.csv;
+writes snapshot.png, profiles.png and timeseries.png into OUTDIR.
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_csv(path):
+    with open(path) as f:
+        lines = [l for l in f if not l.startswith("#")]
+    names = lines[0].strip().split(",")
+    data = np.genfromtxt(lines[1:], delimiter=",", dtype=float)
+    data = np.atleast_2d(data)
+    return {n: data[:, k] for k, n in enumerate(names)}
+
+
+def last_dump_frame(path):
+    """The last frame of a LAMMPS text dump as a dict of columns."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    starts = [k for k, l in enumerate(lines) if l.startswith("ITEM: TIMESTEP")]
+    k = starts[-1]
+    n = int(lines[k + 3])
+    cols = lines[k + 8].split()[2:]
+    rows = np.array([list(map(float, l.split())) for l in lines[k + 9:k + 9 + n]])
+    return {c: rows[:, j] for j, c in enumerate(cols)}
+
+
+def main(out):
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    par, res = summary["parameters"], summary["results"]
+    d = par["diameter_m"]
+    title = "theta = %g deg, H_i = %g d, %s, %s" % (par["theta_deg"], par["H_i_requested_d"], par["friction"],
+                                                    summary["protocol"]["state"])
+
+    # Fig. 1a: side view coloured by velocity
+    fr = last_dump_frame(os.path.join(out, "dump.lammpstrj"))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    mob = fr["mobile"] > 0
+    sc = ax.scatter(fr["x"][mob] / d, fr["z"][mob] / d, c=fr["vx"][mob], s=14, cmap="viridis")
+    ax.scatter(fr["x"][~mob] / d, fr["z"][~mob] / d, c="0.4", s=14, label="glued base")
+    fig.colorbar(sc, ax=ax, label="v_x (m/s)")
+    ax.set_xlabel("x / d")
+    ax.set_ylabel("z / d")
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "snapshot.png"), dpi=120)
+    plt.close(fig)
+
+    # Fig. S2: velocity with Bagnold fit, phi, I
+    p = read_csv(os.path.join(out, "profiles.csv"))
+    zb = p["z_over_d_from_base"]
+    H = res["H_d"]
+    fig, axs = plt.subplots(1, 3, figsize=(11, 4), sharey=True)
+    axs[0].plot(p["vx_m_per_s"], zb, "o", ms=3, label="measured")
+    bag = res["bagnold"]
+    if bag.get("ok"):
+        zz = np.linspace(0, H, 100)
+        A = bag["A_per_sqrt_m_s"]
+        Hm = H * d
+        v = bag["v0_m_per_s"] + A * (Hm ** 1.5 - (Hm - zz * d) ** 1.5)
+        axs[0].plot(v, zz, "-", label="Bagnold fit (rel. residual %.3f)" % bag["relative_residual"])
+    axs[0].set_xlabel("v_x (m/s)")
+    axs[0].set_ylabel("z / d (from the base)")
+    axs[0].legend(fontsize=8)
+    axs[1].plot(p["phi"], zb, "o-", ms=3)
+    axs[1].axvline(res["phi_bulk"], color="0.5", ls="--", lw=1)
+    axs[1].set_xlabel("phi")
+    axs[2].plot(p["I"], zb, "o-", ms=3)
+    axs[2].set_xlabel("I")
+    if np.isfinite(res["I_bulk"] or np.nan):
+        axs[2].set_xlim(0, 3 * res["I_bulk"])
+    for a in axs:
+        a.axhline(H, color="0.7", lw=1)
+        a.set_ylim(-1, H + 3)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "profiles.png"), dpi=120)
+    plt.close(fig)
+
+    # transient: mean velocity against time
+    t = read_csv(os.path.join(out, "timeseries.csv"))
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(t["t_s"], t["mean_vx_m_per_s"], "-")
+    steady = summary["protocol"]["steady_since_s"]
+    if steady is not None and steady > 0:
+        ax.axvline(steady, color="g", ls="--", label="steady from")
+    ax.axvline(summary["protocol"]["measure_start_s"], color="r", ls=":", label="measurement")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("<v_x> (m/s)")
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "timeseries.png"), dpi=120)
+    plt.close(fig)
+    print("plots in %s: snapshot.png profiles.png timeseries.png" % out)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])
