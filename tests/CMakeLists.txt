@@ -19,9 +19,19 @@ endfunction()
 file(GLOB_RECURSE test_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 list(FILTER test_sources EXCLUDE REGEX "^package_consumer/")
+if(NOT RHEODEM_BUILD_EXAMPLES)
+  list(FILTER test_sources EXCLUDE REGEX "^examples/")  # they run the example executables
+endif()
 foreach(src ${test_sources})
   rheodem_add_test(${src})
 endforeach()
+
+# The example tests run the real executables.
+if(RHEODEM_BUILD_EXAMPLES)
+  target_compile_definitions(examples_test_incline PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>")
+  add_dependencies(examples_test_incline incline)
+  set_tests_properties(examples/test_incline PROPERTIES TIMEOUT 900)
+endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.
 add_test(NAME package/find_package_consumer

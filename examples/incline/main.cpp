@@ -3,6 +3,7 @@
 // measured: depth profiles (phi, velocity, fluctuations, stress, mu, I), the layer thickness,
 // the Bagnold fit, a dump for OVITO/ParaView and plots. See docs/incline.md.
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -41,6 +42,7 @@ struct RunRecord {
   std::uint64_t steps = 0;
   double wall_time = 0, mobile_steps = 0;
   bool interrupted = false;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
 template <class Sim>
@@ -200,7 +202,7 @@ int run(const incline::Options& o, Sim& sim, RunRecord& rec, io::ProgressBar& ba
   for (std::size_t k = 0; k < prof.size(); ++k)
     if (prof.z[k] <= z_surface && std::isfinite(prof.vx[k])) v_surface = prof.vx[k];
   rec.mobile_steps = static_cast<double>(nm) * static_cast<double>(rec.steps);
-  rec.wall_time = bar.elapsed();
+  rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - rec.start).count();
   {
     std::ofstream js(out / "summary.json");
     io::JsonWriter w(js);

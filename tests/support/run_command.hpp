@@ -1,0 +1,61 @@
+#pragma once
+// Helpers for tests that run an example executable: run a command capturing its output and exit
+// code, read a file, and look up a number in a flat-ish JSON summary by its key path.
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <sys/wait.h>
+
+namespace rheodem_test {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+inline CommandResult run_command(const std::string& cmd) {
+  CommandResult r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) throw std::runtime_error("popen failed: " + cmd);
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot read " + path);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// The text after `"key": ` following the first occurrence of each key in `path` in turn
+// (e.g. {"results", "bagnold", "relative_residual"}); enough for our own summary files.
+inline std::string json_raw(const std::string& json, std::initializer_list<std::string> path) {
+  std::size_t at = 0;
+  for (const auto& key : path) {
+    at = json.find("\"" + key + "\":", at);
+    if (at == std::string::npos) throw std::runtime_error("json key not found: " + key);
+    at += key.size() + 3;
+  }
+  while (at < json.size() && json[at] == ' ') ++at;
+  std::size_t end = at;
+  if (json[at] == '"') {
+    end = json.find('"', at + 1);
+    return json.substr(at + 1, end - at - 1);
+  }
+  while (end < json.size() && json[end] != ',' && json[end] != '\n' && json[end] != '}') ++end;
+  return json.substr(at, end - at);
+}
+inline double json_number(const std::string& json, std::initializer_list<std::string> path) {
+  return std::stod(json_raw(json, path));
+}
+
+}  // namespace rheodem_test
