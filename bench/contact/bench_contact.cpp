@@ -1,0 +1,72 @@
+// ns per contact of each normal law and friction model, on a fixed set of overlapping
+// geometries (a dense-flow mix of overlaps, relative velocities and spins).
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "rheodem/rheodem.hpp"
+
+using namespace rheodem;
+using namespace rheodem::contact;
+
+namespace {
+std::vector<ContactGeometry> geometries(std::size_t n) {
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<ContactGeometry> gs(n);
+  for (auto& g : gs) {
+    g.n = Vec3(u(rng), u(rng), u(rng)).normalized();
+    g.overlap = 1e-6 * (1 + u(rng));
+    g.r_eff = 0.25e-3;
+    g.m_eff = 6.5e-7;
+    g.m_i = g.m_j = 1.3e-6;
+    g.r_i = g.r_j = 0.5e-3;
+    g.c_i = g.c_j = 0.5e-3 - 0.5 * g.overlap;
+    g.v_n = 0.01 * u(rng);
+    g.v_tr = Vec3(u(rng), u(rng), u(rng)) * 0.01;
+    g.v_tr -= g.v_tr.dot(g.n) * g.n;
+    g.omega_rel = Vec3(u(rng), u(rng), u(rng)) * 10;
+    g.dt = 7e-6;
+    g.update_history = true;
+    g.is_wall = false;
+  }
+  return gs;
+}
+
+template <class Law, class Friction>
+void BM_contact(benchmark::State& state) {
+  const Material m{1e6, 0.3, 2500};
+  const PairProps pp{0.5, 0.5, 0.01, 0.3};
+  Law law;
+  Friction fr;
+  const auto lp = law.mix(m, m, pp);
+  const auto fp = fr.mix(m, m, pp);
+  const auto gs = geometries(4096);
+  std::vector<real> hist(gs.size() * std::max<std::size_t>(1, Friction::history_size), 0.0);
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < gs.size(); ++k) {
+      const NormalForce nf = law.normal(lp, gs[k]);
+      PairForce pf;
+      fr.apply(fp, gs[k], nf, std::span<real>(hist.data() + k * Friction::history_size, Friction::history_size), pf);
+      benchmark::DoNotOptimize(pf);
+      benchmark::DoNotOptimize(nf.fn);
+    }
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * gs.size()));
+  state.counters["ns_per_contact"] =
+      benchmark::Counter(static_cast<double>(gs.size()), benchmark::Counter::kIsIterationInvariantRate |
+                                                             benchmark::Counter::kInvert);
+}
+using Sliding = friction::SlidingHistory;
+using SlideCdt = friction::Stack<friction::SlidingHistory, friction::RollingCdt>;
+using SlideEpsd = friction::Stack<friction::SlidingHistory, friction::RollingEpsd>;
+}  // namespace
+
+BENCHMARK_TEMPLATE(BM_contact, Hertz, friction::None);
+BENCHMARK_TEMPLATE(BM_contact, Hertz, Sliding);
+BENCHMARK_TEMPLATE(BM_contact, Hertz, SlideCdt);
+BENCHMARK_TEMPLATE(BM_contact, Hertz, SlideEpsd);
+BENCHMARK_TEMPLATE(BM_contact, Hooke, friction::None);
+BENCHMARK_TEMPLATE(BM_contact, Hooke, SlideCdt);
+BENCHMARK_MAIN();
