@@ -77,6 +77,14 @@ class ParticleStore {
     apply(id, perm); apply(type, perm); apply(image, perm);
   }
 
+  // A store of n grains (the first n_mobile mobile) whose values are to be overwritten, e.g. by
+  // Simulator::read_state when restarting from a checkpoint.
+  static ParticleStore placeholder(std::size_t n, std::size_t n_mobile) {
+    ParticleStore s;
+    for (std::size_t k = 0; k < n; ++k) s.add({.frozen = k >= n_mobile});
+    return s;
+  }
+
   real max_radius() const {
     real r = 0;
     for (real ri : radius) r = std::max(r, ri);

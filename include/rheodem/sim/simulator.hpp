@@ -15,7 +15,9 @@
 #include "rheodem/contact/concepts.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/material.hpp"
+#include "rheodem/contact/friction/stack.hpp"
 #include "rheodem/integrate/velocity_verlet.hpp"
+#include "rheodem/io/checkpoint.hpp"
 #include "rheodem/neighbor/cell_grid.hpp"
 #include "rheodem/neighbor/verlet_list.hpp"
 #include "rheodem/particles/particle_store.hpp"
@@ -40,6 +42,16 @@ struct ContactRecord {
   std::uint32_t i, j;   // store indices; j == UINT32_MAX for a wall contact
   Vec3 branch;          // x_i - x_j (minimum image), m
   Vec3 force;           // total contact force on i, N
+};
+
+// A readable name of a friction composition, e.g. "history+cdt" (checkpoints record it).
+template <class F>
+struct FrictionName {
+  static std::string get() { return std::string(F::keyword); }
+};
+template <class A, class B>
+struct FrictionName<contact::friction::Stack<A, B>> {
+  static std::string get() { return FrictionName<A>::get() + "+" + FrictionName<B>::get(); }
 };
 
 template <contact::ContactLaw Law, contact::FrictionModel Friction, boundary::Boundary Bnd,
@@ -137,6 +149,83 @@ class Simulator {
   // Contacts of the last force computation (filled only when record_contacts(true)).
   void record_contacts(bool on) { record_ = on; }
   const std::vector<ContactRecord>& contacts() const { return contacts_; }
+
+  // --- checkpoints -----------------------------------------------------------------------
+  // The composition, recorded in checkpoints so a file is never loaded into another physics.
+  static std::string kind() {
+    return "rheodem-simulator/" + std::string(Law::keyword) + "/" + FrictionName<Friction>::get() + "/h" +
+           std::to_string(H);
+  }
+  // Everything needed to continue bit-identically: grains in their current storage order, the
+  // neighbour list with its histories and reference positions, wall histories, time, counters
+  // and gravity. Materials and options are not stored: the restarting program passes the same
+  // ones (a restart with other parameters is the caller's choice, e.g. a new angle).
+  void write_state(io::ByteWriter& w) const {
+    w.put<std::uint64_t>(s_.size());
+    w.put<std::uint64_t>(s_.n_mobile());
+    w.put_vector(s_.x); w.put_vector(s_.v); w.put_vector(s_.omega); w.put_vector(s_.force); w.put_vector(s_.torque);
+    w.put_vector(s_.radius); w.put_vector(s_.mass); w.put_vector(s_.inv_mass); w.put_vector(s_.inv_inertia);
+    w.put_vector(s_.id); w.put_vector(s_.type); w.put_vector(s_.image);
+    w.put_vector(list_.offset); w.put_vector(list_.partner); w.put_vector(list_.hist);
+    w.put_vector(x_ref_); w.put_vector(wall_hist_); w.put_vector(index_of_id_);
+    w.put(time_); w.put(steps_); w.put(rebuilds_);
+    w.put<std::uint8_t>(set_up_); w.put<std::uint8_t>(force_rebuild_);
+    w.put(boundary_.gravity());
+  }
+  void read_state(io::ByteReader& r) {
+    const auto n = r.get<std::uint64_t>();
+    const auto nm = r.get<std::uint64_t>();
+    if (n != s_.size() || nm != s_.n_mobile())
+      throw io::CheckpointError("checkpoint holds " + std::to_string(n) + " grains (" + std::to_string(nm) +
+                                " mobile), this simulator " + std::to_string(s_.size()) + " (" +
+                                std::to_string(s_.n_mobile()) + ")");
+    ParticleStore& p = s_;
+    auto same = [&](auto v, std::size_t want, const char* what) {
+      if (v.size() != want) throw io::CheckpointError(std::string("checkpoint field ") + what + " has the wrong size");
+      return v;
+    };
+    p.x = same(r.get_vector<Vec3>(n), n, "x"); p.v = same(r.get_vector<Vec3>(n), n, "v");
+    p.omega = same(r.get_vector<Vec3>(n), n, "omega"); p.force = same(r.get_vector<Vec3>(n), n, "force");
+    p.torque = same(r.get_vector<Vec3>(n), n, "torque"); p.radius = same(r.get_vector<real>(n), n, "radius");
+    p.mass = same(r.get_vector<real>(n), n, "mass"); p.inv_mass = same(r.get_vector<real>(n), n, "inv_mass");
+    p.inv_inertia = same(r.get_vector<real>(n), n, "inv_inertia");
+    p.id = same(r.get_vector<std::uint32_t>(n), n, "id"); p.type = same(r.get_vector<std::uint32_t>(n), n, "type");
+    p.image = same(r.get_vector<Vec3i>(n), n, "image");
+    list_.offset = same(r.get_vector<std::uint32_t>(n + 1), n + 1, "neighbour offsets");
+    list_.partner = r.get_vector<std::uint32_t>();
+    list_.hist = same(r.get_vector<real>(), list_.partner.size() * H, "contact history");
+    x_ref_ = same(r.get_vector<Vec3>(n), n, "reference positions");
+    wall_hist_ = r.get_vector<real>();
+    index_of_id_ = r.get_vector<std::uint32_t>();
+    time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
+    set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
+    boundary_.set_gravity(r.get<Vec3>());
+    // Validate the indices so a corrupted file cannot cause out-of-bounds access later.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (p.type[i] >= materials_.ntypes()) throw io::CheckpointError("checkpoint: grain type out of range");
+      if (list_.offset[i] > list_.offset[i + 1]) throw io::CheckpointError("checkpoint: neighbour offsets not monotonic");
+    }
+    if (list_.offset[0] != 0 || list_.offset[n] != list_.partner.size())
+      throw io::CheckpointError("checkpoint: neighbour offsets inconsistent with the partner list");
+    for (auto j : list_.partner)
+      if (j >= n) throw io::CheckpointError("checkpoint: neighbour index out of range");
+    for (auto id : p.id)
+      if (id >= index_of_id_.size() || index_of_id_[id] >= n) throw io::CheckpointError("checkpoint: id table inconsistent");
+    if constexpr (boundary::HasWalls<Bnd>)
+      if (!wall_hist_.empty() && wall_hist_.size() != nm * boundary_.walls().size() * H)
+        throw io::CheckpointError("checkpoint: wall history has the wrong size");
+  }
+  void save_checkpoint(const std::filesystem::path& path) const {
+    io::ByteWriter w;
+    write_state(w);
+    io::write_file_atomic(path, io::frame_checkpoint(kind(), w.bytes()));
+  }
+  void load_checkpoint(const std::filesystem::path& path) {
+    const auto payload = io::unframe_checkpoint(io::read_file_bytes(path), kind(), path.string());
+    io::ByteReader r(payload.data(), payload.size(), path.string());
+    read_state(r);
+    r.expect_end();
+  }
 
   real kinetic_energy() const {
     real e = 0;

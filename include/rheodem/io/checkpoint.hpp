@@ -1,0 +1,185 @@
+#pragma once
+// Checkpoint files: the whole state of a run, written atomically (temporary file, fsync, rename)
+// so a crash or kill during the write never destroys the previous checkpoint.
+//
+// Layout (little-endian, as the machine writes it):
+//   magic "RHEODEMCKPT\0" (12 bytes) | format version u32 | kind string (what wrote it, e.g. the
+//   simulator composition) | payload length u64 | payload | FNV-1a 64 checksum of the payload u64
+// The reader checks every field and throws CheckpointError naming the problem (not a checkpoint,
+// wrong version, other composition, truncated, checksum mismatch, trailing bytes); it never reads
+// past the buffer, and every length read is bounded by the bytes that remain.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "rheodem/core/vec.hpp"
+
+namespace rheodem::io {
+
+// Types stored as raw bytes: trivially copyable ones and Eigen's fixed-size arithmetic matrices
+// (plain arrays of scalars, though Eigen declares its own copy constructor).
+template <class T>
+struct RawBytes : std::bool_constant<std::is_trivially_copyable_v<T>> {};
+template <class S, int R, int C, int O, int MR, int MC>
+struct RawBytes<Eigen::Matrix<S, R, C, O, MR, MC>> : std::bool_constant<std::is_arithmetic_v<S> && (R > 0) && (C > 0)> {};
+template <class T>
+concept Raw = RawBytes<T>::value;
+
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr char checkpoint_magic[12] = {'R', 'H', 'E', 'O', 'D', 'E', 'M', 'C', 'K', 'P', 'T', '\0'};
+inline constexpr std::uint32_t checkpoint_version = 1;
+
+inline std::uint64_t fnv1a64(const std::uint8_t* p, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (std::size_t k = 0; k < n; ++k) {
+    h ^= p[k];
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+// Appends trivially copyable values and vectors of them to a byte buffer.
+class ByteWriter {
+ public:
+  template <Raw T>
+  void put(const T& v) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));
+  }
+  template <Raw T>
+  void put_vector(const std::vector<T>& v) {
+    put<std::uint64_t>(v.size());
+    const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
+    bytes_.insert(bytes_.end(), p, p + v.size() * sizeof(T));
+  }
+  void put_string(const std::string& s) {
+    put<std::uint64_t>(s.size());
+    bytes_.insert(bytes_.end(), s.begin(), s.end());
+  }
+  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+// Reads what ByteWriter wrote; every read is bounds-checked.
+class ByteReader {
+ public:
+  ByteReader(const std::uint8_t* data, std::size_t size, std::string what = "checkpoint")
+      : p_(data), n_(size), what_(std::move(what)) {}
+  template <Raw T>
+  T get() {
+    need(sizeof(T));
+    T v{};
+    std::memcpy(static_cast<void*>(&v), p_ + at_, sizeof(T));
+    at_ += sizeof(T);
+    return v;
+  }
+  template <Raw T>
+  std::vector<T> get_vector(std::size_t max_elements = SIZE_MAX) {
+    const auto n = get<std::uint64_t>();
+    if (n > max_elements || n > remaining() / sizeof(T))
+      throw CheckpointError(what_ + ": corrupted (a field claims " + std::to_string(n) + " elements, more than the file holds)");
+    std::vector<T> v(n);
+    std::memcpy(static_cast<void*>(v.data()), p_ + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return v;
+  }
+  std::string get_string() {
+    const auto n = get<std::uint64_t>();
+    if (n > remaining()) throw CheckpointError(what_ + ": corrupted (string longer than the file)");
+    std::string s(reinterpret_cast<const char*>(p_ + at_), n);
+    at_ += n;
+    return s;
+  }
+  std::size_t remaining() const { return n_ - at_; }
+  void expect_end() const {
+    if (at_ != n_) throw CheckpointError(what_ + ": corrupted (" + std::to_string(n_ - at_) + " unexpected trailing bytes)");
+  }
+
+ private:
+  void need(std::size_t k) const {
+    if (k > n_ - at_) throw CheckpointError(what_ + ": truncated (needs " + std::to_string(k) + " more bytes)");
+  }
+  const std::uint8_t* p_;
+  std::size_t n_, at_ = 0;
+  std::string what_;
+};
+
+// Wraps a payload in the header and checksum.
+inline std::vector<std::uint8_t> frame_checkpoint(const std::string& kind, const std::vector<std::uint8_t>& payload) {
+  ByteWriter w;
+  for (char c : checkpoint_magic) w.put(c);
+  w.put(checkpoint_version);
+  w.put_string(kind);
+  w.put_vector(payload);
+  w.put(fnv1a64(payload.data(), payload.size()));
+  return w.bytes();
+}
+
+// Checks the header and checksum of a framed checkpoint; returns the payload.
+inline std::vector<std::uint8_t> unframe_checkpoint(const std::vector<std::uint8_t>& file, const std::string& kind,
+                                                    const std::string& name = "checkpoint") {
+  if (file.size() < sizeof(checkpoint_magic) || std::memcmp(file.data(), checkpoint_magic, sizeof(checkpoint_magic)) != 0)
+    throw CheckpointError(name + ": not a rheodem checkpoint (bad magic)");
+  ByteReader r(file.data() + sizeof(checkpoint_magic), file.size() - sizeof(checkpoint_magic), name);
+  const auto version = r.get<std::uint32_t>();
+  if (version != checkpoint_version)
+    throw CheckpointError(name + ": format version " + std::to_string(version) + ", this build reads version " +
+                          std::to_string(checkpoint_version));
+  const std::string got_kind = r.get_string();
+  if (got_kind != kind)
+    throw CheckpointError(name + ": written by '" + got_kind + "', expected '" + kind + "' (another composition or program)");
+  std::vector<std::uint8_t> payload = r.get_vector<std::uint8_t>();
+  const auto sum = r.get<std::uint64_t>();
+  r.expect_end();
+  if (sum != fnv1a64(payload.data(), payload.size())) throw CheckpointError(name + ": checksum mismatch (corrupted)");
+  return payload;
+}
+
+// Atomic write: path.tmp, fsync, rename over path, fsync the directory.
+inline void write_file_atomic(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw CheckpointError("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t k = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (k < 0) {
+      if (errno == EINTR) continue;
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      throw CheckpointError("write failed for " + tmp.string() + ": " + err);
+    }
+    done += static_cast<std::size_t>(k);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw CheckpointError("fsync/close failed for " + tmp.string());
+  std::filesystem::rename(tmp, path);
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+inline std::vector<std::uint8_t> read_file_bytes(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw CheckpointError("cannot open checkpoint " + path.string());
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f), {});
+}
+
+}  // namespace rheodem::io

@@ -1,0 +1,159 @@
+// Checkpoints: a run of 2N steps and a run of N steps + checkpoint + restart + N steps give
+// bit-identical states; bad files (truncated, corrupted, wrong version, foreign) are refused with a
+// clear error and never crash.
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "rheodem/rheodem.hpp"
+
+using namespace rheodem;
+namespace fs = std::filesystem;
+
+namespace {
+using Frictional = presets::FrictionalHertz;
+
+std::string workdir() {
+  const char* w = std::getenv("RHEODEM_TEST_WORKDIR");
+  const std::string d = std::string(w ? w : "/tmp/rheodem_test_work") + "/checkpoint";
+  fs::create_directories(d);
+  return d;
+}
+
+// A small flowing system: grains falling on a glued layer under tilted gravity, so contacts,
+// histories, rebuilds and re-sorts all happen.
+ParticleStore grains() {
+  ParticleStore s;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) s.add({.x = Vec3((a + 0.5) * 1e-3, (b + 0.5) * 1e-3, 0.5e-3), .frozen = true});
+  for (int k = 0; k < 120; ++k)
+    s.add({.x = Vec3(u(rng) * 6e-3, u(rng) * 6e-3, 1.2e-3 + k * 0.05e-3), .v = Vec3(0.1, 0, -0.2),
+           .radius = 0.45e-3 + 0.1e-3 * u(rng)});
+  return s;
+}
+boundary::PeriodicXY tilted() {
+  boundary::PeriodicXY b(Vec3::Zero(), Vec3(6e-3, 6e-3, 0));
+  b.set_incline(9.81, 0.5);
+  return b;
+}
+const MaterialTable mats(Material{1e6, 0.3, 2500}, PairProps{0.5, 0.5, 0.01, 0});
+const SimulatorOptions opts{.dt = 5e-6, .skin = 0.1e-3};
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+std::string error_of(auto&& f) {
+  try {
+    f();
+  } catch (const io::CheckpointError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST_CASE("restart from a checkpoint continues bit-identically") {
+  const std::string path = workdir() + "/run.ckpt";
+  Frictional straight(grains(), mats, tilted(), opts);
+  straight.run(4000);
+
+  Frictional first(grains(), mats, tilted(), opts);
+  first.run(2000);
+  first.save_checkpoint(path);
+  Frictional second(ParticleStore::placeholder(first.particles().size(), first.particles().n_mobile()), mats,
+                    boundary::PeriodicXY(Vec3::Zero(), Vec3(6e-3, 6e-3, 0)), opts);
+  second.load_checkpoint(path);
+  CHECK(second.time() == first.time());
+  second.run(2000);
+
+  CHECK(straight.rebuild_count() > 20);  // the interval saw rebuilds (and re-sorts) after the restart
+  const auto& a = straight.particles();
+  const auto& b = second.particles();
+  CHECK(same_bits(a.x, b.x));
+  CHECK(same_bits(a.v, b.v));
+  CHECK(same_bits(a.omega, b.omega));
+  CHECK(same_bits(a.force, b.force));
+  CHECK(same_bits(a.torque, b.torque));
+  CHECK(same_bits(a.id, b.id));
+  CHECK(same_bits(straight.neighbor_list().hist, second.neighbor_list().hist));
+  CHECK(straight.time() == second.time());
+  CHECK(straight.step_count() == second.step_count());
+}
+
+TEST_CASE("bad checkpoint files give a clear error") {
+  const std::string dir = workdir();
+  Frictional sim(grains(), mats, tilted(), opts);
+  sim.run(500);
+  sim.save_checkpoint(dir + "/good.ckpt");
+  const auto good = io::read_file_bytes(dir + "/good.ckpt");
+  auto load = [&](const std::vector<std::uint8_t>& bytes) {
+    io::write_file_atomic(dir + "/bad.ckpt", bytes);
+    Frictional target(grains(), mats, tilted(), opts);
+    target.load_checkpoint(dir + "/bad.ckpt");
+  };
+  CHECK(error_of([&] { load(good); }) == "no error");
+  // truncated anywhere: header, payload, checksum
+  for (std::size_t cut : {std::size_t{0}, std::size_t{5}, std::size_t{20}, good.size() / 2, good.size() - 1}) {
+    CAPTURE(cut);
+    const std::string e = error_of([&] { load(std::vector<std::uint8_t>(good.begin(), good.begin() + cut)); });
+    CHECK(e != "no error");
+  }
+  // a flipped byte in the payload
+  auto corrupted = good;
+  corrupted[good.size() / 2] ^= 0x40;
+  CHECK(error_of([&] { load(corrupted); }).find("checksum") != std::string::npos);
+  // not a checkpoint at all
+  CHECK(error_of([&] { load(std::vector<std::uint8_t>(100, 'x')); }).find("not a rheodem checkpoint") != std::string::npos);
+  // another format version
+  auto version = good;
+  version[12] = 99;
+  CHECK(error_of([&] { load(version); }).find("format version 99") != std::string::npos);
+  // another composition: a frictional checkpoint into a frictionless simulator
+  const std::string foreign = error_of([&] {
+    presets::FrictionlessHertz other(grains(), mats, tilted(), opts);
+    other.load_checkpoint(dir + "/good.ckpt");
+  });
+  CHECK(foreign.find("history+cdt") != std::string::npos);
+  // another system size
+  const std::string size = error_of([&] {
+    Frictional other(ParticleStore::placeholder(10, 5), mats, tilted(), opts);
+    other.load_checkpoint(dir + "/good.ckpt");
+  });
+  CHECK(size.find("grains") != std::string::npos);
+  // a missing file
+  CHECK(error_of([&] {
+          Frictional other(grains(), mats, tilted(), opts);
+          other.load_checkpoint(dir + "/does_not_exist.ckpt");
+        }).find("cannot open") != std::string::npos);
+}
+
+TEST_CASE("random corruption never crashes the reader") {
+  const std::string dir = workdir();
+  Frictional sim(grains(), mats, tilted(), opts);
+  sim.run(200);
+  sim.save_checkpoint(dir + "/good2.ckpt");
+  const auto good = io::read_file_bytes(dir + "/good2.ckpt");
+  std::mt19937_64 rng(9);
+  int refused = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    auto bytes = good;
+    const int flips = 1 + trial % 4;
+    for (int f = 0; f < flips; ++f) bytes[rng() % bytes.size()] ^= static_cast<std::uint8_t>(1 + rng() % 255);
+    if (trial % 3 == 0) bytes.resize(rng() % bytes.size());
+    try {
+      const auto payload = io::unframe_checkpoint(bytes, Frictional::kind());
+      Frictional target(grains(), mats, tilted(), opts);
+      io::ByteReader r(payload.data(), payload.size());
+      target.read_state(r);
+    } catch (const io::CheckpointError&) {
+      ++refused;
+    }
+  }
+  CHECK(refused == 200);  // every corruption is caught (checksum or structure)
+}
