@@ -22,6 +22,10 @@
 #include "rheodem/neighbor/verlet_list.hpp"
 #include "rheodem/particles/particle_store.hpp"
 
+#ifdef RHEODEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 namespace rheodem {
 
 // How a frozen grain counts in the effective mass m* of a contact with a mobile grain.
@@ -35,6 +39,7 @@ struct SimulatorOptions {
   real skin = 0.1e-3;                          // neighbour skin, m
   FrozenMass frozen_mass = FrozenMass::mobile_mass;
   bool sort_on_rebuild = true;                 // re-sort grains in cell order at each rebuild
+  int threads = 1;                             // pair-loop threads (OpenMP); 0 = OpenMP's default
 };
 
 // One contact, as the pair loop saw it in the last force computation (for analysis: stress etc.).
@@ -73,6 +78,7 @@ class Simulator {
         friction_(friction),
         integrator_(integrator) {
     require_positive("dt", opt_.dt, "s");
+    require_range("threads", opt_.threads, 0, 1024);
     require_range("skin", opt_.skin, 0.0, INFINITY, true, true, "m");
     for (std::size_t i = 0; i < s_.size(); ++i)
       if (s_.type[i] >= materials_.ntypes())
@@ -306,15 +312,80 @@ class Simulator {
     return g;
   }
 
+  // Number of threads of the pair loop (1 without OpenMP).
+  int thread_count() const {
+#ifdef RHEODEM_HAVE_OPENMP
+    return opt_.threads > 0 ? opt_.threads : omp_get_max_threads();
+#else
+    return 1;
+#endif
+  }
+
+  // Pair forces with one thread writing straight into the store, or with T threads each writing
+  // into its own force/torque buffer (owners split into T ranges of equal pair counts), reduced
+  // in thread order: race-free, and bit-identical for a given thread count.
   void compute_forces(bool update_history) {
-    const std::size_t n = s_.size(), nm = s_.n_mobile(), nt = materials_.ntypes();
-    for (std::size_t i = 0; i < n; ++i) {
-      s_.force[i].setZero();
-      s_.torque[i].setZero();
-    }
+    const std::size_t n = s_.size(), nm = s_.n_mobile();
+    const int nthreads = thread_count();
     if (record_) contacts_.clear();
+    if (nthreads <= 1) {
+      for (std::size_t i = 0; i < n; ++i) {
+        s_.force[i].setZero();
+        s_.torque[i].setZero();
+      }
+      pair_forces(0, nm, update_history, s_.force.data(), s_.torque.data(), record_ ? &contacts_ : nullptr);
+    } else {
+#ifdef RHEODEM_HAVE_OPENMP
+      const auto T = static_cast<std::size_t>(nthreads);
+      thread_force_.resize(T);
+      thread_torque_.resize(T);
+      thread_contacts_.resize(T);
+      // owner ranges with about equal numbers of listed pairs
+      bounds_.assign(T + 1, nm);
+      bounds_[0] = 0;
+      const std::size_t pairs = list_.offset[nm];
+      for (std::size_t t = 1; t < T; ++t) {
+        const auto target = static_cast<std::uint32_t>(pairs * t / T);
+        bounds_[t] = static_cast<std::size_t>(
+            std::lower_bound(list_.offset.begin(), list_.offset.begin() + static_cast<std::ptrdiff_t>(nm), target) -
+            list_.offset.begin());
+      }
+#pragma omp parallel num_threads(nthreads)
+      {
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        auto& f = thread_force_[t];
+        auto& tq = thread_torque_[t];
+        f.assign(n, Vec3::Zero());
+        tq.assign(n, Vec3::Zero());
+        thread_contacts_[t].clear();
+        pair_forces(bounds_[t], bounds_[t + 1], update_history, f.data(), tq.data(),
+                    record_ ? &thread_contacts_[t] : nullptr);
+#pragma omp barrier
+#pragma omp for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+          Vec3 fi = thread_force_[0][i], ti = thread_torque_[0][i];
+          for (std::size_t u = 1; u < T; ++u) {
+            fi += thread_force_[u][i];
+            ti += thread_torque_[u][i];
+          }
+          s_.force[i] = fi;
+          s_.torque[i] = ti;
+        }
+      }
+      if (record_)
+        for (const auto& c : thread_contacts_) contacts_.insert(contacts_.end(), c.begin(), c.end());
+#endif
+    }
+    if constexpr (boundary::HasWalls<Bnd>) compute_wall_forces(update_history);
+    boundary_.add_body_forces(s_, time_);
+  }
+
+  // Forces of the pairs owned by grains [i0, i1), accumulated into f and tq.
+  void pair_forces(std::size_t i0, std::size_t i1, bool update_history, Vec3* f_out, Vec3* tq_out,
+                   std::vector<ContactRecord>* record) {
+    const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
-    for (std::size_t i = 0; i < nm; ++i) {
+    for (std::size_t i = i0; i < i1; ++i) {
       const Vec3 xi = s_.x[i], vi = s_.v[i], wi = s_.omega[i];
       const real ri = s_.radius[i], mi = s_.mass[i];
       const std::size_t ti = s_.type[i] * nt;
@@ -351,15 +422,13 @@ class Simulator {
         contact::PairForce pf;
         friction_.apply(fric_params_[tp], g, nf, std::span<real>(list_.hist.data() + std::size_t{k} * H, H), pf);
         const Vec3 f = nf.fn * g.n + pf.force;
-        s_.force[i] += f;
-        s_.force[j] -= f;
-        s_.torque[i] += pf.torque_i;
-        s_.torque[j] += pf.torque_j;
-        if (record_) contacts_.push_back({static_cast<std::uint32_t>(i), j, d, f});
+        f_out[i] += f;
+        f_out[j] -= f;
+        tq_out[i] += pf.torque_i;
+        tq_out[j] += pf.torque_j;
+        if (record) record->push_back({static_cast<std::uint32_t>(i), j, d, f});
       }
     }
-    if constexpr (boundary::HasWalls<Bnd>) compute_wall_forces(update_history);
-    boundary_.add_body_forces(s_, time_);
   }
 
   void compute_wall_forces(bool update_history) {
@@ -420,6 +489,9 @@ class Simulator {
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
   std::vector<real> wall_hist_, wall_scratch_;
   std::vector<ContactRecord> contacts_;
+  std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread accumulators
+  std::vector<std::vector<ContactRecord>> thread_contacts_;
+  std::vector<std::size_t> bounds_;
   real time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0;
   bool set_up_ = false, force_rebuild_ = false, record_ = false;
