@@ -28,6 +28,22 @@
 
 namespace rheodem {
 
+// A run that cannot continue: a NaN, an overlap far beyond the small-overlap regime of the
+// contact laws, a grain through a wall. The message says which grain, when, and what to change.
+class SimulationFault : public std::runtime_error {
+ public:
+  SimulationFault(const std::string& what, std::uint64_t step, real time, std::uint32_t grain_id)
+      : std::runtime_error(what), step_(step), time_(time), grain_id_(grain_id) {}
+  std::uint64_t step() const { return step_; }
+  real time() const { return time_; }
+  std::uint32_t grain_id() const { return grain_id_; }
+
+ private:
+  std::uint64_t step_;
+  real time_;
+  std::uint32_t grain_id_;
+};
+
 // How a frozen grain counts in the effective mass m* of a contact with a mobile grain.
 enum class FrozenMass {
   mobile_mass,  // m* = m of the mobile grain: LIGGGHTS with the base in a `fix freeze` group
@@ -40,6 +56,8 @@ struct SimulatorOptions {
   FrozenMass frozen_mass = FrozenMass::mobile_mass;
   bool sort_on_rebuild = true;                 // re-sort grains in cell order at each rebuild
   int threads = 1;                             // pair-loop threads (OpenMP); 0 = OpenMP's default
+  real max_overlap_fraction = 0.3;             // fault when an overlap exceeds this fraction of the smaller radius
+                                               // (E = 1 MPa grains meeting at 1 m/s reach 0.17)
 };
 
 // One contact, as the pair loop saw it in the last force computation (for analysis: stress etc.).
@@ -79,6 +97,7 @@ class Simulator {
         integrator_(integrator) {
     require_positive("dt", opt_.dt, "s");
     require_range("threads", opt_.threads, 0, 1024);
+    require_range("max_overlap_fraction", opt_.max_overlap_fraction, 0.0, 1.0, true, false);
     require_range("skin", opt_.skin, 0.0, INFINITY, true, true, "m");
     for (std::size_t i = 0; i < s_.size(); ++i)
       if (s_.type[i] >= materials_.ntypes())
@@ -249,12 +268,36 @@ class Simulator {
   bool needs_rebuild() const {
     if (force_rebuild_) return true;
     const real lim2 = 0.25 * opt_.skin * opt_.skin;
+    bool rebuild = false;
     for (std::size_t i = 0; i < s_.n_mobile(); ++i) {
       Vec3 d = s_.x[i] - x_ref_[i];
       boundary_.min_image(d);
-      if (d.squaredNorm() > lim2) return true;
+      const real d2 = d.squaredNorm();
+      rebuild |= d2 > lim2;
+      if (!std::isfinite(d2)) fault_nan(i);
     }
-    return false;
+    return rebuild;
+  }
+
+  [[noreturn]] void fault_nan(std::size_t i) const {
+    throw SimulationFault("grain " + std::to_string(s_.id[i]) + " has a non-finite position at step " +
+                              std::to_string(steps_) + " (t = " + detail::format_real(time_) +
+                              " s): the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) +
+                              " s) or check the input velocities and forces",
+                          steps_, time_, s_.id[i]);
+  }
+  // Called after the forces: an overlap beyond max_overlap_fraction of the smaller radius means
+  // the contact law is far outside its regime, almost always a too large time step.
+  void check_overlaps() const {
+    if (worst_.ratio <= opt_.max_overlap_fraction) return;
+    throw SimulationFault("overlap of grains " + std::to_string(s_.id[worst_.i]) + " and " +
+                              (worst_.j == UINT32_MAX ? std::string("a wall") : std::to_string(s_.id[worst_.j])) +
+                              " reached " + detail::format_real(100 * worst_.ratio) + " % of the smaller radius at step " +
+                              std::to_string(steps_) + " (t = " + detail::format_real(time_) +
+                              " s), above the limit of " + detail::format_real(100 * opt_.max_overlap_fraction) +
+                              " %: reduce dt (now " + detail::format_real(opt_.dt) +
+                              " s), or raise the stiffness, or lower the impact speeds",
+                          steps_, time_, s_.id[worst_.i]);
   }
 
   void rebuild() {
@@ -328,18 +371,20 @@ class Simulator {
     const std::size_t n = s_.size(), nm = s_.n_mobile();
     const int nthreads = thread_count();
     if (record_) contacts_.clear();
+    worst_ = {};
     if (nthreads <= 1) {
       for (std::size_t i = 0; i < n; ++i) {
         s_.force[i].setZero();
         s_.torque[i].setZero();
       }
-      pair_forces(0, nm, update_history, s_.force.data(), s_.torque.data(), record_ ? &contacts_ : nullptr);
+      worst_ = pair_forces(0, nm, update_history, s_.force.data(), s_.torque.data(), record_ ? &contacts_ : nullptr);
     } else {
 #ifdef RHEODEM_HAVE_OPENMP
       const auto T = static_cast<std::size_t>(nthreads);
       thread_force_.resize(T);
       thread_torque_.resize(T);
       thread_contacts_.resize(T);
+      thread_worst_.assign(T, {});
       // owner ranges with about equal numbers of listed pairs
       bounds_.assign(T + 1, nm);
       bounds_[0] = 0;
@@ -358,8 +403,8 @@ class Simulator {
         f.assign(n, Vec3::Zero());
         tq.assign(n, Vec3::Zero());
         thread_contacts_[t].clear();
-        pair_forces(bounds_[t], bounds_[t + 1], update_history, f.data(), tq.data(),
-                    record_ ? &thread_contacts_[t] : nullptr);
+        thread_worst_[t] = pair_forces(bounds_[t], bounds_[t + 1], update_history, f.data(), tq.data(),
+                                       record_ ? &thread_contacts_[t] : nullptr);
 #pragma omp barrier
 #pragma omp for schedule(static)
         for (std::size_t i = 0; i < n; ++i) {
@@ -374,17 +419,27 @@ class Simulator {
       }
       if (record_)
         for (const auto& c : thread_contacts_) contacts_.insert(contacts_.end(), c.begin(), c.end());
+      for (const auto& w : thread_worst_)
+        if (w.ratio > worst_.ratio) worst_ = w;
 #endif
     }
     if constexpr (boundary::HasWalls<Bnd>) compute_wall_forces(update_history);
     boundary_.add_body_forces(s_, time_);
+    check_overlaps();
   }
 
-  // Forces of the pairs owned by grains [i0, i1), accumulated into f and tq.
-  void pair_forces(std::size_t i0, std::size_t i1, bool update_history, Vec3* f_out, Vec3* tq_out,
+  struct WorstOverlap {
+    real ratio = 0;  // overlap / smaller radius
+    std::uint32_t i = 0, j = 0;
+  };
+
+  // Forces of the pairs owned by grains [i0, i1), accumulated into f and tq; returns the largest
+  // relative overlap seen.
+  WorstOverlap pair_forces(std::size_t i0, std::size_t i1, bool update_history, Vec3* f_out, Vec3* tq_out,
                    std::vector<ContactRecord>* record) {
     const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
+    WorstOverlap worst;
     for (std::size_t i = i0; i < i1; ++i) {
       const Vec3 xi = s_.x[i], vi = s_.v[i], wi = s_.omega[i];
       const real ri = s_.radius[i], mi = s_.mass[i];
@@ -412,6 +467,8 @@ class Simulator {
         g.c_i = ri - 0.5 * g.overlap;
         g.c_j = rj - 0.5 * g.overlap;
         g.is_wall = false;
+        const real ratio = g.overlap / std::min(ri, rj);
+        if (ratio > worst.ratio) worst = {ratio, static_cast<std::uint32_t>(i), j};
         const Vec3 vr = vi - s_.v[j];
         g.v_n = vr.dot(g.n);
         const Vec3 wj = s_.omega[j];
@@ -429,6 +486,7 @@ class Simulator {
         if (record) record->push_back({static_cast<std::uint32_t>(i), j, d, f});
       }
     }
+    return worst;
   }
 
   void compute_wall_forces(bool update_history) {
@@ -441,6 +499,12 @@ class Simulator {
         const real dist = walls[w].normal_sign * (s_.x[i][2] - walls[w].z0);
         const real overlap = s_.radius[i] - dist;
         real* h = wall_hist_.data() + (i * nw + w) * H;
+        if (dist < 0)
+          throw SimulationFault("grain " + std::to_string(s_.id[i]) + " passed through the wall z = " +
+                                    detail::format_real(walls[w].z0) + " m at step " + std::to_string(steps_) +
+                                    ": reduce dt (now " + detail::format_real(opt_.dt) + " s)",
+                                steps_, time_, s_.id[i]);
+        if (overlap / s_.radius[i] > worst_.ratio) worst_ = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
         if (overlap <= 0) {
           if constexpr (H > 0) std::fill_n(h, H, 0.0);
           continue;
@@ -492,6 +556,8 @@ class Simulator {
   std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread accumulators
   std::vector<std::vector<ContactRecord>> thread_contacts_;
   std::vector<std::size_t> bounds_;
+  WorstOverlap worst_;
+  std::vector<WorstOverlap> thread_worst_;
   real time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0;
   bool set_up_ = false, force_rebuild_ = false, record_ = false;

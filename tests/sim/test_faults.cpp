@@ -1,0 +1,62 @@
+// Faults in a run stop it with a diagnostic naming the grain, the step and what to change.
+#include <doctest/doctest.h>
+
+#include <limits>
+#include <string>
+
+#include "rheodem/rheodem.hpp"
+
+using namespace rheodem;
+
+namespace {
+std::string fault_of(auto&& f) {
+  try {
+    f();
+  } catch (const SimulationFault& e) {
+    return e.what();
+  }
+  return "no fault";
+}
+boundary::PeriodicXY box() { return boundary::PeriodicXY(Vec3(-5e-3, -5e-3, 0), Vec3(5e-3, 5e-3, 0)); }
+}  // namespace
+
+TEST_CASE("an exploding overlap (time step far too large) is a fault that says to reduce dt") {
+  ParticleStore s;
+  s.add({.x = Vec3(-0.6e-3, 0, 0), .v = Vec3(5, 0, 0)});
+  s.add({.x = Vec3(0.6e-3, 0, 0), .v = Vec3(-5, 0, 0)});
+  presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), box(),
+                               SimulatorOptions{.dt = 2e-5, .skin = 0.2e-3});
+  const std::string msg = fault_of([&] { sim.run(100); });
+  CHECK(msg.find("overlap of grains") != std::string::npos);
+  CHECK(msg.find("reduce dt") != std::string::npos);
+  // a 2 m/s collision with a proper time step runs through (max overlap ~ 0.25 R for E = 1 MPa)
+  ParticleStore s2;
+  s2.add({.x = Vec3(-0.6e-3, 0, 0), .v = Vec3(1, 0, 0)});
+  s2.add({.x = Vec3(0.6e-3, 0, 0), .v = Vec3(-1, 0, 0)});
+  presets::FrictionalHertz ok(std::move(s2), MaterialTable(Material{}, PairProps{}), box(),
+                              SimulatorOptions{.dt = 1e-6, .skin = 0.2e-3});
+  CHECK(fault_of([&] { ok.run(2000); }) == "no fault");
+}
+
+TEST_CASE("a non-finite position is a fault naming the grain") {
+  ParticleStore s;
+  s.add({.x = Vec3(0, 0, 1e-3)});
+  s.add({.x = Vec3(2e-3, 0, 1e-3)});
+  presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), box(),
+                               SimulatorOptions{.dt = 1e-6, .skin = 0.2e-3});
+  sim.run(10);
+  sim.particles().v[sim.index_of(1)][2] = std::numeric_limits<double>::quiet_NaN();
+  const std::string msg = fault_of([&] { sim.run(10); });
+  CHECK(msg.find("grain 1 has a non-finite position") != std::string::npos);
+}
+
+TEST_CASE("a grain shot through a flat wall is a fault") {
+  ParticleStore s;
+  s.add({.x = Vec3(0, 0, 0.6e-3), .v = Vec3(0, 0, -200.0)});
+  auto b = box();
+  b.add_wall({0.0, +1, 0});
+  presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), b,
+                               SimulatorOptions{.dt = 1e-5, .skin = 0.2e-3, .max_overlap_fraction = 1.0});
+  const std::string msg = fault_of([&] { sim.run(10); });
+  CHECK(msg.find("passed through the wall") != std::string::npos);
+}
