@@ -2,6 +2,11 @@
 // tilted briefly to 30 deg to start the flow, then held at theta until the flow is steady, then
 // measured: depth profiles (phi, velocity, fluctuations, stress, mu, I), the layer thickness,
 // the Bagnold fit, a dump for OVITO/ParaView and plots. See docs/incline.md.
+//
+// The run is a sequence of phases (settle, tilt, transient, measure). Its whole state (the
+// simulator, the phase, the steady-state detector, the profile sums, the time series, the dump
+// length) goes into DIR/checkpoint.ckpt every --checkpoint-every seconds and on SIGINT/SIGTERM;
+// --restart continues bit-identically.
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -9,19 +14,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <variant>
+#include <optional>
 
 #include "options.hpp"
 #include "rheodem/analysis/bagnold.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
+#include "rheodem/io/checkpoint.hpp"
 #include "rheodem/io/json.hpp"
 #include "rheodem/io/lammps_dump.hpp"
 #include "rheodem/io/progress.hpp"
 #include "rheodem/setup/protocol.hpp"
-
-#ifdef RHEODEM_HAVE_OPENMP
-#include <omp.h>
-#endif
 
 namespace fs = std::filesystem;
 using namespace rheodem;
@@ -34,22 +36,72 @@ extern "C" void on_signal(int) { g_interrupted = true; }
 using FrictionalSim = Simulator<contact::Hertz, presets::FrictionalFriction, boundary::PeriodicXY>;
 using FrictionlessSim = Simulator<contact::Hertz, contact::friction::None, boundary::PeriodicXY>;
 
-struct RunRecord {
-  setup::RoughBase base;
-  double settled_top = 0, settle_time = 0;
-  double t_tilt_end = 0, t_steady = -1, t_measure_start = -1, t_end = 0;
-  setup::FlowState state = setup::FlowState::undetermined;
-  std::uint64_t steps = 0;
-  double wall_time = 0, mobile_steps = 0;
-  bool interrupted = false;
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+enum class Phase : std::int32_t { settle, tilt, transient, measure, done };
+const char* phase_name(Phase p) {
+  switch (p) {
+    case Phase::settle: return "settle";
+    case Phase::tilt: return "tilt";
+    case Phase::transient: return "transient";
+    case Phase::measure: return "measure";
+    default: return "done";
+  }
+}
+
+struct TsRow {
+  double t;
+  std::int32_t phase;
+  double theta, vx, ke;
+  std::int32_t state;
 };
 
-template <class Sim>
-void write_dump_frame(std::ofstream& dump, const Sim& sim, double z_hi) {
-  io::write_lammps_dump_frame(dump, sim.particles(), sim.boundary().domain(), 0.0, z_hi,
-                              static_cast<long>(sim.step_count()), [&](std::uint32_t id) { return sim.index_of(id); });
-}
+// Everything besides the simulator that a restart needs.
+struct RunState {
+  setup::RoughBase base;
+  Phase phase = Phase::settle;
+  std::uint64_t phase_steps = 0;
+  double settled_top = 0, settle_time = 0, t_tilt_end = 0, t_steady = -1, t_measure_start = -1;
+  setup::FlowState state = setup::FlowState::transient;
+  double wall_before = 0;  // wall time of the previous sessions of this run, s
+  int sessions = 1;
+  std::vector<TsRow> timeseries;
+  std::uint64_t dump_bytes = 0;
+
+  void write(io::ByteWriter& w) const {
+    w.put<std::uint64_t>(base.grains.size());
+    for (const auto& [x, r] : base.grains) w.put(x), w.put(r);
+    w.put(base.coverage), w.put(base.top_z), w.put(base.roughness_rms), w.put(base.mean_gap);
+    w.put(static_cast<std::int32_t>(phase)), w.put(phase_steps);
+    w.put(settled_top), w.put(settle_time), w.put(t_tilt_end), w.put(t_steady), w.put(t_measure_start);
+    w.put(static_cast<std::int32_t>(state)), w.put(wall_before), w.put<std::int32_t>(sessions);
+    w.put_vector(timeseries);
+    w.put(dump_bytes);
+  }
+  void read(io::ByteReader& r) {
+    const auto nb = r.get<std::uint64_t>();
+    if (nb > r.remaining() / 32) throw io::CheckpointError("checkpoint: base grain count corrupted");
+    base.grains.clear();
+    for (std::uint64_t k = 0; k < nb; ++k) {
+      const Vec3 x = r.get<Vec3>();
+      base.grains.push_back({x, r.get<double>()});
+    }
+    base.coverage = r.get<double>(), base.top_z = r.get<double>(), base.roughness_rms = r.get<double>();
+    base.mean_gap = r.get<double>();
+    const auto ph = r.get<std::int32_t>();
+    if (ph < 0 || ph > static_cast<std::int32_t>(Phase::done)) throw io::CheckpointError("checkpoint: unknown phase");
+    phase = static_cast<Phase>(ph);
+    phase_steps = r.get<std::uint64_t>();
+    settled_top = r.get<double>(), settle_time = r.get<double>(), t_tilt_end = r.get<double>();
+    t_steady = r.get<double>(), t_measure_start = r.get<double>();
+    const auto st = r.get<std::int32_t>();
+    if (st < 0 || st > static_cast<std::int32_t>(setup::FlowState::undetermined))
+      throw io::CheckpointError("checkpoint: unknown flow state");
+    state = static_cast<setup::FlowState>(st);
+    wall_before = r.get<double>();
+    sessions = r.get<std::int32_t>() + 1;
+    timeseries = r.get_vector<TsRow>();
+    dump_bytes = r.get<std::uint64_t>();
+  }
+};
 
 double layer_top(const ParticleStore& p) {
   double z = 0;
@@ -58,104 +110,222 @@ double layer_top(const ParticleStore& p) {
 }
 
 template <class Sim>
-int run(const incline::Options& o, Sim& sim, RunRecord& rec, io::ProgressBar& bar, const fs::path& out) {
-  const auto& g = o.grains;
-  const double dt = o.dt;
-  const std::size_t nm = sim.particles().n_mobile();
-  std::ofstream ts(out / "timeseries.csv");
-  ts << "t_s,phase,theta_deg,mean_vx_m_per_s,ke_per_grain_J,state\n";
-  auto log_ts = [&](const char* phase, double theta, const setup::FlowState st) {
-    const auto [vx, ke] = setup::flow_observables(sim);
-    ts << sim.time() << ',' << phase << ',' << theta << ',' << vx << ',' << ke << ',' << setup::to_string(st) << '\n';
-  };
-  const std::size_t ts_every = std::max<std::size_t>(1, static_cast<std::size_t>(0.01 / dt));
+class InclineRun {
+ public:
+  InclineRun(const incline::Options& o, Sim& sim, RunState& st, const fs::path& out)
+      : o_(o), sim_(sim), st_(st), out_(out), bar_(o.quiet), detector_(o.protocol), binner_(make_binner()) {}
 
-  // 1. settle at theta = 0
-  bar.begin("settle", 0, nm);
-  const double settle_max = 2.0 + 0.05 * o.geometry.h_i_d;  // s: a free fall through H_i takes < 0.2 s
-  const double t0 = sim.time();
-  const double threshold = 1e-5 * g.mass() * setup::standard_gravity * g.diameter;
-  while (sim.time() - t0 < settle_max && !g_interrupted) {
-    sim.run(200);
-    bar.update(sim.step_count(), sim.time());
-    if (sim.kinetic_energy() / static_cast<double>(nm) < threshold) break;
+  static std::string kind() { return "rheodem-incline/1/" + Sim::kind(); }
+
+  void save_checkpoint() {
+    io::ByteWriter w;
+    w.put<std::uint64_t>(o_.args.size());
+    for (const auto& a : o_.args) w.put_string(a);
+    w.put<std::uint64_t>(sim_.particles().size());  // grain counts first: a restart sizes its store from them
+    w.put<std::uint64_t>(sim_.particles().n_mobile());
+    RunState copy = st_;
+    copy.wall_before = st_.wall_before + wall_now();
+    copy.write(w);
+    detector_.write_state(w);
+    binner_.write_state(w);
+    sim_.write_state(w);
+    io::write_file_atomic(out_ / "checkpoint.ckpt", io::frame_checkpoint(kind(), w.bytes()));
+    last_checkpoint_ = clock::now();
   }
-  rec.settle_time = sim.time() - t0;
-  rec.settled_top = layer_top(sim.particles());
-  bar.finish(sim.time(), "H_i = " + std::to_string((rec.settled_top - rec.base.top_z) / g.diameter).substr(0, 5) + " d");
-
-  // 2. tilt to the start-up angle
-  sim.boundary().set_incline(setup::standard_gravity, setup::deg2rad(o.protocol.tilt_deg));
-  const auto tilt_steps = static_cast<std::uint64_t>(o.protocol.tilt_duration / dt + 0.5);
-  bar.begin("tilt", tilt_steps, nm);
-  for (std::uint64_t k = 0; k < tilt_steps && !g_interrupted; ++k) {
-    sim.step();
-    if (k % ts_every == 0) log_ts("tilt", o.protocol.tilt_deg, setup::FlowState::transient);
-    bar.update(k + 1, sim.time());
+  // Reads the part after the stored arguments and grain counts (which main() has consumed).
+  void load_rest(io::ByteReader& r) {
+    st_.read(r);
+    detector_.read_state(r);
+    binner_ = make_binner();
+    binner_.read_state(r);
+    sim_.read_state(r);
+    r.expect_end();
   }
-  bar.finish(sim.time());
-  rec.t_tilt_end = sim.time();
 
-  // 3. hold theta until steady (or arrested / accelerating)
-  sim.boundary().set_incline(setup::standard_gravity, setup::deg2rad(o.protocol.theta_deg));
-  setup::SteadyStateDetector detector(o.protocol);
-  const std::size_t obs_every = std::max<std::size_t>(1, static_cast<std::size_t>(0.002 / dt));
-  const auto max_steps = static_cast<std::uint64_t>(o.protocol.max_transient / dt);
-  bar.begin("transient", max_steps, nm);
-  setup::FlowState st = setup::FlowState::transient;
-  for (std::uint64_t k = 0; k < max_steps && !g_interrupted; ++k) {
-    sim.step();
-    if (k % obs_every == 0) {
-      const auto [vx, ke] = setup::flow_observables(sim);
-      st = detector.add(sim.time(), vx, ke);
-      if (k % ts_every == 0) log_ts("transient", o.protocol.theta_deg, st);
-      char note[96];
-      std::snprintf(note, sizeof note, "<vx> = %.4f m/s (%s)", vx, setup::to_string(st).c_str());
-      bar.update(k + 1, sim.time(), note);
-      if (st == setup::FlowState::steady || st == setup::FlowState::arrested) break;
+  // Runs the remaining phases; returns false if interrupted (a checkpoint has been written).
+  bool run() {
+    dump_.open(out_ / "dump.lammpstrj", std::ios::in | std::ios::out | (st_.dump_bytes ? std::ios::openmode{} : std::ios::trunc));
+    if (!dump_) dump_.open(out_ / "dump.lammpstrj", std::ios::out | std::ios::trunc);
+    fs::resize_file(out_ / "dump.lammpstrj", st_.dump_bytes);  // drop frames written after the checkpoint
+    dump_.seekp(static_cast<std::streamoff>(st_.dump_bytes));
+    while (st_.phase != Phase::done) {
+      if (stop_requested()) {
+        bar_.finish(sim_.time(), "interrupted");
+        st_.dump_bytes = static_cast<std::uint64_t>(dump_.tellp());
+        dump_.flush();
+        save_checkpoint();
+        return false;
+      }
+      switch (st_.phase) {
+        case Phase::settle: settle_chunk(); break;
+        case Phase::tilt: tilt_chunk(); break;
+        case Phase::transient: transient_chunk(); break;
+        case Phase::measure: measure_chunk(); break;
+        default: break;
+      }
+      if (o_.checkpoint_every > 0 && st_.phase != Phase::done &&
+          std::chrono::duration<double>(clock::now() - last_checkpoint_).count() > o_.checkpoint_every) {
+        st_.dump_bytes = static_cast<std::uint64_t>(dump_.tellp());
+        dump_.flush();
+        save_checkpoint();
+      }
+    }
+    write_dump_frame();
+    dump_.close();
+    return true;
+  }
+
+  int write_outputs() const;
+  double wall_now() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
+
+ private:
+  using clock = std::chrono::steady_clock;
+
+  analysis::ProfileBinner<> make_binner() const {
+    const auto box = sim_.boundary().domain();
+    const double d = o_.grains.diameter;
+    const double z_hi = std::max(st_.settled_top, st_.base.top_z + o_.geometry.h_i_d * d) * 1.3 + 3 * d;
+    return analysis::ProfileBinner<>({.z_lo = 0.0, .z_hi = z_hi, .lx = box.length()[0], .ly = box.length()[1], .d = d,
+                                      .width = o_.bin_width_d * d, .z_base = st_.base.top_z});
+  }
+  bool stop_requested() const {
+    return g_interrupted || (o_.stop_at_step > 0 && sim_.step_count() >= o_.stop_at_step);
+  }
+  // Advances one step unless a stop was requested; the phases call only this.
+  bool step() {
+    if (stop_requested()) return false;
+    sim_.step();
+    ++st_.phase_steps;
+    return true;
+  }
+  void log_ts(double theta) {
+    if (sim_.step_count() % ts_every() != 0) return;
+    const auto [vx, ke] = setup::flow_observables(sim_);
+    st_.timeseries.push_back({sim_.time(), static_cast<std::int32_t>(st_.phase), theta, vx, ke, static_cast<std::int32_t>(st_.state)});
+  }
+  std::uint64_t ts_every() const { return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(0.01 / o_.dt)); }
+  void enter(Phase p, std::uint64_t total) {
+    st_.phase = p;
+    st_.phase_steps = 0;
+    begin_bar(total);
+  }
+  void begin_bar(std::uint64_t total) { bar_.begin(phase_name(st_.phase), total, sim_.particles().n_mobile()); }
+  std::uint64_t steps_of(double seconds) const { return static_cast<std::uint64_t>(seconds / o_.dt + 0.5); }
+
+  void settle_chunk() {
+    if (st_.phase_steps == 0 && !bar_started_) begin_bar(0);
+    bar_started_ = true;
+    const double threshold = 1e-5 * o_.grains.mass() * setup::standard_gravity * o_.grains.diameter;
+    const std::uint64_t max_steps = steps_of(2.0 + 0.05 * o_.geometry.h_i_d);
+    for (int k = 0; k < 200; ++k)
+      if (!step()) return;
+    bar_.update(st_.phase_steps, sim_.time());
+    const double ke = sim_.kinetic_energy() / static_cast<double>(std::max<std::size_t>(1, sim_.particles().n_mobile()));
+    if (ke < threshold || st_.phase_steps >= max_steps) {
+      st_.settle_time = sim_.time();
+      st_.settled_top = layer_top(sim_.particles());
+      binner_ = make_binner();  // the binned range depends on the settled height
+      char note[64];
+      std::snprintf(note, sizeof note, "H_i = %.2f d", (st_.settled_top - st_.base.top_z) / o_.grains.diameter);
+      bar_.finish(sim_.time(), note);
+      sim_.boundary().set_incline(setup::standard_gravity, setup::deg2rad(o_.protocol.tilt_deg));
+      enter(Phase::tilt, steps_of(o_.protocol.tilt_duration));
     }
   }
-  if (st != setup::FlowState::steady && st != setup::FlowState::arrested) st = detector.verdict_after_timeout();
-  rec.state = st;
-  rec.t_steady = st == setup::FlowState::steady ? detector.steady_since() : -1;
-  bar.finish(sim.time(), setup::to_string(st));
-
-  // 4. measure (also for arrested or unsteady flows, so the user sees what happened; the summary
-  //    says which)
-  const double z_hi = rec.settled_top * 1.3 + 3 * g.diameter;
-  const auto& box = sim.boundary().domain();
-  analysis::ProfileBinner<> binner({.z_lo = 0.0, .z_hi = z_hi, .lx = box.length()[0], .ly = box.length()[1],
-                                    .d = g.diameter, .width = o.bin_width_d * g.diameter, .z_base = rec.base.top_z});
-  rec.t_measure_start = sim.time();
-  const auto measure_steps = static_cast<std::uint64_t>(o.measure / dt + 0.5);
-  const auto sample_steps = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(o.sample_every / dt + 0.5));
-  const auto dump_steps = o.dump_every > 0 ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(o.dump_every / dt + 0.5)) : 0;
-  std::ofstream dump(out / "dump.lammpstrj");
-  bar.begin("measure", measure_steps, nm);
-  for (std::uint64_t k = 1; k <= measure_steps && !g_interrupted; ++k) {
-    const bool sample = k % sample_steps == 0;
-    sim.record_contacts(sample);  // contacts are recorded only on sampled steps
-    sim.step();
-    if (sample) {
-      const auto& p = sim.particles();
-      binner.add_sample(p.x, p.v, p.radius, p.mass, sim.contacts());
-      if (k % ts_every == 0) log_ts("measure", o.protocol.theta_deg, st);
+  void tilt_chunk() {
+    if (!bar_started_) begin_bar(steps_of(o_.protocol.tilt_duration));
+    bar_started_ = true;
+    const std::uint64_t total = steps_of(o_.protocol.tilt_duration);
+    for (int k = 0; k < 200 && st_.phase_steps < total; ++k) {
+      if (!step()) return;
+      log_ts(o_.protocol.tilt_deg);
     }
-    if (dump_steps && k % dump_steps == 0) write_dump_frame(dump, sim, z_hi);
-    bar.update(k, sim.time());
+    bar_.update(st_.phase_steps, sim_.time());
+    if (st_.phase_steps >= total) {
+      bar_.finish(sim_.time());
+      st_.t_tilt_end = sim_.time();
+      sim_.boundary().set_incline(setup::standard_gravity, setup::deg2rad(o_.protocol.theta_deg));
+      enter(Phase::transient, steps_of(o_.protocol.max_transient));
+    }
   }
-  sim.record_contacts(false);
-  bar.finish(sim.time());
-  write_dump_frame(dump, sim, z_hi);
-  rec.t_end = sim.time();
-  rec.steps = sim.step_count();
-  rec.interrupted = g_interrupted;
+  void transient_chunk() {
+    const std::uint64_t total = steps_of(o_.protocol.max_transient);
+    if (!bar_started_) begin_bar(total);
+    bar_started_ = true;
+    const std::uint64_t obs_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(0.002 / o_.dt));
+    bool decided = false;
+    for (int k = 0; k < 200 && st_.phase_steps < total; ++k) {
+      if (!step()) return;
+      log_ts(o_.protocol.theta_deg);
+      if (st_.phase_steps % obs_every == 0) {
+        const auto [vx, ke] = setup::flow_observables(sim_);
+        st_.state = detector_.add(sim_.time(), vx, ke);
+        if (st_.state == setup::FlowState::steady || st_.state == setup::FlowState::arrested) {
+          decided = true;
+          break;
+        }
+      }
+    }
+    char note[96];
+    std::snprintf(note, sizeof note, "<vx> = %.4f m/s (%s)", detector_.last_window_velocity(), setup::to_string(st_.state).c_str());
+    bar_.update(st_.phase_steps, sim_.time(), note);
+    if (decided || st_.phase_steps >= total) {
+      if (!decided) st_.state = detector_.verdict_after_timeout();
+      st_.t_steady = st_.state == setup::FlowState::steady ? detector_.steady_since() : -1;
+      bar_.finish(sim_.time(), setup::to_string(st_.state));
+      st_.t_measure_start = sim_.time();
+      enter(Phase::measure, steps_of(o_.measure));
+    }
+  }
+  void measure_chunk() {
+    const std::uint64_t total = steps_of(o_.measure);
+    if (!bar_started_) begin_bar(total);
+    bar_started_ = true;
+    const auto sample_steps = std::max<std::uint64_t>(1, steps_of(o_.sample_every));
+    const auto dump_steps = o_.dump_every > 0 ? std::max<std::uint64_t>(1, steps_of(o_.dump_every)) : 0;
+    for (int k = 0; k < 200 && st_.phase_steps < total; ++k) {
+      const bool sample = (st_.phase_steps + 1) % sample_steps == 0;
+      sim_.record_contacts(sample);  // contacts are recorded only on sampled steps
+      if (!step()) return;
+      if (sample) {
+        const auto& p = sim_.particles();
+        binner_.add_sample(p.x, p.v, p.radius, p.mass, sim_.contacts());
+      }
+      log_ts(o_.protocol.theta_deg);
+      if (dump_steps && st_.phase_steps % dump_steps == 0) write_dump_frame();
+    }
+    sim_.record_contacts(false);
+    bar_.update(st_.phase_steps, sim_.time());
+    if (st_.phase_steps >= total) {
+      bar_.finish(sim_.time());
+      st_.phase = Phase::done;
+    }
+  }
+  void write_dump_frame() {
+    const double z_hi = binner_.params().z_hi;
+    io::write_lammps_dump_frame(dump_, sim_.particles(), sim_.boundary().domain(), 0.0, z_hi,
+                                static_cast<long>(sim_.step_count()), [&](std::uint32_t id) { return sim_.index_of(id); });
+  }
 
-  // 5. outputs
-  const analysis::ProfileSnapshot prof = binner.snapshot();
+  const incline::Options& o_;
+  Sim& sim_;
+  RunState& st_;
+  fs::path out_;
+  io::ProgressBar bar_;
+  setup::SteadyStateDetector detector_;
+  analysis::ProfileBinner<> binner_;
+  std::fstream dump_;
+  bool bar_started_ = false;
+  clock::time_point start_ = clock::now(), last_checkpoint_ = clock::now();
+};
+
+template <class Sim>
+int InclineRun<Sim>::write_outputs() const {
+  const auto& g = o_.grains;
+  const analysis::ProfileSnapshot prof = binner_.snapshot();
   const double z_surface = prof.free_surface();
-  const double h = z_surface - rec.base.top_z;
-  const double theta = setup::deg2rad(o.protocol.theta_deg);
+  const double h = z_surface - st_.base.top_z;
+  const double theta = setup::deg2rad(o_.protocol.theta_deg);
   // Hydrostatic pressure from the measured phi profile: weight per area of the grains above z.
   std::vector<double> p_hyd(prof.size(), 0.0), z_over_d(prof.size());
   double above = 0;
@@ -163,28 +333,36 @@ int run(const incline::Options& o, Sim& sim, RunRecord& rec, io::ProgressBar& ba
     const double ph = std::isfinite(prof.phi[k]) ? prof.phi[k] : 0.0;
     p_hyd[k] = (above + 0.5 * ph * prof.width) * g.density * setup::standard_gravity * std::cos(theta);
     above += ph * prof.width;
-    z_over_d[k] = (prof.z[k] - rec.base.top_z) / g.diameter;
+    z_over_d[k] = (prof.z[k] - st_.base.top_z) / g.diameter;
   }
   {
-    std::ofstream csv(out / "profiles.csv");
-    csv << "# rheodem " << version << " incline profiles; z from the plate, base top at z_base = " << rec.base.top_z
-        << " m; slab width " << prof.width << " m; " << prof.samples << " samples over " << o.measure << " s\n";
+    std::ofstream csv(out_ / "profiles.csv");
+    csv << "# rheodem " << version << " incline profiles; z from the plate, base top at z_base = " << st_.base.top_z
+        << " m; slab width " << prof.width << " m; " << prof.samples << " samples over " << o_.measure << " s\n";
     prof.write_csv(csv, {{"z_over_d_from_base", z_over_d}, {"P_hydrostatic_Pa", p_hyd}});
   }
   {
-    std::ofstream b(out / "base.csv");
+    std::ofstream b(out_ / "base.csv");
     b << "x_m,y_m,z_m,radius_m\n";
-    for (const auto& [x, r] : rec.base.grains) b << x[0] << ',' << x[1] << ',' << x[2] << ',' << r << '\n';
+    for (const auto& [x, r] : st_.base.grains) b << x[0] << ',' << x[1] << ',' << x[2] << ',' << r << '\n';
+  }
+  {
+    std::ofstream ts(out_ / "timeseries.csv");
+    ts << "t_s,phase,theta_deg,mean_vx_m_per_s,ke_per_grain_J,state\n";
+    ts.precision(10);
+    for (const auto& r : st_.timeseries)
+      ts << r.t << ',' << phase_name(static_cast<Phase>(r.phase)) << ',' << r.theta << ',' << r.vx << ',' << r.ke << ','
+         << setup::to_string(static_cast<setup::FlowState>(r.state)) << '\n';
   }
   // Bagnold fit over the flowing layer, z from the base top
   analysis::BagnoldFit bag;
   bool bag_ok = false;
+  std::string bag_error;
   std::vector<double> zb, vb;
   for (std::size_t k = 0; k < prof.size(); ++k) {
-    zb.push_back(prof.z[k] - rec.base.top_z);
+    zb.push_back(prof.z[k] - st_.base.top_z);
     vb.push_back(prof.vx[k]);
   }
-  std::string bag_error;
   if (std::isfinite(h) && h > 0) {
     try {
       bag = analysis::fit_bagnold(zb, vb, h);
@@ -201,79 +379,157 @@ int run(const incline::Options& o, Sim& sim, RunRecord& rec, io::ProgressBar& ba
   double v_surface = NAN;
   for (std::size_t k = 0; k < prof.size(); ++k)
     if (prof.z[k] <= z_surface && std::isfinite(prof.vx[k])) v_surface = prof.vx[k];
-  rec.mobile_steps = static_cast<double>(nm) * static_cast<double>(rec.steps);
-  rec.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - rec.start).count();
-  {
-    std::ofstream js(out / "summary.json");
-    io::JsonWriter w(js);
-    w.begin_object();
-    w.value("program", "rheodem incline").value("version", std::string(version));
-    w.begin_object("parameters");
-    w.value("theta_deg", o.protocol.theta_deg).value("H_i_requested_d", o.geometry.h_i_d);
-    w.value("lx_d", o.geometry.lx_d).value("ly_d", o.geometry.ly_d).value("friction", o.friction);
-    w.value("diameter_m", g.diameter).value("density_kg_per_m3", g.density).value("youngs_modulus_Pa", g.youngs_modulus);
-    w.value("poisson_ratio", g.poisson_ratio).value("restitution", g.restitution).value("mu_s", g.mu_s).value("mu_r", g.mu_r);
-    w.value("polydispersity", g.polydispersity);
-    w.value("tilt_deg", o.protocol.tilt_deg).value("tilt_duration_s", o.protocol.tilt_duration);
-    w.value("measure_s", o.measure).value("dt_s", dt).value("seed", static_cast<long long>(o.seed));
-    w.value("sample_every_s", o.sample_every).value("bin_width_d", o.bin_width_d).value("threads", o.threads);
-    w.end_object();
-    w.begin_object("system");
-    w.value("mobile_grains", nm).value("base_grains", rec.base.grains.size());
-    w.value("base_coverage", rec.base.coverage).value("base_top_m", rec.base.top_z);
-    w.value("base_mean_gap_d", rec.base.mean_gap / g.diameter);
-    w.value("H_i_settled_d", (rec.settled_top - rec.base.top_z) / g.diameter).value("settle_time_s", rec.settle_time);
-    w.end_object();
-    w.begin_object("protocol");
-    w.value("state", setup::to_string(rec.state)).value("interrupted", rec.interrupted);
-    w.value("tilt_end_s", rec.t_tilt_end).value("steady_since_s", rec.t_steady);
-    w.value("measure_start_s", rec.t_measure_start).value("end_s", rec.t_end);
-    w.end_object();
-    w.begin_object("results");
-    w.value("H_d", h / g.diameter).value("phi_bulk", phi_bulk).value("I_bulk", i_bulk);
-    w.value("mu_bulk", mu_bulk).value("tan_theta", std::tan(theta));
-    w.value("gammadot_bulk_per_s", gd_bulk).value("dvx2_bulk_m2_per_s2", dv2_bulk);
-    w.value("v_surface_m_per_s", v_surface).value("profile_samples", prof.samples);
-    w.begin_object("bagnold");
-    w.value("ok", bag_ok);
-    if (bag_ok) {
-      w.value("A_per_sqrt_m_s", bag.a).value("A_error", bag.a_error);
-      w.value("A_dimensionless", bag.a * g.diameter / std::sqrt(setup::standard_gravity));
-      w.value("v0_m_per_s", bag.v0).value("relative_residual", bag.relative_residual).value("points", bag.points);
-    } else {
-      w.value("error", bag_error);
-    }
-    w.end_object();
-    w.end_object();
-    w.begin_object("performance");
-    w.value("steps", static_cast<long long>(rec.steps)).value("wall_time_s", rec.wall_time);
-    w.value("mobile_particle_steps_per_s", rec.mobile_steps / std::max(1e-9, rec.wall_time));
-    w.value("neighbor_rebuilds", static_cast<long long>(sim.rebuild_count()));
-    w.end_object();
-    w.end_object();
+  const std::size_t nm = sim_.particles().n_mobile();
+  const double wall = st_.wall_before + wall_now();
+  const double mobile_steps = static_cast<double>(nm) * static_cast<double>(sim_.step_count());
+  std::ofstream js(out_ / "summary.json");
+  io::JsonWriter w(js);
+  w.begin_object();
+  w.value("program", "rheodem incline").value("version", std::string(version));
+  w.begin_object("parameters");
+  w.value("theta_deg", o_.protocol.theta_deg).value("H_i_requested_d", o_.geometry.h_i_d);
+  w.value("lx_d", o_.geometry.lx_d).value("ly_d", o_.geometry.ly_d).value("friction", o_.friction);
+  w.value("diameter_m", g.diameter).value("density_kg_per_m3", g.density).value("youngs_modulus_Pa", g.youngs_modulus);
+  w.value("poisson_ratio", g.poisson_ratio).value("restitution", g.restitution).value("mu_s", g.mu_s).value("mu_r", g.mu_r);
+  w.value("polydispersity", g.polydispersity);
+  w.value("tilt_deg", o_.protocol.tilt_deg).value("tilt_duration_s", o_.protocol.tilt_duration);
+  w.value("max_transient_s", o_.protocol.max_transient);
+  w.value("measure_s", o_.measure).value("dt_s", o_.dt).value("seed", static_cast<long long>(o_.seed));
+  w.value("sample_every_s", o_.sample_every).value("bin_width_d", o_.bin_width_d).value("threads", o_.threads);
+  w.end_object();
+  w.begin_object("system");
+  w.value("mobile_grains", nm).value("base_grains", st_.base.grains.size());
+  w.value("base_coverage", st_.base.coverage).value("base_top_m", st_.base.top_z);
+  w.value("base_mean_gap_d", st_.base.mean_gap / g.diameter);
+  w.value("H_i_settled_d", (st_.settled_top - st_.base.top_z) / g.diameter).value("settle_time_s", st_.settle_time);
+  w.end_object();
+  w.begin_object("protocol");
+  w.value("state", setup::to_string(st_.state)).value("interrupted", st_.phase != Phase::done);
+  w.value("tilt_end_s", st_.t_tilt_end).value("steady_since_s", st_.t_steady);
+  w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("sessions", st_.sessions);
+  w.end_object();
+  w.begin_object("results");
+  w.value("H_d", h / g.diameter).value("phi_bulk", phi_bulk).value("I_bulk", i_bulk);
+  w.value("mu_bulk", mu_bulk).value("tan_theta", std::tan(theta));
+  w.value("gammadot_bulk_per_s", gd_bulk).value("dvx2_bulk_m2_per_s2", dv2_bulk);
+  w.value("v_surface_m_per_s", v_surface).value("profile_samples", prof.samples);
+  w.begin_object("bagnold");
+  w.value("ok", bag_ok);
+  if (bag_ok) {
+    w.value("A_per_sqrt_m_s", bag.a).value("A_error", bag.a_error);
+    w.value("A_dimensionless", bag.a * g.diameter / std::sqrt(setup::standard_gravity));
+    w.value("v0_m_per_s", bag.v0).value("relative_residual", bag.relative_residual).value("points", bag.points);
+  } else {
+    w.value("error", bag_error);
   }
-  std::fprintf(stderr, "%s: H = %.2f d, phi = %.4f, I = %.4f, mu = %.4f (tan theta = %.4f), Bagnold A = %.4g +- %.2g (rel. residual %.3f)\n",
-               setup::to_string(rec.state).c_str(), h / g.diameter, phi_bulk, i_bulk, mu_bulk, std::tan(theta),
-               bag.a, bag.a_error, bag.relative_residual);
-  return rec.interrupted ? 130 : 0;
+  w.end_object();
+  w.end_object();
+  w.begin_object("performance");
+  w.value("steps", static_cast<long long>(sim_.step_count())).value("wall_time_s", wall);
+  w.value("mobile_particle_steps_per_s", mobile_steps / std::max(1e-9, wall));
+  w.value("neighbor_rebuilds", static_cast<long long>(sim_.rebuild_count()));
+  w.end_object();
+  w.end_object();
+  std::fprintf(stderr,
+               "%s: H = %.2f d, phi = %.4f, I = %.4f, mu = %.4f (tan theta = %.4f), Bagnold A = %.4g +- %.2g (rel. residual %.3f)\n",
+               setup::to_string(st_.state).c_str(), h / g.diameter, phi_bulk, i_bulk, mu_bulk, std::tan(theta), bag.a,
+               bag.a_error, bag.relative_residual);
+  return 0;
+}
+
+template <class Sim>
+int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& out, io::ByteReader* restart) {
+  InclineRun<Sim> run(o, sim, st, out);
+  if (restart) run.load_rest(*restart);
+  bool finished = false;
+  try {
+    finished = run.run();
+  } catch (const SimulationFault& e) {
+    std::fprintf(stderr, "\nincline: run stopped: %s\n", e.what());
+    if (fs::exists(out / "checkpoint.ckpt"))
+      std::fprintf(stderr, "the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
+    return 3;
+  }
+  run.write_outputs();
+  if (!finished) {
+    std::fprintf(stderr, "interrupted at step %llu: checkpoint %s (continue with --restart %s); partial outputs written\n",
+                 static_cast<unsigned long long>(sim.step_count()), (out / "checkpoint.ckpt").c_str(),
+                 (out / "checkpoint.ckpt").c_str());
+    return 130;
+  }
+  return 0;
+}
+
+template <class Sim>
+int start(const incline::Options& o, const fs::path& out, io::ByteReader* restart, std::size_t n, std::size_t nm) {
+  const double lx = o.geometry.lx_d * o.grains.diameter, ly = o.geometry.ly_d * o.grains.diameter;
+  RunState st;
+  ParticleStore s;
+  if (restart) {
+    s = ParticleStore::placeholder(n, nm);
+  } else {
+    io::ProgressBar bar(o.quiet);
+    bar.begin("base", 0, 0);
+    st.base = setup::make_rough_base(o.grains, lx, ly, o.seed, o.dt);
+    char note[96];
+    std::snprintf(note, sizeof note, "%zu glued grains, coverage %.3f", st.base.grains.size(), st.base.coverage);
+    bar.finish(0, note);
+    s = setup::make_layer(o.grains, o.geometry, st.base, o.seed);
+  }
+  boundary::PeriodicXY b(Vec3::Zero(), Vec3(lx, ly, 0));
+  b.set_gravity(Vec3(0, 0, -setup::standard_gravity));
+  b.add_wall({0.0, +1, 0});  // the plate under the glued grains
+  Sim sim(std::move(s), MaterialTable(o.grains.material(), o.grains.pair()), b,
+          SimulatorOptions{.dt = o.dt, .skin = 0.1 * o.grains.diameter, .threads = o.threads});
+  return execute(o, sim, st, out, restart);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
   incline::Options o;
+  std::vector<std::uint8_t> payload;
+  std::optional<io::ByteReader> reader;
+  std::size_t n = 0, nm = 0;
   try {
-    o = incline::parse(std::vector<std::string>(argv + 1, argv + argc));
+    o = incline::parse(args);
+    if (o.help) {
+      std::fputs(incline::usage(), stdout);
+      return 0;
+    }
+    if (!o.restart.empty()) {
+      // The stored arguments give the run's parameters; the kind check follows once the
+      // composition is known from them.
+      const auto file = io::read_file_bytes(o.restart);
+      // either composition may have written it; the stored arguments say which
+      std::string kind_f = "rheodem-incline/1/" + FrictionalSim::kind(), kind_l = "rheodem-incline/1/" + FrictionlessSim::kind();
+      try {
+        payload = io::unframe_checkpoint(file, kind_f, o.restart);
+      } catch (const io::CheckpointError& e) {
+        if (std::string(e.what()).find("written by") == std::string::npos) throw;
+        payload = io::unframe_checkpoint(file, kind_l, o.restart);
+      }
+      reader.emplace(payload.data(), payload.size(), o.restart);
+      const auto nargs = reader->get<std::uint64_t>();
+      if (nargs > 1000) throw io::CheckpointError(o.restart + ": corrupted argument list");
+      std::vector<std::string> stored;
+      for (std::uint64_t k = 0; k < nargs; ++k) stored.push_back(reader->get_string());
+      o = incline::merge_restart(incline::parse(stored), o, args);
+      o.args = stored;
+      n = reader->get<std::uint64_t>();
+      nm = reader->get<std::uint64_t>();
+      if (n > 100000000 || nm > n) throw io::CheckpointError(o.restart + ": corrupted grain counts");
+    }
+  } catch (const io::CheckpointError& e) {
+    std::fprintf(stderr, "incline: error: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "incline: error: %s\n(see incline --help)\n", e.what());
     return 2;
   }
-  if (o.help) {
-    std::fputs(incline::usage(), stdout);
-    return 0;
-  }
   const fs::path out(o.out);
-  if (fs::exists(out / "summary.json") && !o.overwrite) {
+  if (o.restart.empty() && fs::exists(out / "summary.json") && !o.overwrite) {
     std::fprintf(stderr, "incline: error: %s already holds results (summary.json); choose another --out or pass --overwrite\n",
                  out.c_str());
     return 2;
@@ -284,45 +540,25 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "incline: error: cannot create --out %s: %s\n", out.c_str(), ec.message().c_str());
     return 2;
   }
-#ifdef RHEODEM_HAVE_OPENMP
-  omp_set_num_threads(o.threads);
-#endif
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-
-  io::ProgressBar bar(o.quiet);
-  RunRecord rec;
-  const double lx = o.geometry.lx_d * o.grains.diameter, ly = o.geometry.ly_d * o.grains.diameter;
-  bar.begin("base", 0, 0);
-  rec.base = setup::make_rough_base(o.grains, lx, ly, o.seed, o.dt);
-  bar.finish(0, std::to_string(rec.base.grains.size()) + " glued grains, coverage " +
-                    std::to_string(rec.base.coverage).substr(0, 5));
-  ParticleStore s = setup::make_layer(o.grains, o.geometry, rec.base, o.seed);
-  boundary::PeriodicXY b(Vec3::Zero(), Vec3(lx, ly, 0));
-  b.set_gravity(Vec3(0, 0, -setup::standard_gravity));
-  b.add_wall({0.0, +1, 0});  // the plate under the glued grains
-  const MaterialTable mats(o.grains.material(), o.grains.pair());
-  const SimulatorOptions so{.dt = o.dt, .skin = 0.1 * o.grains.diameter};
   int rc = 0;
   try {
-    if (o.friction == "frictional") {
-      FrictionalSim sim(std::move(s), mats, b, so);
-      rc = run(o, sim, rec, bar, out);
-    } else {
-      FrictionlessSim sim(std::move(s), mats, b, so);
-      rc = run(o, sim, rec, bar, out);
-    }
+    io::ByteReader* r = reader ? &*reader : nullptr;
+    rc = o.friction == "frictional" ? start<FrictionalSim>(o, out, r, n, nm) : start<FrictionlessSim>(o, out, r, n, nm);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nincline: error: %s\n", e.what());
     return 1;
   }
+  if (rc != 0) return rc;
+  fs::remove(out / "checkpoint.ckpt", ec);  // the run is complete: its outputs supersede the checkpoint
   std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj timeseries.csv base.csv\n", out.c_str());
-  if (o.plots && !g_interrupted) {
+  if (o.plots) {
     const fs::path script = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / "plot_incline.py";
     const std::string cmd = "/usr/bin/python3 -c 'import matplotlib' 2>/dev/null && /usr/bin/python3 '" + script.string() +
                             "' '" + out.string() + "'";
     if (std::system(cmd.c_str()) != 0)
       std::fprintf(stderr, "plots skipped: /usr/bin/python3 with matplotlib not found (apt-get install python3-matplotlib)\n");
   }
-  return rc;
+  return 0;
 }

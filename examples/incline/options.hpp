@@ -31,6 +31,10 @@ struct Options {
   bool plots = true;
   bool overwrite = false;
   bool help = false;
+  double checkpoint_every = 300;        // s of wall time between checkpoints (0: only on a signal)
+  std::string restart;                  // checkpoint file to continue from
+  std::uint64_t stop_at_step = 0;       // stop (as if interrupted) after this many steps; 0: never
+  std::vector<std::string> args;        // the arguments parsed (stored in checkpoints)
 };
 
 inline const char* usage() {
@@ -64,7 +68,12 @@ numerics and output
   --dump-every S       dump a frame every S s while measuring (0: final frame only) (default 0)
   --out DIR            output directory                                     (default out/incline)
   --overwrite          allow writing into a DIR that already holds results
-  --threads N          worker threads, >= 1                                 (default 1)
+  --threads N          pair-loop threads (OpenMP), >= 1                      (default 1)
+  --checkpoint-every S write DIR/checkpoint.ckpt every S s of wall time, and on SIGINT/SIGTERM
+                       (0: only on a signal)                                (default 300)
+  --restart FILE       continue the run saved in FILE, bit-identically; only --quiet, --no-plots,
+                       --threads, --checkpoint-every and --stop-at-step may be given with it
+  --stop-at-step N     stop after N steps in total, as if interrupted (writes a checkpoint)
   --no-plots           do not call the plotting script
   --quiet              no progress bar
   --help               this text
@@ -99,6 +108,7 @@ inline Options parse(const std::vector<std::string>& args) {
   using rheodem::ParameterError;
   using rheodem::require_range;
   Options o;
+  o.args = args;
   std::optional<double> mu_s, mu_r;
   for (std::size_t k = 0; k < args.size(); ++k) {
     const std::string& a = args[k];
@@ -136,6 +146,13 @@ inline Options parse(const std::vector<std::string>& args) {
     else if (a == "--bin-width") o.bin_width_d = parse_double(a, next());
     else if (a == "--dump-every") o.dump_every = parse_double(a, next());
     else if (a == "--out") o.out = next();
+    else if (a == "--checkpoint-every") o.checkpoint_every = parse_double(a, next());
+    else if (a == "--restart") o.restart = next();
+    else if (a == "--stop-at-step") {
+      const long long n = detail::parse_int(a, next());
+      if (n < 1) throw ParameterError(a, std::to_string(n), ">= 1");
+      o.stop_at_step = static_cast<std::uint64_t>(n);
+    }
     else if (a == "--threads") {
       const long long t = detail::parse_int(a, next());
       if (t < 1 || t > 1024) throw ParameterError(a, std::to_string(t), "[1, 1024]");
@@ -163,6 +180,7 @@ inline Options parse(const std::vector<std::string>& args) {
   require_range("--bin-width", o.bin_width_d, 0.05, 10.0, false, false, "d");
   require_range("--dump-every", o.dump_every, 0.0, 1e5, false, false, "s");
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");
+  require_range("--checkpoint-every", o.checkpoint_every, 0.0, 1e7, false, false, "s");
   if (o.out.empty()) throw ParameterError("--out", "''", "a directory path");
   // the time step against the stable limit, at the largest speed expected (a free fall through
   // the layer thickness); checked here so a bad --dt is refused before anything is written
@@ -171,4 +189,29 @@ inline Options parse(const std::vector<std::string>& args) {
   return o;
 }
 
+}  // namespace incline
+
+namespace incline {
+// With --restart, the run's own arguments come from the checkpoint; only these may be added.
+inline Options merge_restart(const Options& stored, const Options& now, const std::vector<std::string>& now_args) {
+  static const char* allowed[] = {"--quiet", "--no-plots", "--threads", "--checkpoint-every", "--stop-at-step", "--restart"};
+  for (std::size_t k = 0; k < now_args.size(); ++k) {
+    const std::string& a = now_args[k];
+    if (a.rfind("--", 0) != 0) continue;
+    bool ok = false;
+    for (const char* x : allowed) ok |= a == x;
+    if (!ok)
+      throw rheodem::ParameterError(a, "given with --restart",
+                                    "only --quiet, --no-plots, --threads, --checkpoint-every, --stop-at-step (the run's "
+                                    "parameters come from the checkpoint)");
+  }
+  Options o = stored;
+  o.quiet = now.quiet;
+  o.plots = now.plots && stored.plots;
+  o.threads = now.threads;
+  o.checkpoint_every = now.checkpoint_every;
+  o.stop_at_step = now.stop_at_step;
+  o.restart = now.restart;
+  return o;
+}
 }  // namespace incline

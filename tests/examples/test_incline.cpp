@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "support/run_command.hpp"
 
@@ -93,4 +94,44 @@ TEST_CASE("--help lists the flags with units") {
   CHECK(r.exit_code == 0);
   CHECK(r.output.find("--theta DEG") != std::string::npos);
   CHECK(r.output.find("--restitution") != std::string::npos);
+}
+
+TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint gives identical outputs") {
+  const std::string common =
+      " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 --dump-every 0.02 --no-plots --quiet";
+  const std::string a = workdir() + "/straight", b = workdir() + "/restarted";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  REQUIRE(run_command(exe + common + " --out " + a).exit_code == 0);
+  // stop inside the measurement phase (settle ~22k, tilt 14.6k, transient 43.9k steps)
+  const auto stopped = run_command(exe + common + " --out " + b + " --stop-at-step 88000");
+  CHECK(stopped.exit_code == 130);
+  REQUIRE(fs::exists(b + "/checkpoint.ckpt"));
+  CHECK(read_file(b + "/summary.json").find("\"interrupted\": true") != std::string::npos);
+  // only run-independent flags may accompany --restart
+  const auto refused = run_command(exe + " --restart " + b + "/checkpoint.ckpt --theta 30");
+  CHECK(refused.exit_code == 2);
+  CHECK(refused.output.find("--theta") != std::string::npos);
+  const auto resumed = run_command(exe + " --restart " + b + "/checkpoint.ckpt --quiet --no-plots");
+  INFO(resumed.output);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
+  CHECK(read_file(a + "/dump.lammpstrj") == read_file(b + "/dump.lammpstrj"));
+  CHECK(read_file(a + "/timeseries.csv") == read_file(b + "/timeseries.csv"));
+  CHECK(json_raw(read_file(a + "/summary.json"), {"results", "mu_bulk"}) ==
+        json_raw(read_file(b + "/summary.json"), {"results", "mu_bulk"}));
+  CHECK(json_raw(read_file(b + "/summary.json"), {"protocol", "sessions"}) == "2");
+  CHECK_FALSE(fs::exists(b + "/checkpoint.ckpt"));  // a finished run removes its checkpoint
+}
+
+TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
+  const std::string dir = workdir() + "/badckpt";
+  fs::create_directories(dir);
+  { std::ofstream(dir + "/junk.ckpt") << "this is not a checkpoint"; }
+  const auto r = run_command(exe + " --restart " + dir + "/junk.ckpt --quiet");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("not a rheodem checkpoint") != std::string::npos);
+  const auto missing = run_command(exe + " --restart " + dir + "/nothing.ckpt --quiet");
+  CHECK(missing.exit_code == 2);
+  CHECK(missing.output.find("cannot open") != std::string::npos);
 }

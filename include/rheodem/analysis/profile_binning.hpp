@@ -44,6 +44,7 @@
 #include "rheodem/analysis/slab_volume.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/vec.hpp"
+#include "rheodem/io/checkpoint.hpp"
 
 namespace rheodem::analysis {
 
@@ -232,6 +233,27 @@ class ProfileBinner {
     }
     samples_ += o.samples_;
     contact_samples_ += o.contact_samples_;
+  }
+
+  // Accumulators for checkpoints (the parameters are the caller's: it rebuilds the binner with
+  // the same ProfileParams and then reads the sums back).
+  void write_state(io::ByteWriter& w) const {
+    w.put<std::uint64_t>(slabs_.size());
+    for (const Slab& s : slabs_) {
+      w.put(s.vol), w.put(s.mass), w.put(s.mv), w.put(s.mvv), w.put(s.mdz), w.put(s.mdz2), w.put(s.mdzvx);
+      w.put(s.contact);
+    }
+    w.put<std::uint64_t>(samples_);
+    w.put<std::uint64_t>(contact_samples_);
+  }
+  void read_state(io::ByteReader& r) {
+    if (r.get<std::uint64_t>() != slabs_.size()) throw io::CheckpointError("checkpoint: profile slab count differs");
+    for (Slab& s : slabs_) {
+      s.vol = r.get<real>(), s.mass = r.get<real>(), s.mv = r.get<Vec3>(), s.mvv = r.get<Mat3>();
+      s.mdz = r.get<real>(), s.mdz2 = r.get<real>(), s.mdzvx = r.get<real>(), s.contact = r.get<Mat3>();
+    }
+    samples_ = r.get<std::uint64_t>();
+    contact_samples_ = r.get<std::uint64_t>();
   }
 
   ProfileSnapshot snapshot() const {

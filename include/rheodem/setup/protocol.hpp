@@ -13,6 +13,7 @@
 #include <string>
 
 #include "rheodem/core/error.hpp"
+#include "rheodem/io/checkpoint.hpp"
 #include "rheodem/setup/incline.hpp"
 
 namespace rheodem::setup {
@@ -70,6 +71,29 @@ class SteadyStateDetector {
     return state_;
   }
   FlowState state() const { return state_; }
+
+  void write_state(io::ByteWriter& w) const {
+    w.put<std::uint64_t>(windows_.size());
+    for (const auto& x : windows_) w.put(x.v), w.put(x.e);
+    w.put(sum_v_), w.put(sum_e_), w.put(window_start_), w.put<std::uint64_t>(count_);
+    w.put<std::int32_t>(static_cast<std::int32_t>(state_)), w.put(steady_since_);
+  }
+  void read_state(io::ByteReader& r) {
+    const auto n = r.get<std::uint64_t>();
+    if (n > 64) throw io::CheckpointError("checkpoint: steady-state detector holds too many windows");
+    windows_.clear();
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const real v = r.get<real>();
+      windows_.push_back({v, r.get<real>()});
+    }
+    sum_v_ = r.get<real>(), sum_e_ = r.get<real>(), window_start_ = r.get<real>();
+    count_ = r.get<std::uint64_t>();
+    const auto st = r.get<std::int32_t>();
+    if (st < 0 || st > static_cast<std::int32_t>(FlowState::undetermined))
+      throw io::CheckpointError("checkpoint: unknown flow state");
+    state_ = static_cast<FlowState>(st);
+    steady_since_ = r.get<real>();
+  }
   real steady_since() const { return steady_since_; }  // time the last quiet stretch began
   real last_window_velocity() const { return windows_.empty() ? 0 : windows_.back().v; }
 
