@@ -303,7 +303,7 @@ inline ExponentialFit fit_exponential(std::span<const real> x, std::span<const r
     }
   if (px.size() < 3) throw ParameterError("exponential fit positive points", std::to_string(px.size()), ">= 3");
   const LinearFit l = fit_linear(px, py);
-  if (!(l.slope.value < 0)) throw ParameterError("exponential fit initial slope", detail::format_real(l.slope.value), "< 0 (a decay)");
+  if (!(l.slope.value < 0)) throw ParameterError("exponential fit initial slope", rheodem::detail::format_real(l.slope.value), "< 0 (a decay)");
   Eigen::VectorXd p0(2);
   p0 << std::exp(l.intercept.value), -1.0 / l.slope.value;
   auto model = [](real xi, const Eigen::VectorXd& p) { return p(0) * std::exp(-xi / p(1)); };

@@ -287,7 +287,7 @@ inline DiffusionFit fit_diffusion(std::span<const real> t, std::span<const real>
   f.t_hi = t[use[best_hi]];
   if (f.points < rule.min_points || f.t_hi / f.t_lo < rule.min_span) {
     f.reason = "longest range with slope within 1 +- slope_tolerance is too short (t_hi / t_lo = " +
-               detail::format_real(f.t_hi / f.t_lo) + ", " + std::to_string(f.points) + " lags)";
+               rheodem::detail::format_real(f.t_hi / f.t_lo) + ", " + std::to_string(f.points) + " lags)";
     return f;
   }
   const LinearFit line = detail::fit_msd_line(t, msd, f.t_lo, f.t_hi);

@@ -2,11 +2,15 @@
 // The tilt protocol of the paper and steady-state detection.
 //   1. settle at theta = 0 (done by the caller);
 //   2. tilt to `tilt_deg` (30 deg) for `tilt_duration` to start the flow;
-//   3. hold `theta_deg` and average over windows of length `window`: the flow is *steady* when,
-//      for `steady_windows` consecutive windows, both the mean velocity <v_x> and the kinetic
-//      energy per grain change by less than `steady_tol` (relative) from one window to the next;
-//      *arrested* when the mean velocity falls below `arrest_velocity`; *accelerating* when it has
-//      not become steady after `max_transient` and the mean velocity grew over the last windows.
+//   3. hold `theta_deg` and average <v_x> (mean velocity of the mobile grains) and the kinetic
+//      energy per grain over windows of length `window`. The flow is *steady* when, over the last
+//      `steady_windows` windows (a stretch of steady_windows x window seconds), the least-squares
+//      linear trend of the window means changes <v_x> by less than `steady_tol` of its mean across
+//      the whole stretch (and the kinetic energy by less than twice that), and no window deviates
+//      from the trend line by more than 2 steady_tol: a slow drift is not a steady state.
+//      *arrested* when a window's <v_x> falls below `arrest_velocity`; after `max_transient`
+//      without a steady state, *accelerating* if <v_x> grew by more than steady_tol across the
+//      last stretch, else *undetermined*.
 #include <cmath>
 #include <deque>
 #include <numbers>
@@ -33,9 +37,9 @@ struct ProtocolParams {
   real theta_deg = 24.0;      // held angle
   real tilt_deg = 30.0;       // start-up angle
   real tilt_duration = 0.3;   // s at tilt_deg
-  real window = 0.1;          // s, averaging window of the steady-state test (~10 sqrt(d/g))
-  real steady_tol = 0.02;     // relative change allowed between windows
-  int steady_windows = 4;     // consecutive quiet windows
+  real window = 0.2;          // s, averaging window of the steady-state test (~20 sqrt(d/g))
+  real steady_tol = 0.02;     // relative drift allowed across the stretch of steady_windows windows
+  int steady_windows = 5;     // windows in the stretch (1 s by default)
   real max_transient = 20.0;  // s after the tilt before giving up
   real arrest_velocity = 1e-3;  // m/s (1 % of sqrt(g d) for d = 1 mm)
   void validate() const {
@@ -44,7 +48,7 @@ struct ProtocolParams {
     require_range("tilt duration", tilt_duration, 0.0, 1e4, false, false, "s");
     require_positive("window", window, "s");
     require_range("steady tolerance", steady_tol, 0.0, 1.0, true, false);
-    require_range("steady windows", steady_windows, 1, 1000);
+    require_range("steady windows", steady_windows, 3, 64);
     require_positive("max transient", max_transient, "s");
   }
 };
@@ -101,6 +105,28 @@ class SteadyStateDetector {
   struct Window {
     real v, e;
   };
+  // Linear trend of the last m windows of a series: the change across the stretch and the largest
+  // deviation of a window from the trend line.
+  struct Trend {
+    real change, max_dev, mean;
+  };
+  Trend trend(std::size_t m, bool energy) const {
+    const std::size_t n = windows_.size();
+    real sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const real x = static_cast<real>(k), y = energy ? windows_[n - m + k].e : windows_[n - m + k].v;
+      sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    const real mm = static_cast<real>(m);
+    const real slope = (mm * sxy - sx * sy) / (mm * sxx - sx * sx);
+    const real mean = sy / mm, x_mean = sx / mm;
+    real dev = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const real y = energy ? windows_[n - m + k].e : windows_[n - m + k].v;
+      dev = std::max(dev, std::abs(y - (mean + slope * (static_cast<real>(k) - x_mean))));
+    }
+    return {slope * (mm - 1), dev, mean};
+  }
   void decide(real time) {
     const std::size_t n = windows_.size();
     if (n == 0) return;
@@ -108,17 +134,15 @@ class SteadyStateDetector {
       state_ = FlowState::arrested;
       return;
     }
-    if (n < static_cast<std::size_t>(p_.steady_windows) + 1) return;
-    bool quiet = true;
-    for (std::size_t k = n - p_.steady_windows; k < n; ++k) {
-      const auto& a = windows_[k - 1];
-      const auto& b = windows_[k];
-      quiet &= std::abs(b.v - a.v) <= p_.steady_tol * std::abs(b.v);
-      quiet &= std::abs(b.e - a.e) <= 2.0 * p_.steady_tol * std::abs(b.e);  // KE ~ v^2: twice the tolerance
-    }
+    const auto m = static_cast<std::size_t>(p_.steady_windows);
+    if (n < m) return;
+    const Trend tv = trend(m, false), te = trend(m, true);
+    const real v = std::abs(tv.mean), e = std::abs(te.mean);
+    const bool quiet = std::abs(tv.change) <= p_.steady_tol * v && tv.max_dev <= 2 * p_.steady_tol * v &&
+                       std::abs(te.change) <= 2 * p_.steady_tol * e && te.max_dev <= 4 * p_.steady_tol * e;
     if (quiet && state_ != FlowState::steady) {
       state_ = FlowState::steady;
-      steady_since_ = time - p_.steady_windows * p_.window;
+      steady_since_ = time - static_cast<real>(m) * p_.window;
     } else if (!quiet) {
       state_ = FlowState::transient;
     }
@@ -131,15 +155,14 @@ class SteadyStateDetector {
   real steady_since_ = -1;
 
  public:
-  // After max_transient without a steady state: accelerating if the mean velocity grew by more
-  // than the tolerance per window on average over the last steady_windows windows.
+  // After max_transient without a steady state: accelerating if <v_x> grew by more than the
+  // tolerance across the last stretch.
   FlowState verdict_after_timeout() const {
     if (state_ == FlowState::steady || state_ == FlowState::arrested) return state_;
-    const std::size_t n = windows_.size();
-    if (n < 2) return FlowState::undetermined;
-    const std::size_t k = n - std::min<std::size_t>(n - 1, p_.steady_windows);
-    const real growth = (windows_.back().v - windows_[k - 1].v) / std::abs(windows_.back().v) / (n - k);
-    return growth > p_.steady_tol ? FlowState::accelerating : FlowState::undetermined;
+    const auto m = std::min<std::size_t>(windows_.size(), static_cast<std::size_t>(p_.steady_windows));
+    if (m < 3) return FlowState::undetermined;
+    const Trend tv = trend(m, false);
+    return tv.change > p_.steady_tol * std::abs(tv.mean) ? FlowState::accelerating : FlowState::undetermined;
   }
 };
 

@@ -1,0 +1,67 @@
+// The steady-state detector on synthetic mean-velocity series with known behaviour, and the
+// time-step guard.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "rheodem/setup/protocol.hpp"
+
+using namespace rheodem;
+using namespace rheodem::setup;
+
+namespace {
+// Feeds v(t) (and KE ~ v^2) sampled every 2 ms for `duration`; returns the detector.
+template <class F>
+SteadyStateDetector feed(F v_of_t, double duration, double noise = 0.0, std::uint64_t seed = 1) {
+  ProtocolParams p;
+  SteadyStateDetector det(p);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, 1);
+  for (double t = 0; t < duration; t += 0.002) {
+    const double v = v_of_t(t) * (1 + noise * g(rng));
+    const auto st = det.add(t, v, 1e-7 * v * v);
+    if (st == FlowState::steady || st == FlowState::arrested) break;
+  }
+  return det;
+}
+}  // namespace
+
+TEST_CASE("a constant flow with fluctuations is steady after one stretch") {
+  const auto det = feed([](double) { return 0.3; }, 5.0, 0.05);
+  CHECK(det.state() == FlowState::steady);
+  CHECK(det.steady_since() < 0.5);
+}
+
+TEST_CASE("a slow drift is not steady: 10 % per second (the flow that fooled a window-to-window test)") {
+  const auto det = feed([](double t) { return 0.5 * (1 + 0.1 * t); }, 5.0, 0.01);
+  CHECK(det.state() == FlowState::transient);
+  CHECK(det.verdict_after_timeout() == FlowState::accelerating);
+}
+
+TEST_CASE("an exponential approach becomes steady once the remaining drift is below tolerance") {
+  // v = 0.5 (1 - 0.5 exp(-t / 1 s)): drift over a 1 s stretch falls below 2 % near t ~ 3.9 s
+  const auto det = feed([](double t) { return 0.5 * (1 - 0.5 * std::exp(-t)); }, 20.0, 0.005);
+  CHECK(det.state() == FlowState::steady);
+  CHECK(det.steady_since() > 2.0);
+  CHECK(det.steady_since() < 5.0);
+}
+
+TEST_CASE("a decelerating flow is arrested") {
+  const auto det = feed([](double t) { return std::max(0.0, 0.2 - 0.1 * t); }, 5.0);
+  CHECK(det.state() == FlowState::arrested);
+}
+
+TEST_CASE("the time-step guard refuses a dt above 10 % of the Rayleigh time with the limit in the message") {
+  GrainParams g;
+  const TimeStepLimit lim = time_step_limit(g, 2.0);
+  CHECK(lim.limit == doctest::Approx(0.1 * std::min(lim.rayleigh, lim.hertz)).epsilon(1e-12).scale(0));
+  CHECK(checked_time_step(g, 0.0, 2.0) == doctest::Approx(0.5 * lim.limit).epsilon(1e-12).scale(0));
+  try {
+    checked_time_step(g, 2 * lim.limit, 2.0);
+    CHECK(false);
+  } catch (const ParameterError& e) {
+    CHECK(std::string(e.what()).find("Rayleigh time") != std::string::npos);
+    CHECK(std::string(e.what()).find("dt") != std::string::npos);
+  }
+}
