@@ -41,7 +41,9 @@ boundary::PeriodicXY tilted() {
   return b;
 }
 const MaterialTable mats(Material{1e6, 0.3, 2500}, PairProps{0.5, 0.5, 0.01, 0});
-const SimulatorOptions opts{.dt = 5e-6, .skin = 0.1e-3};
+// The random start overlaps grains heavily (they fly apart): the overlap fault is off, since this
+// test is about the state, not the physics.
+const SimulatorOptions opts{.dt = 5e-6, .skin = 0.1e-3, .max_overlap_fraction = INFINITY};
 
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {

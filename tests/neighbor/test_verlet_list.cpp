@@ -90,7 +90,8 @@ TEST_CASE("the list stays complete through many rebuilds and re-sorts of a runni
   using F = contact::friction::Stack<contact::friction::SlidingHistory, contact::friction::RollingCdt>;
   Simulator<contact::Hertz, F, boundary::PeriodicXY> sim(std::move(s), MaterialTable(Material{}, PairProps{0.9, 0.5, 0.01, 0}),
                                                          boundary::PeriodicXY(lo, hi, true),
-                                                         SimulatorOptions{.dt = 1e-6, .skin = skin});
+                                                         // random start overlaps: no overlap fault here
+                                                         SimulatorOptions{.dt = 1e-6, .skin = skin, .max_overlap_fraction = INFINITY});
   sim.setup();  // the setup build is checked by the previous test; compare every later rebuild
   std::uint64_t last = sim.rebuild_count();
   int checked = 0, mismatches = 0;

@@ -86,7 +86,7 @@ struct CrossoverFit {
   real chi2_reduced = 0;
   std::size_t points = 0;
   bool converged = false;
-  FitResult raw;
+  FitResult<3> raw;
   real operator()(real inertial) const { return a.value * (1 + b.value * std::pow(inertial, -beta.value)); }
 };
 
@@ -100,22 +100,20 @@ inline CrossoverFit fit_crossover(std::span<const real> inertial, std::span<cons
     for (real y : lc_over_d) s.push_back(std::abs(y) > 0 ? std::abs(y) : 1.0);
   for (real x : inertial) require_positive("crossover fit I", x);
   // Grid over beta: y = a + (a b) I^-beta is linear in (a, a b).
-  const auto n = static_cast<Eigen::Index>(inertial.size());
   real best = INFINITY;
-  Eigen::VectorXd p0(3);
+  ParamVector<3> p0(1.0, 1.0, 0.5);
   for (int g = 0; g <= 100; ++g) {
     const real beta = 0.05 + 1.95 * g / 100.0;
-    Eigen::MatrixXd design(n, 2);
-    for (Eigen::Index k = 0; k < n; ++k) design.row(k) << 1.0, std::pow(inertial[static_cast<std::size_t>(k)], -beta);
-    const FitResult lin = fit_linear_model(design, lc_over_d, s, opt);
+    const FitResult<2> lin = fit_linear_model<2>(
+        [beta](real x) { return ParamVector<2>(1.0, std::pow(x, -beta)); }, inertial, lc_over_d, s, opt);
     if (lin.chi2 < best && lin.params(0) != 0) {
       best = lin.chi2;
       p0 << lin.params(0), lin.params(1) / lin.params(0), beta;
     }
   }
-  auto model = [](real x, const Eigen::VectorXd& p) { return p(0) * (1 + p(1) * std::pow(x, -p(2))); };
+  auto model = [](real x, const ParamVector<3>& p) { return p(0) * (1 + p(1) * std::pow(x, -p(2))); };
   CrossoverFit f;
-  f.raw = fit_nonlinear(model, inertial, lc_over_d, s, p0, opt);
+  f.raw = fit_nonlinear<3>(model, inertial, lc_over_d, s, p0, opt);
   f.a = f.raw.estimate(0);
   f.b = f.raw.estimate(1);
   f.beta = f.raw.estimate(2);

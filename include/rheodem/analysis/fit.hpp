@@ -12,13 +12,12 @@
 // Caveat: the errors assume independent residuals; points of one trajectory (MSD lags) are
 // correlated, so msd.hpp and kubo.hpp quote the spread over independent groups of grains instead.
 //
-// Linear models are solved in closed form (QR); nonlinear ones by Levenberg-Marquardt (Marquardt
+// Linear models are solved in closed form (scaled normal equations); nonlinear ones by Levenberg-Marquardt (Marquardt
 // diagonal scaling, central-difference Jacobian), started from a grid search over the exponent,
 // along which the remaining parameters are linear, so no user starting point is needed.
-#include <Eigen/Dense>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <span>
 #include <string>
@@ -38,17 +37,26 @@ struct Estimate {
 struct FitOptions {
   bool absolute_sigma = false;  // true: do not rescale the covariance by chi2_reduced
   int max_iterations = 200;     // Levenberg-Marquardt iterations
-  real tolerance = 1e-12;       // relative change of chi^2 (and of every parameter) that stops LM
+  real tolerance = 1e-12;       // relative change of chi^2 (or of every parameter) that stops LM
 };
 
+// N parameters, fixed at compile time: the N x N algebra stays in fixed-size Eigen types and the
+// sums over data points are plain loops (dynamic-size Eigen products trip GCC 12's AVX-512
+// -Wmaybe-uninitialized false positives, and they would buy nothing for N <= 4).
+template <int N>
+using ParamVector = Eigen::Matrix<real, N, 1>;
+template <int N>
+using ParamMatrix = Eigen::Matrix<real, N, N>;
+
+template <int N>
 struct FitResult {
-  Eigen::VectorXd params, errors;
-  Eigen::MatrixXd covariance;
+  ParamVector<N> params = ParamVector<N>::Zero(), errors = ParamVector<N>::Zero();
+  ParamMatrix<N> covariance = ParamMatrix<N>::Zero();
   real chi2 = 0, chi2_reduced = std::numeric_limits<real>::quiet_NaN();
   std::size_t points = 0, dof = 0;
   int iterations = 0;
   bool converged = false;
-  Estimate estimate(Eigen::Index j) const { return {params(j), errors(j)}; }
+  Estimate estimate(int j) const { return {params(j), errors(j)}; }
 };
 
 namespace detail {
@@ -66,89 +74,151 @@ inline void check_fit_input(const char* what, std::span<const real> x, std::span
   }
 }
 
-// Fills covariance, errors and chi2 statistics from the weighted Jacobian at the optimum.
-inline void finish_fit(FitResult& f, const Eigen::MatrixXd& jw, const Eigen::VectorXd& rw, bool absolute_sigma) {
-  f.points = static_cast<std::size_t>(rw.size());
-  f.dof = f.points - static_cast<std::size_t>(f.params.size());
-  f.chi2 = rw.squaredNorm();
+inline real weight(std::span<const real> sigma, std::size_t k) { return sigma.empty() ? 1.0 : 1.0 / sigma[k]; }
+
+// Normal equations J^T J and J^T r accumulated over the data.
+template <int N>
+struct NormalEquations {
+  ParamMatrix<N> a = ParamMatrix<N>::Zero();
+  ParamVector<N> g = ParamVector<N>::Zero();
+  real chi2 = 0;
+  void add(const ParamVector<N>& j, real r) {
+    a += j * j.transpose();
+    g += j * r;
+    chi2 += r * r;
+  }
+};
+
+// Inverse of a small symmetric positive (semi-)definite matrix by Gauss-Jordan with partial
+// pivoting, after Jacobi scaling (so parameters of very different size, a threshold ~ 0.1 and an
+// amplitude ~ 1e-3, do not spoil the pivots). A direction the data do not determine (pivot below
+// 1e-13 of the scaled diagonal) gets an infinite variance instead of a crash. Hand-written:
+// Eigen's dense decompositions trip GCC 12's AVX-512 warnings, and N is at most a handful.
+template <int N>
+ParamMatrix<N> inverse_scaled(const ParamMatrix<N>& a) {
+  ParamVector<N> d;
+  for (int i = 0; i < N; ++i) d(i) = a(i, i) > 0 ? 1.0 / std::sqrt(a(i, i)) : 1.0;
+  ParamMatrix<N> m, inv = ParamMatrix<N>::Identity();
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) m(i, j) = d(i) * a(i, j) * d(j);
+  bool singular[N > 0 ? N : 1] = {};
+  for (int c = 0; c < N; ++c) {
+    int piv = c;
+    for (int r = c + 1; r < N; ++r)
+      if (std::abs(m(r, c)) > std::abs(m(piv, c))) piv = r;
+    if (std::abs(m(piv, c)) < 1e-13) {
+      singular[c] = true;
+      continue;
+    }
+    m.row(c).swap(m.row(piv));
+    inv.row(c).swap(inv.row(piv));
+    const real scale = 1.0 / m(c, c);
+    m.row(c) *= scale;
+    inv.row(c) *= scale;
+    for (int r = 0; r < N; ++r)
+      if (r != c && m(r, c) != 0) {
+        const real f = m(r, c);
+        m.row(r) -= f * m.row(c);
+        inv.row(r) -= f * inv.row(c);
+      }
+  }
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) inv(i, j) *= d(i) * d(j);
+  for (int c = 0; c < N; ++c)
+    if (singular[c]) inv(c, c) = INFINITY;
+  return inv;
+}
+
+// Solves (A + lambda diag A) x = g (lambda = 0: the normal equations themselves).
+template <int N>
+ParamVector<N> solve_damped(ParamMatrix<N> a, const ParamVector<N>& g, real lambda = 0) {
+  for (int i = 0; i < N; ++i) a(i, i) *= 1 + lambda;
+  ParamMatrix<N> inv = inverse_scaled<N>(a);
+  for (int i = 0; i < N; ++i)
+    if (!std::isfinite(inv(i, i))) inv(i, i) = 0;  // leave an undetermined parameter where it is
+  return inv * g;
+}
+
+// Covariance, errors and chi^2 statistics from the normal equations at the optimum.
+template <int N>
+void finish_fit(FitResult<N>& f, const NormalEquations<N>& ne, std::size_t points, bool absolute_sigma) {
+  f.points = points;
+  f.dof = points - static_cast<std::size_t>(N);
+  f.chi2 = ne.chi2;
   f.chi2_reduced = f.dof > 0 ? f.chi2 / static_cast<real>(f.dof) : std::numeric_limits<real>::quiet_NaN();
-  // Pseudo-inverse: a degenerate direction gives a huge error instead of a crash.
-  const Eigen::MatrixXd jtj = jw.transpose() * jw;
-  f.covariance = jtj.completeOrthogonalDecomposition().pseudoInverse();
+  f.covariance = inverse_scaled<N>(ne.a);
   if (!absolute_sigma) f.covariance *= f.chi2_reduced;
   f.errors = f.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
-inline real weight(std::span<const real> sigma, std::size_t k) { return sigma.empty() ? 1.0 : 1.0 / sigma[k]; }
-
 }  // namespace detail
 
-// Linear least squares y = sum_j p_j basis_j(x): design matrix given column by column.
-inline FitResult fit_linear_model(const Eigen::MatrixXd& design, std::span<const real> y, std::span<const real> sigma = {},
-                                  const FitOptions& opt = {}) {
-  const auto n = static_cast<Eigen::Index>(y.size());
-  Eigen::MatrixXd jw(n, design.cols());
-  Eigen::VectorXd yw(n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const real w = detail::weight(sigma, static_cast<std::size_t>(k));
-    jw.row(k) = design.row(k) * w;
-    yw(k) = y[static_cast<std::size_t>(k)] * w;
+// Linear least squares y = sum_j p_j basis(x)_j; basis(x) returns a ParamVector<N>.
+template <int N, class Basis>
+FitResult<N> fit_linear_model(Basis&& basis, std::span<const real> x, std::span<const real> y,
+                              std::span<const real> sigma = {}, const FitOptions& opt = {}) {
+  detail::check_fit_input("linear-model fit", x, y, sigma, N);
+  detail::NormalEquations<N> ne;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const real w = detail::weight(sigma, k);
+    ne.add(basis(x[k]) * w, y[k] * w);
   }
-  FitResult f;
-  f.params = jw.colPivHouseholderQr().solve(yw);
+  FitResult<N> f;
+  f.params = detail::solve_damped<N>(ne.a, ne.g);
   f.converged = true;
-  detail::finish_fit(f, jw, yw - jw * f.params, opt.absolute_sigma);
+  detail::NormalEquations<N> at;  // residuals at the solution
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const real w = detail::weight(sigma, k);
+    const ParamVector<N> b = basis(x[k]);
+    at.add(b * w, (y[k] - b.dot(f.params)) * w);
+  }
+  detail::finish_fit(f, at, x.size(), opt.absolute_sigma);
   return f;
 }
 
-// Nonlinear least squares, model(x, p) -> y, from the starting point p0 (Levenberg-Marquardt).
-template <class Model>
-FitResult fit_nonlinear(Model&& model, std::span<const real> x, std::span<const real> y, std::span<const real> sigma,
-                        Eigen::VectorXd p0, const FitOptions& opt = {}) {
-  detail::check_fit_input("nonlinear fit", x, y, sigma, static_cast<std::size_t>(p0.size()));
-  const auto n = static_cast<Eigen::Index>(y.size());
-  const Eigen::Index np = p0.size();
-  auto residuals = [&](const Eigen::VectorXd& p) {
-    Eigen::VectorXd r(n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const auto ku = static_cast<std::size_t>(k);
-      r(k) = (y[ku] - model(x[ku], p)) * detail::weight(sigma, ku);
-    }
-    return r;
+// Nonlinear least squares, model(x, p) -> y with p a ParamVector<N>, from the starting point p0
+// (Levenberg-Marquardt with Marquardt's diagonal scaling; central-difference Jacobian, step
+// ~1e-6 relative, accurate to ~1e-10: ample for errors of a few percent).
+template <int N, class Model>
+FitResult<N> fit_nonlinear(Model&& model, std::span<const real> x, std::span<const real> y, std::span<const real> sigma,
+                           const ParamVector<N>& p0, const FitOptions& opt = {}) {
+  detail::check_fit_input("nonlinear fit", x, y, sigma, N);
+  auto chi2_at = [&](const ParamVector<N>& p) {
+    real c = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) c += std::pow((y[k] - model(x[k], p)) * detail::weight(sigma, k), 2);
+    return c;
   };
-  // Central differences: step ~ 1e-6 relative, accurate to ~1e-10, ample for errors of a few %.
-  auto jacobian = [&](const Eigen::VectorXd& p) {
-    Eigen::MatrixXd jac(n, np);
-    for (Eigen::Index j = 0; j < np; ++j) {
-      const real h = 1e-6 * (std::abs(p(j)) + 1e-6);
-      Eigen::VectorXd pp = p, pm = p;
-      pp(j) += h;
-      pm(j) -= h;
-      jac.col(j) = -(residuals(pp) - residuals(pm)) / (2 * h);  // d f / d p, weighted
+  auto normal_equations = [&](const ParamVector<N>& p) {
+    detail::NormalEquations<N> ne;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const real w = detail::weight(sigma, k);
+      ParamVector<N> j;
+      for (int i = 0; i < N; ++i) {
+        const real h = 1e-6 * (std::abs(p(i)) + 1e-6);
+        ParamVector<N> pp = p, pm = p;
+        pp(i) += h;
+        pm(i) -= h;
+        j(i) = (model(x[k], pp) - model(x[k], pm)) / (2 * h) * w;
+      }
+      ne.add(j, (y[k] - model(x[k], p)) * w);
     }
-    return jac;
+    return ne;
   };
-  FitResult f;
-  Eigen::VectorXd p = p0, r = residuals(p);
-  real chi2 = r.squaredNorm(), lambda = 1e-3;
+  FitResult<N> f;
+  ParamVector<N> p = p0;
+  real chi2 = chi2_at(p), lambda = 1e-3;
   if (!std::isfinite(chi2)) throw ParameterError("nonlinear fit start", "chi^2 not finite", "a starting point where the model is finite");
   for (f.iterations = 0; f.iterations < opt.max_iterations; ++f.iterations) {
-    const Eigen::MatrixXd jac = jacobian(p);
-    const Eigen::MatrixXd jtj = jac.transpose() * jac;
-    const Eigen::VectorXd g = jac.transpose() * r;
+    const detail::NormalEquations<N> ne = normal_equations(p);
     bool accepted = false;
     while (lambda < 1e16) {
-      Eigen::MatrixXd a = jtj;
-      a.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-300);
-      const Eigen::VectorXd step = a.ldlt().solve(g);
-      const Eigen::VectorXd p_new = p + step;
-      const Eigen::VectorXd r_new = residuals(p_new);
-      const real chi2_new = r_new.squaredNorm();
+      const ParamVector<N> step = detail::solve_damped<N>(ne.a, ne.g, lambda);
+      const ParamVector<N> p_new = p + step;
+      const real chi2_new = chi2_at(p_new);
       if (std::isfinite(chi2_new) && chi2_new <= chi2) {
         const bool small_step = (step.array().abs() <= opt.tolerance * (p.array().abs() + 1e-30)).all();
         const bool small_gain = chi2 - chi2_new <= opt.tolerance * chi2;
         p = p_new;
-        r = r_new;
         chi2 = chi2_new;
         lambda = std::max(lambda * 0.1, 1e-12);
         accepted = true;
@@ -164,7 +234,7 @@ FitResult fit_nonlinear(Model&& model, std::span<const real> x, std::span<const 
     if (f.converged) break;
   }
   f.params = p;
-  detail::finish_fit(f, jacobian(p), r, opt.absolute_sigma);
+  detail::finish_fit(f, normal_equations(p), x.size(), opt.absolute_sigma);
   return f;
 }
 
@@ -180,9 +250,7 @@ struct LinearFit {
 inline LinearFit fit_linear(std::span<const real> x, std::span<const real> y, std::span<const real> sigma = {},
                             const FitOptions& opt = {}) {
   detail::check_fit_input("linear fit", x, y, sigma, 3);
-  Eigen::MatrixXd design(static_cast<Eigen::Index>(x.size()), 2);
-  for (std::size_t k = 0; k < x.size(); ++k) design.row(static_cast<Eigen::Index>(k)) << 1.0, x[k];
-  const FitResult f = fit_linear_model(design, y, sigma, opt);
+  const FitResult<2> f = fit_linear_model<2>([](real xi) { return ParamVector<2>(1.0, xi); }, x, y, sigma, opt);
   return {f.estimate(0), f.estimate(1), f.covariance(0, 1), f.chi2_reduced, f.points};
 }
 
@@ -190,9 +258,7 @@ inline LinearFit fit_linear(std::span<const real> x, std::span<const real> y, st
 inline LinearFit fit_proportional(std::span<const real> x, std::span<const real> y, std::span<const real> sigma = {},
                                   const FitOptions& opt = {}) {
   detail::check_fit_input("proportional fit", x, y, sigma, 2);
-  Eigen::MatrixXd design(static_cast<Eigen::Index>(x.size()), 1);
-  for (std::size_t k = 0; k < x.size(); ++k) design(static_cast<Eigen::Index>(k), 0) = x[k];
-  const FitResult f = fit_linear_model(design, y, sigma, opt);
+  const FitResult<1> f = fit_linear_model<1>([](real xi) { return ParamVector<1>(xi); }, x, y, sigma, opt);
   return {{0.0, 0.0}, f.estimate(0), 0.0, f.chi2_reduced, f.points};
 }
 
@@ -231,7 +297,7 @@ struct ThresholdPowerLawFit {
   real chi2_reduced = 0;
   std::size_t points = 0;
   bool converged = false;
-  FitResult raw;  // parameters (y_c, A, exponent) of y = y_c + A x^exponent, with full covariance
+  FitResult<3> raw;  // parameters (y_c, A, exponent) of y = y_c + A x^exponent, with full covariance
 };
 
 namespace detail {
@@ -241,22 +307,20 @@ inline ThresholdPowerLawFit fit_offset_power_law(std::span<const real> x, std::s
                                                  std::span<const real> sigma, const FitOptions& opt) {
   check_fit_input("threshold power-law fit", x, y, sigma, 4);
   for (real xi : x) require_positive("threshold power-law fit x", xi);
-  const auto n = static_cast<Eigen::Index>(x.size());
   real best_chi2 = INFINITY;
-  Eigen::VectorXd p0(3);
+  ParamVector<3> p0;
   for (int g = 0; g <= 120; ++g) {
     const real p = 0.02 * std::pow(250.0, g / 120.0);
-    Eigen::MatrixXd design(n, 2);
-    for (Eigen::Index k = 0; k < n; ++k) design.row(k) << 1.0, std::pow(x[static_cast<std::size_t>(k)], p);
-    const FitResult lin = fit_linear_model(design, y, sigma, opt);
+    const FitResult<2> lin =
+        fit_linear_model<2>([p](real xi) { return ParamVector<2>(1.0, std::pow(xi, p)); }, x, y, sigma, opt);
     if (lin.chi2 < best_chi2) {
       best_chi2 = lin.chi2;
       p0 << lin.params(0), lin.params(1), p;
     }
   }
-  auto model = [](real xi, const Eigen::VectorXd& p) { return p(0) + p(1) * std::pow(xi, p(2)); };
+  auto model = [](real xi, const ParamVector<3>& p) { return p(0) + p(1) * std::pow(xi, p(2)); };
   ThresholdPowerLawFit out;
-  out.raw = fit_nonlinear(model, x, y, sigma, p0, opt);
+  out.raw = fit_nonlinear<3>(model, x, y, sigma, p0, opt);
   out.threshold = out.raw.estimate(0);
   out.amplitude = out.raw.estimate(1);
   out.exponent = out.raw.estimate(2);
@@ -304,10 +368,9 @@ inline ExponentialFit fit_exponential(std::span<const real> x, std::span<const r
   if (px.size() < 3) throw ParameterError("exponential fit positive points", std::to_string(px.size()), ">= 3");
   const LinearFit l = fit_linear(px, py);
   if (!(l.slope.value < 0)) throw ParameterError("exponential fit initial slope", rheodem::detail::format_real(l.slope.value), "< 0 (a decay)");
-  Eigen::VectorXd p0(2);
-  p0 << std::exp(l.intercept.value), -1.0 / l.slope.value;
-  auto model = [](real xi, const Eigen::VectorXd& p) { return p(0) * std::exp(-xi / p(1)); };
-  const FitResult f = fit_nonlinear(model, x, y, sigma, p0, opt);
+  const ParamVector<2> p0(std::exp(l.intercept.value), -1.0 / l.slope.value);
+  auto model = [](real xi, const ParamVector<2>& p) { return p(0) * std::exp(-xi / p(1)); };
+  const FitResult<2> f = fit_nonlinear<2>(model, x, y, sigma, p0, opt);
   return {f.estimate(0), f.estimate(1), f.chi2_reduced, f.points, f.converged};
 }
 

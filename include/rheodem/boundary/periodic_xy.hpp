@@ -6,6 +6,8 @@
 // instead, which need no boundary support.
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "rheodem/boundary/concepts.hpp"
@@ -35,6 +37,9 @@ class PeriodicXY {
       for (int k = 0; k < 3; ++k) {
         if (!box_.periodic[k]) continue;
         const real shift = std::floor((s.x[i][k] - box_.lo[k]) * inv_len_[k]);
+        if (!(std::abs(shift) < 1e9))  // also NaN: no image count can represent it
+          throw std::range_error("grain " + std::to_string(s.id[i]) + " is " + detail::format_real(shift) +
+                                 " box lengths outside the periodic box");
         if (shift != 0.0) {
           s.x[i][k] -= shift * len[k];
           s.image[i][k] += static_cast<int>(shift);

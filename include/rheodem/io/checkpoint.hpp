@@ -94,7 +94,7 @@ class ByteReader {
     if (n > max_elements || n > remaining() / sizeof(T))
       throw CheckpointError(what_ + ": corrupted (a field claims " + std::to_string(n) + " elements, more than the file holds)");
     std::vector<T> v(n);
-    std::memcpy(static_cast<void*>(v.data()), p_ + at_, n * sizeof(T));
+    if (n > 0) std::memcpy(static_cast<void*>(v.data()), p_ + at_, n * sizeof(T));  // data() may be null when empty
     at_ += n * sizeof(T);
     return v;
   }

@@ -2,8 +2,8 @@
 // CellGrid: bins grains into cubic-ish cells at least `min_cell` wide (the largest interaction
 // range: 2 R_max + skin), with a counting sort, so a neighbour search looks only at the 3x3x3
 // block of cells around a grain. Along open (non-periodic) axes the grid spans the grains'
-// current extent. The number of cells is capped at ~4 per grain so one far-flung grain cannot
-// blow up memory; cells then grow along z.
+// current extent. The number of cells is capped at ~8 per grain so one far-flung grain (or a
+// huge box) cannot blow up memory; the widest axis then gets fewer, larger cells.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -35,12 +35,19 @@ class CellGrid {
     std::size_t total = 1;
     for (int k = 0; k < 3; ++k) {
       const real len = hi[k] - lo_[k];
-      nc_[k] = std::max(1, static_cast<int>(std::floor(len / min_cell)));
-      if (k == 2) {  // cap along z only (x, y are bounded by the periodic box)
-        const std::size_t cap = std::max<std::size_t>(27, 4 * n) / total;
-        nc_[k] = std::max(1, std::min(nc_[k], static_cast<int>(std::min<std::size_t>(cap, 1 << 30))));
-      }
+      // clamp in floating point before the cast: a far-flung grain must not overflow int
+      nc_[k] = static_cast<int>(std::clamp(std::floor(len / min_cell), 1.0, static_cast<real>(1 << 20)));
       total *= static_cast<std::size_t>(nc_[k]);
+    }
+    // at most ~8 cells per grain in all (huge periodic boxes): coarsen the widest axis
+    while (total > std::max<std::size_t>(27, 8 * n)) {
+      const int k = static_cast<int>(std::max_element(nc_.begin(), nc_.end()) - nc_.begin());
+      total /= static_cast<std::size_t>(nc_[k]);
+      nc_[k] = std::max(1, nc_[k] / 2);
+      total *= static_cast<std::size_t>(nc_[k]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const real len = hi[k] - lo_[k];
       inv_size_[k] = len > 0 ? nc_[k] / len : 0.0;
     }
     cell_of_.resize(n);
@@ -58,7 +65,7 @@ class CellGrid {
   std::uint32_t cell_index(const Vec3& x) const {
     std::array<int, 3> c{};
     for (int k = 0; k < 3; ++k)
-      c[k] = std::clamp(static_cast<int>(std::floor((x[k] - lo_[k]) * inv_size_[k])), 0, nc_[k] - 1);
+      c[k] = static_cast<int>(std::clamp(std::floor((x[k] - lo_[k]) * inv_size_[k]), 0.0, static_cast<real>(nc_[k] - 1)));
     return static_cast<std::uint32_t>((c[2] * nc_[1] + c[1]) * nc_[0] + c[0]);
   }
   std::uint32_t cell_of(std::size_t i) const { return cell_of_[i]; }

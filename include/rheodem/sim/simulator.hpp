@@ -97,7 +97,7 @@ class Simulator {
         integrator_(integrator) {
     require_positive("dt", opt_.dt, "s");
     require_range("threads", opt_.threads, 0, 1024);
-    require_range("max_overlap_fraction", opt_.max_overlap_fraction, 0.0, 1.0, true, false);
+    require_range("max_overlap_fraction", opt_.max_overlap_fraction, 0.0, INFINITY, true, false);  // inf: no check
     require_range("skin", opt_.skin, 0.0, INFINITY, true, true, "m");
     for (std::size_t i = 0; i < s_.size(); ++i)
       if (s_.type[i] >= materials_.ntypes())
@@ -225,7 +225,21 @@ class Simulator {
     time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
     set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
     boundary_.set_gravity(r.get<Vec3>());
-    // Validate the indices so a corrupted file cannot cause out-of-bounds access later.
+    // Validate values and indices so a corrupted file cannot cause UB or out-of-bounds access later.
+    const boundary::Box box = boundary_.domain();
+    auto finite = [](const Vec3& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!finite(p.x[i]) || !finite(p.v[i]) || !finite(p.omega[i]) || !finite(p.force[i]) || !finite(p.torque[i]) ||
+          !finite(x_ref_[i]))
+        throw io::CheckpointError("checkpoint: non-finite grain state");
+      if (!(p.radius[i] > 0) || !(p.mass[i] > 0) || !(p.inv_mass[i] > 0) || !(p.inv_inertia[i] > 0) ||
+          !std::isfinite(p.inv_mass[i]) || !std::isfinite(p.inv_inertia[i]) || !std::isfinite(p.radius[i]))
+        throw io::CheckpointError("checkpoint: invalid grain radius or mass");
+      for (int k = 0; k < 3; ++k)
+        if (box.periodic[k] && (p.x[i][k] < box.lo[k] - box.length()[k] || p.x[i][k] > box.hi[k] + box.length()[k]))
+          throw io::CheckpointError("checkpoint: grain outside the periodic box");
+    }
+    if (!std::isfinite(time_)) throw io::CheckpointError("checkpoint: non-finite time");
     for (std::size_t i = 0; i < n; ++i) {
       if (p.type[i] >= materials_.ntypes()) throw io::CheckpointError("checkpoint: grain type out of range");
       if (list_.offset[i] > list_.offset[i + 1]) throw io::CheckpointError("checkpoint: neighbour offsets not monotonic");
@@ -266,17 +280,27 @@ class Simulator {
 
  private:
   bool needs_rebuild() const {
-    if (force_rebuild_) return true;
     const real lim2 = 0.25 * opt_.skin * opt_.skin;
     bool rebuild = false;
+    real worst = 0;
+    std::size_t worst_i = 0;
     for (std::size_t i = 0; i < s_.n_mobile(); ++i) {
       Vec3 d = s_.x[i] - x_ref_[i];
+      const real raw2 = d.squaredNorm();  // before min_image: a jump of a whole box length counts too
       boundary_.min_image(d);
       const real d2 = d.squaredNorm();
       rebuild |= d2 > lim2;
-      if (!std::isfinite(d2)) fault_nan(i);
+      if (!std::isfinite(raw2)) fault_nan(i);
+      if (raw2 > worst) worst = raw2, worst_i = i;
     }
-    return rebuild;
+    // Since the last rebuild every grain moved less than skin/2 before this step; a displacement
+    // of many skins means one step moved a grain absurdly far: the integration has diverged.
+    if (!force_rebuild_ && worst > 1e4 * lim2 + 1e-30)  // (after invalidate() positions were edited)
+      throw SimulationFault("grain " + std::to_string(s_.id[worst_i]) + " moved " + detail::format_real(std::sqrt(worst)) +
+                                " m in one step at step " + std::to_string(steps_) +
+                                ": the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) + " s)",
+                            steps_, time_, s_.id[worst_i]);
+    return rebuild || force_rebuild_;
   }
 
   [[noreturn]] void fault_nan(std::size_t i) const {

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses (clang, with ASan + UBSan) and runs each for a bounded time.
+#   scripts/fuzz.sh [seconds per harness, default 60]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-60}
+command -v clang++ >/dev/null || { echo "fuzz: clang++ missing (apt-get install clang)"; exit 1; }
+out=build-fuzz
+mkdir -p "$out"
+flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Iinclude -I/usr/include/eigen3)
+# a checkpoint seed for the corpus: written by a tiny program with the same composition
+mkdir -p tests/fuzz/corpus/checkpoint "$out/corpus-checkpoint" "$out/corpus-options"
+for h in checkpoint options; do
+  clang++ "${flags[@]}" "tests/fuzz/fuzz_$h.cpp" -o "$out/fuzz_$h"
+done
+cp tests/fuzz/corpus/checkpoint/* "$out/corpus-checkpoint/" 2>/dev/null || true
+cp tests/fuzz/corpus/options/* "$out/corpus-options/"
+for h in checkpoint options; do
+  echo "fuzz_$h: ${secs} s"
+  "$out/fuzz_$h" -max_total_time="$secs" -max_len=4096 -print_final_stats=1 "$out/corpus-$h" 2>&1 | tail -4
+done
+echo "fuzz: no crash found"
