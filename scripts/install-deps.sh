@@ -2,9 +2,15 @@
 # Installs the Debian packages rheodem needs, only those that are missing.
 #   scripts/install-deps.sh            build + test dependencies (compiler, cmake, Eigen, doctest, LIGGGHTS)
 #   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots
+#   scripts/install-deps.sh --ci       also clang + its sanitizer/fuzzer runtime (CI's extra stages)
 set -euo pipefail
 pkgs=(g++ cmake ninja-build libeigen3-dev doctest-dev libbenchmark-dev liggghts)
-if [[ "${1:-}" == "--plots" ]]; then pkgs+=(python3-numpy python3-matplotlib); fi
+for a in "$@"; do
+  case "$a" in
+    --plots) pkgs+=(python3-numpy python3-matplotlib) ;;
+    --ci) pkgs+=(clang libclang-rt-14-dev python3-numpy python3-matplotlib) ;;
+  esac
+done
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -106,7 +106,44 @@ def main(out):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "timeseries.png"), dpi=120)
     plt.close(fig)
-    print("plots in %s: snapshot.png profiles.png timeseries.png" % out)
+    # Fig. S3: MSD along z and the normal-velocity autocorrelation
+    names = ["snapshot.png", "profiles.png", "timeseries.png"]
+    if os.path.exists(os.path.join(out, "msd.csv")):
+        m = read_csv(os.path.join(out, "msd.csv"))
+        c = read_csv(os.path.join(out, "vacf.csv"))
+        mic = summary.get("microscopic", {})
+        fig, axs = plt.subplots(1, 2, figsize=(10, 4))
+        ok = m["msd_z_m2"] > 0
+        axs[0].loglog(m["t_s"][ok], m["msd_z_m2"][ok] / d ** 2, "o-", ms=3, label="Delta_z / d^2")
+        D = mic.get("D_z_msd_m2_per_s")
+        if D:
+            tt = np.array([mic["D_z_fit_t_lo_s"], mic["D_z_fit_t_hi_s"]])
+            axs[0].loglog(tt, 2 * D * tt / d ** 2, "r-", lw=2, label="2 D_z t, D_z = %.3g m^2/s" % D)
+        axs[0].set_xlabel("t (s)")
+        axs[0].set_ylabel("MSD along z / d^2")
+        axs[0].legend(fontsize=8)
+        axs[1].plot(c["t_s"], c["C"], "o-", ms=3, label="C(t)")
+        tau = mic.get("tau_exp_s")
+        if tau:
+            tt = np.linspace(0, 5 * tau, 100)
+            axs[1].plot(tt, np.exp(-tt / tau), "r-", label="exp(-t/tau), tau = %.3g s" % tau)
+            axs[1].set_xlim(0, 8 * tau)
+        axs[1].axhline(0, color="0.7", lw=1)
+        axs[1].set_xlabel("t (s)")
+        axs[1].set_ylabel("<w(0) w(t)> / <w^2>")
+        axs[1].legend(fontsize=8)
+        ins = axs[1].inset_axes([0.55, 0.45, 0.4, 0.3])
+        pos = c["C"] > 0
+        ins.semilogy(c["t_s"][pos], c["C"][pos], ".", ms=2)
+        if tau:
+            ins.set_xlim(0, 8 * tau)
+        ins.set_title("log-lin", fontsize=7)
+        fig.suptitle(title, fontsize=9)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "msd_vacf.png"), dpi=120)
+        plt.close(fig)
+        names.append("msd_vacf.png")
+    print("plots in %s: %s" % (out, " ".join(names)))
 
 
 if __name__ == "__main__":

@@ -18,6 +18,11 @@
 
 #include "options.hpp"
 #include "rheodem/analysis/bagnold.hpp"
+#include "rheodem/analysis/cluster_length.hpp"
+#include "rheodem/analysis/correlator.hpp"
+#include "rheodem/analysis/kubo.hpp"
+#include "rheodem/analysis/msd.hpp"
+#include "rheodem/analysis/scaling_model.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
 #include "rheodem/io/checkpoint.hpp"
 #include "rheodem/io/json.hpp"
@@ -113,7 +118,16 @@ template <class Sim>
 class InclineRun {
  public:
   InclineRun(const incline::Options& o, Sim& sim, RunState& st, const fs::path& out)
-      : o_(o), sim_(sim), st_(st), out_(out), bar_(o.quiet), detector_(o.protocol), binner_(make_binner()) {}
+      : o_(o),
+        sim_(sim),
+        st_(st),
+        out_(out),
+        bar_(o.quiet),
+        detector_(o.protocol),
+        binner_(make_binner()),
+        mobile_ids_(mobile_ids(sim)),
+        msd_(mobile_ids_.size(), o.corr_every, analysis::msd_default_params, 8, micro_slabs()),
+        vacf_(mobile_ids_.size(), o.corr_every, {}, 8, micro_slabs()) {}
 
   static std::string kind() { return "rheodem-incline/1/" + Sim::kind(); }
 
@@ -128,6 +142,8 @@ class InclineRun {
     copy.write(w);
     detector_.write_state(w);
     binner_.write_state(w);
+    msd_.write_state(w);
+    vacf_.write_state(w);
     sim_.write_state(w);
     io::write_file_atomic(out_ / "checkpoint.ckpt", io::frame_checkpoint(kind(), w.bytes()));
     last_checkpoint_ = clock::now();
@@ -138,6 +154,8 @@ class InclineRun {
     detector_.read_state(r);
     binner_ = make_binner();
     binner_.read_state(r);
+    msd_.read_state(r);
+    vacf_.read_state(r);
     sim_.read_state(r);
     r.expect_end();
   }
@@ -181,6 +199,36 @@ class InclineRun {
  private:
   using clock = std::chrono::steady_clock;
 
+  static std::vector<std::uint32_t> mobile_ids(const Sim& sim) {
+    std::vector<std::uint32_t> ids;
+    const auto& p = sim.particles();
+    for (std::size_t i = 0; i < p.n_mobile(); ++i) ids.push_back(p.id[i]);
+    std::sort(ids.begin(), ids.end());
+    return ids;
+  }
+  // Slabs (1 d) for per-slab MSD and correlations, by the grain's height at the time origin.
+  analysis::SlabBins micro_slabs() const {
+    const double d = o_.grains.diameter;
+    const double top = std::max(st_.settled_top, st_.base.top_z + o_.geometry.h_i_d * d) * 1.3 + 3 * d;
+    return {st_.base.top_z, d, static_cast<std::size_t>(std::ceil((top - st_.base.top_z) / d))};
+  }
+  // One MSD / correlation sample: unwrapped positions and the normal velocity w, in id order.
+  void micro_sample() {
+    const auto& p = sim_.particles();
+    const Vec3 len = sim_.boundary().domain().length();
+    unwrapped_.resize(mobile_ids_.size());
+    w_.resize(mobile_ids_.size());
+    z_.resize(mobile_ids_.size());
+    for (std::size_t k = 0; k < mobile_ids_.size(); ++k) {
+      const std::size_t i = sim_.index_of(mobile_ids_[k]);
+      unwrapped_[k] = p.x[i] + Vec3(p.image[i][0] * len[0], p.image[i][1] * len[1], 0.0);
+      w_[k] = p.v[i][2];
+      z_[k] = p.x[i][2];
+    }
+    msd_.add(unwrapped_);
+    vacf_.add(w_, z_);
+  }
+
   analysis::ProfileBinner<> make_binner() const {
     const auto box = sim_.boundary().domain();
     const double d = o_.grains.diameter;
@@ -209,7 +257,9 @@ class InclineRun {
     st_.phase_steps = 0;
     begin_bar(total);
   }
-  void begin_bar(std::uint64_t total) { bar_.begin(phase_name(st_.phase), total, sim_.particles().n_mobile()); }
+  void begin_bar(std::uint64_t total) {
+    bar_.begin(phase_name(st_.phase), total, sim_.particles().n_mobile(), st_.phase_steps);
+  }
   std::uint64_t steps_of(double seconds) const { return static_cast<std::uint64_t>(seconds / o_.dt + 0.5); }
 
   void settle_chunk() {
@@ -283,6 +333,7 @@ class InclineRun {
     bar_started_ = true;
     const auto sample_steps = std::max<std::uint64_t>(1, steps_of(o_.sample_every));
     const auto dump_steps = o_.dump_every > 0 ? std::max<std::uint64_t>(1, steps_of(o_.dump_every)) : 0;
+    const auto corr_steps = std::max<std::uint64_t>(1, steps_of(o_.corr_every));
     for (int k = 0; k < 200 && st_.phase_steps < total; ++k) {
       const bool sample = (st_.phase_steps + 1) % sample_steps == 0;
       sim_.record_contacts(sample);  // contacts are recorded only on sampled steps
@@ -291,6 +342,7 @@ class InclineRun {
         const auto& p = sim_.particles();
         binner_.add_sample(p.x, p.v, p.radius, p.mass, sim_.contacts());
       }
+      if (st_.phase_steps % corr_steps == 0) micro_sample();
       log_ts(o_.protocol.theta_deg);
       if (dump_steps && st_.phase_steps % dump_steps == 0) write_dump_frame();
     }
@@ -314,6 +366,11 @@ class InclineRun {
   io::ProgressBar bar_;
   setup::SteadyStateDetector detector_;
   analysis::ProfileBinner<> binner_;
+  std::vector<std::uint32_t> mobile_ids_;
+  analysis::MsdAccumulator msd_;
+  analysis::MultipleTauCorrelator vacf_;
+  std::vector<Vec3> unwrapped_;
+  std::vector<double> w_, z_;
   std::fstream dump_;
   bool bar_started_ = false;
   clock::time_point start_ = clock::now(), last_checkpoint_ = clock::now();
@@ -379,6 +436,41 @@ int InclineRun<Sim>::write_outputs() const {
   double v_surface = NAN;
   for (std::size_t k = 0; k < prof.size(); ++k)
     if (prof.z[k] <= z_surface && std::isfinite(prof.vx[k])) v_surface = prof.vx[k];
+  // Microscopic analysis: MSD along z and D_z, velocity autocorrelation of w, tau, Kubo, l_c
+  const analysis::MsdResult msd = msd_.result();
+  const analysis::CorrelationResult vacf = vacf_.result();
+  analysis::DiffusionFit dz;
+  analysis::KuboResult kubo;
+  std::vector<analysis::DiffusionFit> dz_slabs;
+  const bool have_micro = msd.samples > 16;
+  if (have_micro) {
+    dz = analysis::fit_diffusion(msd, analysis::Axis::z);
+    dz_slabs = analysis::fit_diffusion_per_slab(msd, analysis::Axis::z, {});
+    kubo = analysis::kubo_analysis(vacf);
+  }
+  const analysis::ClusterLengthProfile lc = analysis::cluster_length(prof, z_surface, 2 * g.diameter);
+  const double tau_predicted = analysis::predicted_correlation_time(lc.ratio_of_averages, gd_bulk);
+  {
+    std::ofstream m(out_ / "msd.csv");
+    m << "# mean-square displacement of the mobile grains, " << msd.samples << " samples every " << o_.corr_every
+      << " s (multiple-tau)\nt_s,msd_x_m2,msd_y_m2,msd_z_m2,pairs\n";
+    m.precision(10);
+    for (std::size_t k = 0; k < msd.t.size(); ++k)
+      m << msd.t[k] << ',' << msd.total.x[k] << ',' << msd.total.y[k] << ',' << msd.total.z[k] << ',' << msd.total.pairs[k] << '\n';
+    std::ofstream c(out_ / "vacf.csv");
+    c << "# normalised autocorrelation of the normal velocity w, C(t) = <w(0) w(t)> / <w^2>\nt_s,C,pairs\n";
+    c.precision(10);
+    for (std::size_t k = 0; k < vacf.t.size(); ++k) c << vacf.t[k] << ',' << vacf.total.c[k] << ',' << vacf.total.pairs[k] << '\n';
+    std::ofstream sl(out_ / "slabs_microscopic.csv");
+    sl << "z_over_d_from_base,D_z_m2_per_s,D_z_error,diffusive,lc_over_d\n";
+    for (std::size_t k = 0; k < dz_slabs.size() && k < msd.slab_z.size(); ++k) {
+      double lck = NAN;
+      for (std::size_t q = 0; q < prof.size(); ++q)
+        if (std::abs(prof.z[q] - msd.slab_z[k]) < 0.5 * prof.width && q < lc.lc_over_d.size()) lck = lc.lc_over_d[q];
+      sl << (msd.slab_z[k] - st_.base.top_z) / g.diameter << ',' << dz_slabs[k].diffusion.value << ','
+         << dz_slabs[k].diffusion.error << ',' << (dz_slabs[k].diffusive ? 1 : 0) << ',' << lck << '\n';
+    }
+  }
   const std::size_t nm = sim_.particles().n_mobile();
   const double wall = st_.wall_before + wall_now();
   const double mobile_steps = static_cast<double>(nm) * static_cast<double>(sim_.step_count());
@@ -423,6 +515,27 @@ int InclineRun<Sim>::write_outputs() const {
     w.value("error", bag_error);
   }
   w.end_object();
+  w.end_object();
+  w.begin_object("microscopic");
+  w.value("samples", msd.samples).value("sample_every_s", o_.corr_every);
+  w.value("lc_over_d", lc.ratio_of_averages).value("lc_over_d_average_of_slabs", lc.average_of_ratios);
+  w.value("dv_over_gammadot_d", lc.ratio_of_averages);
+  w.value("dv_bulk_m_per_s", std::sqrt(dv2_bulk));
+  if (have_micro) {
+    w.value("D_z_msd_m2_per_s", dz.diffusion.value).value("D_z_msd_error", dz.diffusion.error);
+    w.value("D_z_msd_diffusive", dz.diffusive).value("D_z_fit_t_lo_s", dz.t_lo).value("D_z_fit_t_hi_s", dz.t_hi);
+    if (!dz.diffusive) w.value("D_z_msd_reason", dz.reason);
+    w.value("tau_exp_s", kubo.exponential.tau.value).value("tau_exp_error", kubo.exponential.tau.error);
+    w.value("tau_integral_s", kubo.tau_integral.value).value("tau_integral_error", kubo.tau_integral.error);
+    w.value("w_variance_m2_per_s2", kubo.variance.value);
+    w.value("D_z_kubo_m2_per_s", kubo.diffusion.value).value("D_z_kubo_error", kubo.diffusion.error);
+    w.value("kubo_truncated", kubo.truncated);
+    if (dz.diffusive) {
+      const auto cmp = analysis::compare_kubo_msd(kubo.diffusion, dz.diffusion);
+      w.value("kubo_over_msd", cmp.ratio).value("kubo_msd_pull", cmp.pull);
+    }
+  }
+  w.value("tau_predicted_0.26_d_over_lc_gammadot_s", tau_predicted);
   w.end_object();
   w.begin_object("performance");
   w.value("steps", static_cast<long long>(sim_.step_count())).value("wall_time_s", wall);

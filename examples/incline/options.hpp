@@ -22,6 +22,7 @@ struct Options {
   double measure = 1.0;                 // s of averaging in the steady state
   double dt = 0;                        // s; 0 = default (half the stable limit)
   double sample_every = 0.005;          // s between profile samples
+  double corr_every = 0.0005;           // s between MSD / velocity-correlation samples
   double dump_every = 0.0;              // s between dump frames during measurement (0: final frame only)
   double bin_width_d = 1.0;             // slab width in d
   std::uint64_t seed = 1;
@@ -65,6 +66,8 @@ numerics and output
   --seed N             random seed (base, insertion)                        (default 1)
   --sample-every S     time between profile samples, s                      (default 0.005)
   --bin-width D        profile slab width, in d                             (default 1)
+  --corr-every S       time between MSD and velocity-autocorrelation samples, s (default 0.0005);
+                       multiple-tau correlators: lags up to ~15 s of samples, memory ~6 kB/grain
   --dump-every S       dump a frame every S s while measuring (0: final frame only) (default 0)
   --out DIR            output directory                                     (default out/incline)
   --overwrite          allow writing into a DIR that already holds results
@@ -79,7 +82,8 @@ numerics and output
   --help               this text
 
 outputs in DIR: profiles.csv, summary.json, dump.lammpstrj (OVITO/ParaView), base.csv,
-timeseries.csv, and PNG plots (snapshot.png, profiles.png) when /usr/bin/python3 has matplotlib.
+timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and PNG plots (snapshot.png,
+profiles.png, timeseries.png, msd_vacf.png) when /usr/bin/python3 has matplotlib.
 )";
 }
 
@@ -144,6 +148,7 @@ inline Options parse(const std::vector<std::string>& args) {
       o.seed = static_cast<std::uint64_t>(s);
     } else if (a == "--sample-every") o.sample_every = parse_double(a, next());
     else if (a == "--bin-width") o.bin_width_d = parse_double(a, next());
+    else if (a == "--corr-every") o.corr_every = parse_double(a, next());
     else if (a == "--dump-every") o.dump_every = parse_double(a, next());
     else if (a == "--out") o.out = next();
     else if (a == "--checkpoint-every") o.checkpoint_every = parse_double(a, next());
@@ -178,6 +183,7 @@ inline Options parse(const std::vector<std::string>& args) {
   require_range("--measure", o.measure, 0.0, 1e5, true, false, "s");
   require_range("--sample-every", o.sample_every, 0.0, o.measure, true, false, "s (at most --measure)");
   require_range("--bin-width", o.bin_width_d, 0.05, 10.0, false, false, "d");
+  require_range("--corr-every", o.corr_every, 0.0, o.measure, true, false, "s (at most --measure)");
   require_range("--dump-every", o.dump_every, 0.0, 1e5, false, false, "s");
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");
   require_range("--checkpoint-every", o.checkpoint_every, 0.0, 1e7, false, false, "s");

@@ -135,3 +135,23 @@ TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
   CHECK(missing.exit_code == 2);
   CHECK(missing.output.find("cannot open") != std::string::npos);
 }
+
+TEST_CASE("a real flow: D_z from the MSD and from the Kubo integral of the w autocorrelation agree within 20 %") {
+  const std::string out = workdir() + "/micro";
+  fs::remove_all(out);
+  const auto r = run_command(exe + " --lx 8 --ly 8 --H 8 --theta 24 --measure 2 --max-transient 5 --seed 5 --no-plots --quiet --out " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string js = read_file(out + "/summary.json");
+  INFO(js);
+  REQUIRE(json_raw(js, {"microscopic", "D_z_msd_diffusive"}) == "true");
+  const double d_msd = json_number(js, {"microscopic", "D_z_msd_m2_per_s"});
+  const double d_kubo = json_number(js, {"microscopic", "D_z_kubo_m2_per_s"});
+  CHECK(d_msd > 0);
+  CHECK(std::abs(d_kubo / d_msd - 1) < 0.2);
+  const double tau = json_number(js, {"microscopic", "tau_exp_s"});
+  CHECK(tau > 0);
+  CHECK(tau < 0.1);
+  CHECK(json_number(js, {"microscopic", "lc_over_d"}) > 0);
+  for (const char* f : {"msd.csv", "vacf.csv", "slabs_microscopic.csv"}) CHECK(fs::exists(out + "/" + f));
+}

@@ -35,6 +35,7 @@
 
 #include "rheodem/core/config.hpp"
 #include "rheodem/core/error.hpp"
+#include "rheodem/io/checkpoint.hpp"
 
 namespace rheodem::analysis {
 
@@ -185,6 +186,52 @@ class MultipleTauCorrelator {
   }
   const MultipleTauSchedule& schedule() const { return sched_; }
   std::size_t samples() const { return samples_; }
+
+
+  // Accumulated state for checkpoints; read_state expects an object built with the same
+  // grain count and parameters.
+  void write_state(io::ByteWriter& w) const {
+    w.put_vector(value_);
+    w.put_vector(block_sum_);
+    w.put_vector(z_);
+    w.put_vector(z_block_sum_);
+    w.put_vector(count_);
+    w.put_vector(acc_);
+    w.put<std::uint64_t>(samples_);
+  }
+  void read_state(io::ByteReader& r) {
+    {
+      auto v = r.get_vector<typename decltype(value_)::value_type>();
+      if (v.size() != value_.size()) throw io::CheckpointError("checkpoint: correlator state value_ has the wrong size");
+      value_ = std::move(v);
+    }
+    {
+      auto v = r.get_vector<typename decltype(block_sum_)::value_type>();
+      if (v.size() != block_sum_.size()) throw io::CheckpointError("checkpoint: correlator state block_sum_ has the wrong size");
+      block_sum_ = std::move(v);
+    }
+    {
+      auto v = r.get_vector<typename decltype(z_)::value_type>();
+      if (v.size() != z_.size()) throw io::CheckpointError("checkpoint: correlator state z_ has the wrong size");
+      z_ = std::move(v);
+    }
+    {
+      auto v = r.get_vector<typename decltype(z_block_sum_)::value_type>();
+      if (v.size() != z_block_sum_.size()) throw io::CheckpointError("checkpoint: correlator state z_block_sum_ has the wrong size");
+      z_block_sum_ = std::move(v);
+    }
+    {
+      auto v = r.get_vector<typename decltype(count_)::value_type>();
+      if (v.size() != count_.size()) throw io::CheckpointError("checkpoint: correlator state count_ has the wrong size");
+      count_ = std::move(v);
+    }
+    {
+      auto v = r.get_vector<typename decltype(acc_)::value_type>();
+      if (v.size() != acc_.size()) throw io::CheckpointError("checkpoint: correlator state acc_ has the wrong size");
+      acc_ = std::move(v);
+    }
+    samples_ = r.get<std::uint64_t>();
+  }
 
  private:
   struct Acc {

@@ -17,14 +17,15 @@ class ProgressBar {
   explicit ProgressBar(bool quiet = false, double min_interval = 0.5)
       : quiet_(quiet), tty_(isatty(2) != 0), min_interval_(tty_ ? min_interval : 10.0) {}
 
-  // Starts a phase of `total_steps` steps (0 = open-ended: no bar, no ETA).
-  void begin(const std::string& phase, std::uint64_t total_steps, std::size_t grains) {
+  // Starts a phase of `total_steps` steps (0 = open-ended: no bar, no ETA); `already_done` steps
+  // of it were done before (a restarted run): they count for the bar, not for the rates.
+  void begin(const std::string& phase, std::uint64_t total_steps, std::size_t grains, std::uint64_t already_done = 0) {
     finish();
     phase_ = phase;
     total_ = total_steps;
     grains_ = grains;
     start_ = last_ = clock::now();
-    done_ = 0;
+    done_ = first_ = already_done;
     active_ = true;
   }
 
@@ -60,7 +61,7 @@ class ProgressBar {
   using clock = std::chrono::steady_clock;
   void draw(double sim_time, const std::string& note, bool final) {
     const double el = elapsed();
-    const double rate = el > 0 ? done_ / el : 0;
+    const double rate = el > 0 ? (done_ - first_) / el : 0;
     char line[256];
     std::string bar;
     if (total_ > 0) {
@@ -84,7 +85,7 @@ class ProgressBar {
   bool quiet_, tty_;
   double min_interval_;
   std::string phase_;
-  std::uint64_t total_ = 0, done_ = 0;
+  std::uint64_t total_ = 0, done_ = 0, first_ = 0;
   std::size_t grains_ = 0;
   clock::time_point start_, last_;
   bool active_ = false;
