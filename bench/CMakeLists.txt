@@ -6,3 +6,7 @@ function(rheodem_add_bench src)
 endfunction()
 rheodem_add_bench(contact/bench_contact.cpp)
 rheodem_add_bench(step/bench_step.cpp)
+
+# bench/vs_liggghts/vs_liggghts (script) builds and runs this program
+add_executable(vs_liggghts_run vs_liggghts/vs_liggghts.cpp)
+target_link_libraries(vs_liggghts_run PRIVATE rheodem::rheodem rheodem_build_flags)

@@ -1,0 +1,212 @@
+// Runs the *same* inclined-flow configuration in rheodem and in LIGGGHTS and prints each one's
+// mobile particle-steps per second and the ratio, single-threaded and with all cores; checks that
+// the two flows agree (mean velocity and kinetic energy of the mobile grains after the run).
+//
+// Configuration: the paper's frictional grains (Hertz, tangential history, cdt rolling friction,
+// E = 1 MPa, mu_s = 0.5, mu_r = 0.01), a base of glued grains on a plate, theta = 24 deg, prepared
+// by rheodem (settle, 0.1 s at 30 deg) and handed to both codes as positions, velocities and
+// spins with zero contact history; same time step, same skin (0.1 d), same neighbour check.
+//
+// usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--workdir DIR]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "rheodem/setup/protocol.hpp"
+
+using namespace rheodem;
+namespace fs = std::filesystem;
+using Sim = Simulator<contact::Hertz, presets::FrictionalFriction, boundary::PeriodicXY>;
+
+namespace {
+struct Args {
+  double l = 20, h = 20;
+  long steps = 2000;
+  int threads = 2, mpi = 2;
+  std::string workdir = "build/vs_liggghts";
+};
+
+struct Stats {
+  double mean_vx = 0, ke = 0;
+};
+Stats stats_of(const std::vector<double>& vx, const std::vector<double>& ke) {
+  Stats s;
+  for (std::size_t k = 0; k < vx.size(); ++k) s.mean_vx += vx[k], s.ke += ke[k];
+  s.mean_vx /= vx.size();
+  s.ke /= vx.size();
+  return s;
+}
+
+int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
+
+// Writes a LIGGGHTS data file (atom_style granular) and input script for the state of `sim`.
+void write_liggghts(const Sim& sim, const setup::GrainParams& g, double dt, long steps, const fs::path& dir, double theta) {
+  const auto& p = sim.particles();
+  const auto box = sim.boundary().domain();
+  double zmax = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) zmax = std::max(zmax, p.x[i][2]);
+  std::ofstream d(dir / "data.flow");
+  d.precision(17);
+  d << "rheodem flow state\n\n" << p.size() << " atoms\n1 atom types\n\n";
+  d << box.lo[0] << ' ' << box.hi[0] << " xlo xhi\n" << box.lo[1] << ' ' << box.hi[1] << " ylo yhi\n";
+  d << -0.001 << ' ' << zmax + 0.02 << " zlo zhi\n\nAtoms\n\n";
+  for (std::uint32_t id = 0; id < p.size(); ++id) {
+    const auto i = sim.index_of(id);
+    Vec3 x = p.x[i];
+    for (int k = 0; k < 2; ++k) x[k] -= box.length()[k] * std::floor((x[k] - box.lo[k]) / box.length()[k]);
+    d << id + 1 << " 1 " << 2 * p.radius[i] << ' ' << g.density << ' ' << x[0] << ' ' << x[1] << ' ' << x[2] << '\n';
+  }
+  d << "\nVelocities\n\n";
+  for (std::uint32_t id = 0; id < p.size(); ++id) {
+    const auto i = sim.index_of(id);
+    d << id + 1 << ' ' << p.v[i][0] << ' ' << p.v[i][1] << ' ' << p.v[i][2] << ' ' << p.omega[i][0] << ' '
+      << p.omega[i][1] << ' ' << p.omega[i][2] << '\n';
+  }
+  std::ofstream in(dir / "in.flow");
+  in.precision(17);
+  in << "atom_style granular\natom_modify map array\nboundary p p f\nnewton off\ncommunicate single vel yes\nunits si\n";
+  in << "read_data data.flow\n";
+  in << "neighbor " << 0.1 * g.diameter << " bin\nneigh_modify delay 0\nsoft_particles yes\n";
+  in << "fix m1 all property/global youngsModulus peratomtype " << g.youngs_modulus << "\n";
+  in << "fix m2 all property/global poissonsRatio peratomtype " << g.poisson_ratio << "\n";
+  in << "fix m3 all property/global coefficientRestitution peratomtypepair 1 " << g.restitution << "\n";
+  in << "fix m4 all property/global coefficientFriction peratomtypepair 1 " << g.mu_s << "\n";
+  in << "fix m5 all property/global coefficientRollingFriction peratomtypepair 1 " << g.mu_r << "\n";
+  in << "pair_style gran model hertz tangential history rolling_friction cdt\npair_coeff * *\n";
+  in << "fix plate all wall/gran model hertz tangential history rolling_friction cdt primitive type 1 zplane 0.0\n";
+  in << "group base id " << p.n_mobile() + 1 << ":" << p.size() << "\n";  // ids: mobile first, then base
+  in << "group mobile subtract all base\n";
+  in << "fix glue base freeze\nfix integr mobile nve/sphere\n";
+  in << "fix grav all gravity 9.81 vector " << std::sin(theta) << " 0 " << -std::cos(theta) << "\n";
+  in << "timestep " << dt << "\nthermo " << steps << "\n";
+  in << "run " << steps << "\n";
+  in << "write_dump mobile custom final.dump id vx vy vz omegax omegay omegaz modify sort id\n";
+}
+
+double liggghts_seconds(const fs::path& log) {
+  std::ifstream f(log);
+  std::string line;
+  double t = -1;
+  while (std::getline(f, line))
+    if (line.rfind("Loop time of", 0) == 0) t = std::stod(line.substr(13));
+  return t;
+}
+
+Stats liggghts_stats(const fs::path& dump, double mass, double inertia) {
+  std::ifstream f(dump);
+  std::string line;
+  std::vector<double> vx, ke;
+  bool atoms = false;
+  while (std::getline(f, line)) {
+    if (line.rfind("ITEM: ATOMS", 0) == 0) {
+      atoms = true;
+      continue;
+    }
+    if (!atoms || line.empty()) continue;
+    std::istringstream is(line);
+    double id, v[3], w[3];
+    is >> id >> v[0] >> v[1] >> v[2] >> w[0] >> w[1] >> w[2];
+    vx.push_back(v[0]);
+    ke.push_back(0.5 * mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 0.5 * inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+  }
+  return vx.empty() ? Stats{} : stats_of(vx, ke);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int k = 1; k < argc; ++k) {
+    const std::string s = argv[k];
+    auto next = [&] { return std::string(k + 1 < argc ? argv[++k] : ""); };
+    if (s == "--l") a.l = std::stod(next());
+    else if (s == "--h") a.h = std::stod(next());
+    else if (s == "--steps") a.steps = std::stol(next());
+    else if (s == "--threads") a.threads = std::stoi(next());
+    else if (s == "--mpi") a.mpi = std::stoi(next());
+    else if (s == "--workdir") a.workdir = next();
+    else {
+      std::fprintf(stderr, "usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--workdir DIR]\n");
+      return 2;
+    }
+  }
+  const fs::path dir = fs::absolute(a.workdir);
+  fs::create_directories(dir);
+  setup::GrainParams g;
+  const double dt = setup::checked_time_step(g, 0, 3.0);
+  const double theta = setup::deg2rad(24);
+  std::fprintf(stderr, "preparing a %.0f d x %.0f d, H_i = %.0f d frictional layer (dt = %.3g s)...\n", a.l, a.l, a.h, dt);
+  auto base = setup::make_rough_base(g, a.l * g.diameter, a.l * g.diameter, 1, dt);
+  auto s = setup::make_layer(g, {a.l, a.l, a.h}, base, 2);
+  boundary::PeriodicXY b(Vec3::Zero(), Vec3(a.l * g.diameter, a.l * g.diameter, 0));
+  b.set_gravity(Vec3(0, 0, -setup::standard_gravity));
+  b.add_wall({0.0, +1, 0});
+  const MaterialTable mats(g.material(), g.pair());
+  Sim prep(std::move(s), mats, b, SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter});
+  setup::settle(prep, g, 1e-5, 1.0);
+  prep.boundary().set_incline(setup::standard_gravity, setup::deg2rad(30));
+  prep.run(static_cast<std::size_t>(0.1 / dt));
+  prep.boundary().set_incline(setup::standard_gravity, theta);
+  const std::size_t nm = prep.particles().n_mobile();
+  write_liggghts(prep, g, dt, a.steps, dir, theta);
+
+  // rheodem: a fresh simulator from the same positions, velocities and spins (zero history)
+  auto rheodem_run = [&](int threads) {
+    ParticleStore st;
+    const auto& p = prep.particles();
+    for (std::uint32_t id = 0; id < p.size(); ++id) {
+      const auto i = prep.index_of(id);
+      st.add({.x = p.x[i], .v = p.v[i], .omega = p.omega[i], .radius = p.radius[i], .density = g.density,
+              .frozen = p.is_frozen(i)});
+    }
+    Sim sim(std::move(st), mats, prep.boundary(), SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads});
+    sim.setup();
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.run(static_cast<std::size_t>(a.steps));
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> vx, ke;
+    for (std::size_t i = 0; i < sim.particles().n_mobile(); ++i) {
+      const auto& q = sim.particles();
+      vx.push_back(q.v[i][0]);
+      ke.push_back(0.5 * q.mass[i] * q.v[i].squaredNorm() + 0.5 / q.inv_inertia[i] * q.omega[i].squaredNorm());
+    }
+    return std::pair{secs, stats_of(vx, ke)};
+  };
+  const auto [r1, rs1] = rheodem_run(1);
+  const auto [rn, rsn] = rheodem_run(a.threads);
+
+  const std::string env = "cd '" + dir.string() + "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
+  if (sh(env + "liggghts -in in.flow -log log.serial -screen none -nocite > /dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "LIGGGHTS failed: see %s/log.serial\n", dir.c_str());
+    return 1;
+  }
+  const double l1 = liggghts_seconds(dir / "log.serial");
+  const Stats ls1 = liggghts_stats(dir / "final.dump", g.mass(), 0.1 * g.mass() * g.diameter * g.diameter);
+  double ln = -1;
+  const bool have_mpirun = sh("command -v mpirun > /dev/null 2>&1") == 0;
+  if (have_mpirun && a.mpi > 1) {
+    if (sh(env + "mpirun --oversubscribe -np " + std::to_string(a.mpi) +
+           " liggghts -in in.flow -log log.mpi -screen none -nocite > /dev/null 2>&1") == 0)
+      ln = liggghts_seconds(dir / "log.mpi");
+  }
+  const double ps = static_cast<double>(nm) * static_cast<double>(a.steps);
+  std::printf("configuration: %zu mobile + %zu glued grains, %ld steps of %.3g s, theta = 24 deg, skin 0.1 d\n", nm,
+              prep.particles().size() - nm, a.steps, dt);
+  std::printf("%-28s %14s %14s %10s\n", "", "rheodem", "LIGGGHTS", "ratio");
+  std::printf("%-28s %14.3e %14.3e %10.2f\n", "1 thread/rank: p-steps/s", ps / r1, ps / l1, l1 / r1);
+  if (ln > 0)
+    std::printf("%-28s %14.3e %14.3e %10.2f\n", ("all cores (" + std::to_string(a.threads) + "/" + std::to_string(a.mpi) + ")").c_str(),
+                ps / rn, ps / ln, ln / rn);
+  else
+    std::printf("%-28s %14.3e %14s\n", ("rheodem " + std::to_string(a.threads) + " threads").c_str(), ps / rn, "(no mpirun)");
+  std::printf("parallel efficiency rheodem %d threads: %.0f %%\n", a.threads, 100.0 * r1 / rn / a.threads);
+  std::printf("same physics: mean v_x  rheodem %.5f (%d threads %.5f)  LIGGGHTS %.5f m/s  -> diff %.2f %%\n", rs1.mean_vx,
+              a.threads, rsn.mean_vx, ls1.mean_vx, 100 * (rs1.mean_vx / ls1.mean_vx - 1));
+  std::printf("              KE/grain rheodem %.4e  LIGGGHTS %.4e J  -> diff %.2f %%\n", rs1.ke, ls1.ke, 100 * (rs1.ke / ls1.ke - 1));
+  const bool agree = std::abs(rs1.mean_vx / ls1.mean_vx - 1) < 0.02 && std::abs(rs1.ke / ls1.ke - 1) < 0.04;
+  std::printf("flows agree (|dv| < 2 %%, |dKE| < 4 %%): %s\n", agree ? "yes" : "NO");
+  return agree ? 0 : 1;
+}
