@@ -8,7 +8,7 @@ pkgs=(g++ cmake ninja-build libeigen3-dev doctest-dev libbenchmark-dev liggghts)
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;
-    --ci) pkgs+=(clang libclang-rt-14-dev python3-numpy python3-matplotlib) ;;
+    --ci) pkgs+=(clang libclang-rt-14-dev libomp-14-dev python3-numpy python3-matplotlib) ;;
   esac
 done
 missing=()

@@ -23,6 +23,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -36,13 +37,17 @@ namespace {
 using rheodem::real;
 namespace an = rheodem::analysis;
 
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct Data {
   std::vector<real> x, y, sigma;
 };
 
 Data read_csv(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
+  if (!in) throw UsageError("cannot open " + path);
   Data d;
   std::string line;
   bool any_sigma = false, all_sigma = true;
@@ -84,6 +89,10 @@ void param(rheodem::io::JsonWriter& w, const char* name, const an::Estimate& e) 
 }
 
 int fit(const std::string& model, const std::string& path) {
+  static const char* const models[] = {"above", "below", "power", "linear", "proportional", "crossover"};
+  bool known = false;
+  for (const char* m : models) known = known || model == m;
+  if (!known) throw UsageError("unknown model " + model);
   const Data d = read_csv(path);
   rheodem::io::JsonWriter w(std::cout);
   w.begin_object().value("model", model).value("file", path);
@@ -122,13 +131,13 @@ int fit(const std::string& model, const std::string& path) {
       points = f.points;
       converged = f.converged;
     } else {
-      throw std::invalid_argument("unknown model " + model);
+      throw UsageError("unknown model " + model);
     }
     w.end_object();
     w.value("points", points).value("chi2_reduced", chi2).value("converged", converged).value("ok", true);
     w.end_object();
     return 0;
-  } catch (const std::invalid_argument&) {
+  } catch (const UsageError&) {
     throw;
   } catch (const std::exception& e) {
     w.end_object();
