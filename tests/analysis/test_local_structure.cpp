@@ -321,6 +321,7 @@ TEST_CASE("layering and the ordered-flow rule: layered stacks vs amorphous packi
     MESSAGE("FCC stack: L ", in_bulk, " (expected ", expected, "), wavelength ", lp.wavelength[10] / d, " d");
     CHECK(in_bulk == rel(expected, 0.05));
     const OrderVerdict v = classify_order(lp, local_structure(c.x, params_for(c)), c.x, {0.0, 5.0, 16 * d});
+    MESSAGE("FCC stack above 5 d: crystal fraction ", v.crystal_fraction);
     CHECK(v.ordered);
     CHECK(v.crystal_fraction > 0.9);
   }

@@ -8,8 +8,8 @@
 // and the solid-bond criterion of ten Wolde, Ruiz-Montero & Frenkel (J. Chem. Phys. 104, 9932 (1996)):
 //   s_ij = sum_m q_6m(i) q_6m(j)^* / (|q_6(i)| |q_6(j)|),  |q_6(i)| = sqrt(sum_m |q_6m(i)|^2)
 //   bond i-j is solid if s_ij > bond_threshold (0.7); grain i is crystal-like with >= 7 solid bonds
-//   (0.7 / 7 is the common variant, e.g. Auer & Frenkel; Gasser et al. 2001 use 0.5 / 8: both are
-//   parameters).
+//   (0.7 / 7 is a common pair for hard spheres; others are in use, e.g. >= 8 bonds in Gasser et al.,
+//   Science 292, 258 (2001): both are parameters).
 // Neighbour rule: j is a neighbour of i if |x_j - x_i| < cutoff_factor (r_i + r_j), i.e. closer than
 // 1.2 d for one size (between the first peak of g(r) at d and its first minimum near 1.4 d in
 // dense packings); optionally only the n_nearest closest of those (a fixed coordination number).
