@@ -152,7 +152,7 @@ class InclineRun {
   void load_rest(io::ByteReader& r) {
     st_.read(r);
     detector_.read_state(r);
-    binner_ = make_binner();
+    remake_accumulators();  // their shapes depend on the settled height just read
     binner_.read_state(r);
     msd_.read_state(r);
     vacf_.read_state(r);
@@ -199,6 +199,11 @@ class InclineRun {
  private:
   using clock = std::chrono::steady_clock;
 
+  void remake_accumulators() {
+    binner_ = make_binner();
+    msd_ = analysis::MsdAccumulator(mobile_ids_.size(), o_.corr_every, analysis::msd_default_params, 8, micro_slabs());
+    vacf_ = analysis::MultipleTauCorrelator(mobile_ids_.size(), o_.corr_every, {}, 8, micro_slabs());
+  }
   static std::vector<std::uint32_t> mobile_ids(const Sim& sim) {
     std::vector<std::uint32_t> ids;
     const auto& p = sim.particles();
@@ -274,7 +279,7 @@ class InclineRun {
     if (ke < threshold || st_.phase_steps >= max_steps) {
       st_.settle_time = sim_.time();
       st_.settled_top = layer_top(sim_.particles());
-      binner_ = make_binner();  // the binned range depends on the settled height
+      remake_accumulators();  // the binned ranges depend on the settled height
       char note[64];
       std::snprintf(note, sizeof note, "H_i = %.2f d", (st_.settled_top - st_.base.top_z) / o_.grains.diameter);
       bar_.finish(sim_.time(), note);
