@@ -4,3 +4,5 @@ target_link_libraries(two_grain_collision PRIVATE rheodem::rheodem rheodem_build
 add_executable(incline incline/main.cpp)
 target_link_libraries(incline PRIVATE rheodem::rheodem rheodem_build_flags)
 target_compile_definitions(incline PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_subdirectory(paper_sweep)

@@ -31,6 +31,11 @@ if(RHEODEM_BUILD_EXAMPLES)
   target_compile_definitions(examples_test_incline PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>")
   add_dependencies(examples_test_incline incline)
   set_tests_properties(examples/test_incline PROPERTIES TIMEOUT 900)
+  add_test(NAME examples/test_sweep
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_sweep.py
+                   --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/work/sweep)
+  set_tests_properties(examples/test_sweep PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.

@@ -21,6 +21,8 @@
 #include "rheodem/analysis/cluster_length.hpp"
 #include "rheodem/analysis/correlator.hpp"
 #include "rheodem/analysis/kubo.hpp"
+#include "rheodem/analysis/layering.hpp"
+#include "rheodem/analysis/local_structure.hpp"
 #include "rheodem/analysis/msd.hpp"
 #include "rheodem/analysis/scaling_model.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
@@ -70,6 +72,11 @@ struct RunState {
   int sessions = 1;
   std::vector<TsRow> timeseries;
   std::uint64_t dump_bytes = 0;
+  // structure, summed over the frames analysed during the measurement (docs/structure.md)
+  struct StructureSums {
+    double q6 = 0, qbar6 = 0, crystal = 0, layering_upper = 0, crystal_upper = 0;
+    std::int32_t frames = 0;
+  } structure;
 
   void write(io::ByteWriter& w) const {
     w.put<std::uint64_t>(base.grains.size());
@@ -80,6 +87,7 @@ struct RunState {
     w.put(static_cast<std::int32_t>(state)), w.put(wall_before), w.put<std::int32_t>(sessions);
     w.put_vector(timeseries);
     w.put(dump_bytes);
+    w.put(structure);
   }
   void read(io::ByteReader& r) {
     const auto nb = r.get<std::uint64_t>();
@@ -105,6 +113,7 @@ struct RunState {
     sessions = r.get<std::int32_t>() + 1;
     timeseries = r.get_vector<TsRow>();
     dump_bytes = r.get<std::uint64_t>();
+    structure = r.get<StructureSums>();
   }
 };
 
@@ -129,7 +138,7 @@ class InclineRun {
         msd_(mobile_ids_.size(), o.corr_every, analysis::msd_default_params, 8, micro_slabs()),
         vacf_(mobile_ids_.size(), o.corr_every, {}, 8, micro_slabs()) {}
 
-  static std::string kind() { return "rheodem-incline/1/" + Sim::kind(); }
+  static std::string kind() { return "rheodem-incline/2/" + Sim::kind(); }
 
   void save_checkpoint() {
     io::ByteWriter w;
@@ -204,6 +213,42 @@ class InclineRun {
     msd_ = analysis::MsdAccumulator(mobile_ids_.size(), o_.corr_every, analysis::msd_default_params, 8, micro_slabs());
     vacf_ = analysis::MultipleTauCorrelator(mobile_ids_.size(), o_.corr_every, {}, 8, micro_slabs());
   }
+  static constexpr int kStructureFrames = 5;  // frames of the measurement analysed for order
+
+  analysis::StructureParams structure_params() const {
+    const auto len = sim_.boundary().domain().length();
+    return {.d = o_.grains.diameter, .lx = len[0], .ly = len[1], .slab_width = o_.grains.diameter, .z_lo = 0.0};
+  }
+  analysis::LayeringParams layering_params() const {
+    const auto len = sim_.boundary().domain().length();
+    return {.d = o_.grains.diameter, .lx = len[0], .ly = len[1], .z_lo = 0.0, .z_hi = binner_.params().z_hi};
+  }
+  // Bond order of the mobile grains and the layering of phi(z) now; the ordered-flow rule is
+  // applied between 5 d above the base and 2 d below the current free surface.
+  void structure_frame() {
+    const auto& p = sim_.particles();
+    const std::span<const Vec3> xm(p.x.data(), p.n_mobile());
+    const std::span<const real> rm(p.radius.data(), p.n_mobile());
+    const analysis::LocalStructure ls = analysis::local_structure(xm, rm, structure_params());
+    const analysis::StructureSummary sum = analysis::summarize(ls, xm, structure_params());
+    const analysis::LayeringProfile lay = analysis::layering_profile(p.x, p.radius, layering_params());
+    const double z_surface = binner_.snapshot().free_surface();
+    const analysis::OrderVerdict v =
+        analysis::classify_order(lay, ls, xm, {.z_base = st_.base.top_z, .z_top = z_surface - 2 * o_.grains.diameter});
+    auto& a = st_.structure;
+    a.q6 += sum.q6, a.qbar6 += sum.qbar6, a.crystal += sum.crystal_fraction;
+    a.layering_upper += v.layering, a.crystal_upper += v.crystal_fraction;
+    ++a.frames;
+    std::ofstream f(out_ / "layering.csv");  // the latest frame's windows
+    f << "# layering parameter L of phi(z) (docs/structure.md), frame at t = " << sim_.time()
+      << " s\nz_window_centre_m,z_over_d_from_base,L,wavelength_over_d,phi_window\n";
+    for (std::size_t k = 0; k < lay.windows(); ++k) {
+      const double zc = 0.5 * (lay.window_lo[k] + lay.window_hi[k]);
+      f << zc << ',' << (zc - st_.base.top_z) / o_.grains.diameter << ',' << lay.amplitude[k] << ','
+        << lay.wavelength[k] / o_.grains.diameter << ',' << lay.window_phi[k] << '\n';
+    }
+  }
+
   static std::vector<std::uint32_t> mobile_ids(const Sim& sim) {
     std::vector<std::uint32_t> ids;
     const auto& p = sim.particles();
@@ -348,6 +393,9 @@ class InclineRun {
         binner_.add_sample(p.x, p.v, p.radius, p.mass, sim_.contacts());
       }
       if (st_.phase_steps % corr_steps == 0) micro_sample();
+      if (st_.phase_steps % std::max<std::uint64_t>(1, total / kStructureFrames) == 0 &&
+          st_.structure.frames < kStructureFrames)
+        structure_frame();
       log_ts(o_.protocol.theta_deg);
       if (dump_steps && st_.phase_steps % dump_steps == 0) write_dump_frame();
     }
@@ -454,7 +502,10 @@ int InclineRun<Sim>::write_outputs() const {
     kubo = analysis::kubo_analysis(vacf);
   }
   const analysis::ClusterLengthProfile lc = analysis::cluster_length(prof, z_surface, 2 * g.diameter);
-  const double tau_predicted = analysis::predicted_correlation_time(lc.ratio_of_averages, gd_bulk);
+  // the model's tau needs a measured l_c and shear rate (not available for an unfinished run)
+  const double tau_predicted = std::isfinite(lc.ratio_of_averages) && lc.ratio_of_averages > 0 && gd_bulk > 0
+                                   ? analysis::predicted_correlation_time(lc.ratio_of_averages, gd_bulk)
+                                   : NAN;
   {
     std::ofstream m(out_ / "msd.csv");
     m << "# mean-square displacement of the mobile grains, " << msd.samples << " samples every " << o_.corr_every
@@ -488,7 +539,8 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("lx_d", o_.geometry.lx_d).value("ly_d", o_.geometry.ly_d).value("friction", o_.friction);
   w.value("diameter_m", g.diameter).value("density_kg_per_m3", g.density).value("youngs_modulus_Pa", g.youngs_modulus);
   w.value("poisson_ratio", g.poisson_ratio).value("restitution", g.restitution).value("mu_s", g.mu_s).value("mu_r", g.mu_r);
-  w.value("polydispersity", g.polydispersity);
+  w.value("polydispersity", g.polydispersity).value("polydispersity_shape", g.gaussian ? "gaussian" : "uniform");
+  w.value("base_size", o_.base_size);
   w.value("tilt_deg", o_.protocol.tilt_deg).value("tilt_duration_s", o_.protocol.tilt_duration);
   w.value("max_transient_s", o_.protocol.max_transient);
   w.value("measure_s", o_.measure).value("dt_s", o_.dt).value("seed", static_cast<long long>(o_.seed));
@@ -521,6 +573,19 @@ int InclineRun<Sim>::write_outputs() const {
   }
   w.end_object();
   w.end_object();
+  {
+    const auto& a = st_.structure;
+    const double n = std::max(1, a.frames);
+    const double lay = a.layering_upper / n, cf = a.crystal_upper / n;
+    const analysis::OrderedFlowRule rule;
+    w.begin_object("structure");
+    w.value("frames", static_cast<int>(a.frames));
+    w.value("q6_mean", a.q6 / n).value("qbar6_mean", a.qbar6 / n).value("crystal_fraction", a.crystal / n);
+    w.value("layering_above_5d", lay).value("crystal_fraction_above_5d", cf);
+    w.value("ordered", a.frames > 0 && lay >= rule.min_layering && cf >= rule.min_crystal_fraction);
+    w.value("rule", "ordered if, from 5 d above the base to 2 d below the surface, layering L >= 0.1 and crystal fraction >= 0.2");
+    w.end_object();
+  }
   w.begin_object("microscopic");
   w.value("samples", msd.samples).value("sample_every_s", o_.corr_every);
   w.value("lc_over_d", lc.ratio_of_averages).value("lc_over_d_average_of_slabs", lc.average_of_ratios);
@@ -588,7 +653,9 @@ int start(const incline::Options& o, const fs::path& out, io::ByteReader* restar
   } else {
     io::ProgressBar bar(o.quiet);
     bar.begin("base", 0, 0);
-    st.base = setup::make_rough_base(o.grains, lx, ly, o.seed, o.dt);
+    setup::GrainParams base_grains = o.grains;  // --base-size: a rougher (or finer) glued layer
+    base_grains.diameter *= o.base_size;
+    st.base = setup::make_rough_base(base_grains, lx, ly, o.seed, o.dt);
     char note[96];
     std::snprintf(note, sizeof note, "%zu glued grains, coverage %.3f", st.base.grains.size(), st.base.coverage);
     bar.finish(0, note);
@@ -621,7 +688,7 @@ int main(int argc, char** argv) {
       // composition is known from them.
       const auto file = io::read_file_bytes(o.restart);
       // either composition may have written it; the stored arguments say which
-      std::string kind_f = "rheodem-incline/1/" + FrictionalSim::kind(), kind_l = "rheodem-incline/1/" + FrictionlessSim::kind();
+      const std::string kind_f = InclineRun<FrictionalSim>::kind(), kind_l = InclineRun<FrictionlessSim>::kind();
       try {
         payload = io::unframe_checkpoint(file, kind_f, o.restart);
       } catch (const io::CheckpointError& e) {

@@ -22,6 +22,7 @@ struct Options {
   double measure = 1.0;                 // s of averaging in the steady state
   double dt = 0;                        // s; 0 = default (half the stable limit)
   double sample_every = 0.005;          // s between profile samples
+  double base_size = 1.0;               // diameter of the glued grains relative to the flowing ones
   double corr_every = 0.0005;           // s between MSD / velocity-correlation samples
   double dump_every = 0.0;              // s between dump frames during measurement (0: final frame only)
   double bin_width_d = 1.0;             // slab width in d
@@ -60,7 +61,10 @@ grains (defaults: the paper's glass beads)
   --restitution X      restitution coefficient, (0.05, 1]                  (default 0.5)
   --diameter M         grain diameter, m                                    (default 1e-3)
   --density KG_M3      grain density, kg/m^3                                (default 2500)
-  --polydispersity X   relative half-width of a uniform radius spread, [0, 0.3] (default 0)
+  --polydispersity X   relative radius spread: half-width (uniform, [0, 0.3]) or sigma
+                       (gaussian, [0, 0.12], truncated at 2.5 sigma)        (default 0)
+  --polydispersity-shape uniform|gaussian                                   (default uniform)
+  --base-size X        diameter of the glued base grains / grain diameter, [0.5, 3] (default 1)
 numerics and output
   --dt S               time step, s; refused above 10 % of the Rayleigh/Hertz time (default: half that limit)
   --seed N             random seed (base, insertion)                        (default 1)
@@ -141,6 +145,11 @@ inline Options parse(const std::vector<std::string>& args) {
     else if (a == "--diameter") o.grains.diameter = parse_double(a, next());
     else if (a == "--density") o.grains.density = parse_double(a, next());
     else if (a == "--polydispersity") o.grains.polydispersity = parse_double(a, next());
+    else if (a == "--polydispersity-shape") {
+      const std::string v = next();
+      if (v != "uniform" && v != "gaussian") throw ParameterError(a, "'" + v + "'", "uniform or gaussian");
+      o.grains.gaussian = v == "gaussian";
+    } else if (a == "--base-size") o.base_size = parse_double(a, next());
     else if (a == "--dt") o.dt = parse_double(a, next());
     else if (a == "--seed") {
       const long long s = detail::parse_int(a, next());
@@ -183,6 +192,7 @@ inline Options parse(const std::vector<std::string>& args) {
   require_range("--measure", o.measure, 0.0, 1e5, true, false, "s");
   require_range("--sample-every", o.sample_every, 0.0, o.measure, true, false, "s (at most --measure)");
   require_range("--bin-width", o.bin_width_d, 0.05, 10.0, false, false, "d");
+  require_range("--base-size", o.base_size, 0.5, 3.0, false, false, "(ratio)");
   require_range("--corr-every", o.corr_every, 0.0, o.measure, true, false, "s (at most --measure)");
   require_range("--dump-every", o.dump_every, 0.0, 1e5, false, false, "s");
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");

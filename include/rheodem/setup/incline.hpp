@@ -36,7 +36,9 @@ struct GrainParams {
   real restitution = 0.5;      // not given in the paper; dense-flow rheology depends weakly on it
   real mu_s = 0.5;             // sliding friction
   real mu_r = 0.01;            // rolling friction (cdt)
-  real polydispersity = 0.0;   // half-width of a uniform radius distribution, relative (0 = monodisperse)
+  real polydispersity = 0.0;   // relative spread of the radii (0 = monodisperse): the half-width of a
+                               // uniform distribution, or the standard deviation of a Gaussian
+  bool gaussian = false;       // Gaussian radii (truncated at +-2.5 sigma) instead of uniform
 
   Material material() const { return {youngs_modulus, poisson_ratio, density}; }
   PairProps pair() const { return {restitution, mu_s, mu_r, 0.0}; }
@@ -51,7 +53,7 @@ struct GrainParams {
     require_range("restitution", restitution, 0.05, 1.0, true, false);
     require_range("mu_s", mu_s, 0.0, 10.0);
     require_range("mu_r", mu_r, 0.0, 1.0);
-    require_range("polydispersity", polydispersity, 0.0, 0.3, false, false);
+    require_range("polydispersity", polydispersity, 0.0, gaussian ? 0.12 : 0.3, false, false);
   }
 };
 
@@ -61,7 +63,7 @@ struct TimeStepLimit {
   real rayleigh, hertz, limit, recommended;
 };
 inline TimeStepLimit time_step_limit(const GrainParams& g, real v_max) {
-  const real r_min = g.radius() * (1.0 - g.polydispersity);
+  const real r_min = g.radius() * (1.0 - (g.gaussian ? 2.5 : 1.0) * g.polydispersity);
   const real tr = rayleigh_time(g.material(), r_min);
   const real th = hertz_time(g.material(), r_min, std::max(v_max, real(0.1)));
   const real lim = 0.1 * std::min(tr, th);
@@ -81,6 +83,10 @@ inline real checked_time_step(const GrainParams& g, real requested, real v_max) 
 
 inline real draw_radius(const GrainParams& g, std::mt19937_64& rng) {
   if (g.polydispersity == 0.0) return g.radius();
+  if (g.gaussian) {
+    std::normal_distribution<real> n(1.0, g.polydispersity);
+    return g.radius() * std::clamp(n(rng), 1.0 - 2.5 * g.polydispersity, 1.0 + 2.5 * g.polydispersity);
+  }
   std::uniform_real_distribution<real> u(1.0 - g.polydispersity, 1.0 + g.polydispersity);
   return g.radius() * u(rng);
 }
@@ -90,7 +96,7 @@ inline real draw_radius(const GrainParams& g, std::mt19937_64& rng) {
 inline std::vector<std::pair<Vec3, real>> random_insertion(const GrainParams& g, std::size_t count, const Vec3& lo,
                                                            const Vec3& hi, std::mt19937_64& rng,
                                                            const std::vector<std::pair<Vec3, real>>& existing = {}) {
-  const real cell = g.diameter * (1.0 + g.polydispersity);
+  const real cell = g.diameter * (1.0 + (g.gaussian ? 2.5 : 1.0) * g.polydispersity);
   std::array<int, 3> nc{};
   for (int k = 0; k < 3; ++k) nc[k] = std::max(1, static_cast<int>((hi[k] - lo[k]) / cell));
   const Vec3 len = hi - lo;

@@ -1,0 +1,166 @@
+#!/usr/bin/python3
+"""End-to-end test of sweep.py at --tiny scale (3 runs of ~15-30 s each on one core).
+
+    test_sweep.py [--incline PATH] [--fit-tool PATH] [--work DIR] [--keep]
+
+1. `run --stop-at-step`: every run is interrupted and leaves a checkpoint (exit 130);
+2. `run`: each run continues from its checkpoint (log says so, summary.json has sessions = 2);
+3. `run` again: nothing is recomputed (no summary.json rewritten);
+4. `collect`: results.csv has the 3 runs, finished, with their state;
+5. `figures`: every figure PNG and its CSV exist, fits.json too;
+6. `joblist` in a second sweep dir: jobs.txt (one incline invocation per line) and the SLURM
+   array script; with GNU parallel installed the job list is executed, collected (3 finished runs),
+   executed again (nothing recomputed), and one line is run through slurm_array.sh as SLURM would.
+Exit 0: pass; 1: failure; 77: skipped (incline or paper_sweep_fit not built).
+"""
+import argparse
+import csv
+import importlib.util
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+SWEEP = HERE / "sweep.py"
+FIGURES = ["fig1b_mu_I", "fig1c_mu_minus_muc", "fig1d_phi_over_phic", "fig2a_dv_over_gammadot_d", "fig2b_dv2_profiles",
+           "fig2c_Dz_vs_dv", "fig2d_tau_vs_I", "figS1_friction_series", "figS2_profiles", "figS3_msd_vacf"]
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+    return cond
+
+
+def sweep(*a, expect=(0,)):
+    cmd = ["/usr/bin/python3", str(SWEEP), *a]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    print(f"$ {' '.join(cmd[1:])}  -> {p.returncode}", flush=True)
+    if p.returncode not in expect:
+        print(p.stdout, p.stderr, sep="\n")
+    return p
+
+
+def summaries(d: Path):
+    return {p.parent.name: p.stat().st_mtime_ns for p in (d / "runs").glob("*/summary.json")}
+
+
+def read_results(d: Path):
+    with open(d / "results.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--incline", default=os.environ.get("RHEODEM_INCLINE", str(REPO / "build/examples/incline")))
+    ap.add_argument("--fit-tool", default=os.environ.get("RHEODEM_SWEEP_FIT",
+                                                          str(REPO / "build/examples/paper_sweep/paper_sweep_fit")))
+    ap.add_argument("--work", help="work directory (default: a temporary one, removed at the end)")
+    ap.add_argument("--keep", action="store_true", help="keep the work directory")
+    ap.add_argument("-j", "--jobs", type=int, default=2)
+    a = ap.parse_args()
+    for exe in (a.incline, a.fit_tool):
+        if not Path(exe).is_file():
+            print(f"skipped: {exe} not built")
+            return 77
+    if importlib.util.find_spec("matplotlib") is None or importlib.util.find_spec("numpy") is None:
+        print("skipped: /usr/bin/python3 has no matplotlib/numpy")
+        return 77
+    work = Path(a.work) if a.work else Path(tempfile.mkdtemp(prefix="rheodem_sweep_test_"))
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    tools = ["--incline", a.incline, "--fit-tool", a.fit_tool, "-j", str(a.jobs)]
+    d = work / "sweep"
+    try:
+        p = sweep("plan", "--tiny", "--dir", str(d), *tools)
+        check(p.returncode == 0 and p.stdout.count(" missing") == 3, "plan lists the 3 tiny runs")
+
+        # 1. interrupted runs leave checkpoints
+        p = sweep("run", "--tiny", "--dir", str(d), *tools, "--stop-at-step", "120000", expect=(130,))
+        check(p.returncode == 130, "run --stop-at-step: exit 130 (interrupted)")
+        ck = sorted((d / "runs").glob("*/checkpoint.ckpt"))
+        check(len(ck) == 3, f"3 checkpoints after the interruption ({len(ck)})")
+        check("[sweep]" in p.stderr and "ETA" in p.stderr, "progress line with ETA on stderr")
+        sweep("collect", "--dir", str(d))
+        rows = read_results(d)
+        check(len(rows) == 3 and all(r["status"] == "checkpoint" and r["interrupted"] == "True" for r in rows),
+              "collect marks the interrupted runs (status checkpoint, interrupted True)")
+
+        # 2. continue from the checkpoints
+        p = sweep("run", "--dir", str(d), *tools)
+        check(p.returncode == 0, "run continues the 3 runs")
+        check("3 to run (3 from a checkpoint)" in p.stderr, "the runs restart from their checkpoints")
+        logs = [f.read_text() for f in sorted((d / "logs").glob("*.log"))]
+        check(len(logs) == 3 and all("restart from checkpoint" in t and "--restart" in t for t in logs),
+              "each log shows the restart with incline --restart")
+        check(not list((d / "runs").glob("*/checkpoint.ckpt")), "finished runs removed their checkpoints")
+        first = summaries(d)
+        check(len(first) == 3, "3 summary.json files")
+
+        # 3. nothing recomputed
+        p = sweep("run", "--dir", str(d), *tools)
+        check(p.returncode == 0 and "3 already finished, 0 to run" in p.stderr, "a second run recomputes nothing")
+        check(summaries(d) == first, "no summary.json rewritten")
+
+        # 4. collect
+        p = sweep("collect", "--dir", str(d))
+        rows = read_results(d)
+        check(len(rows) == 3 and {r["name"] for r in rows} == set(first), "results.csv has one row per run")
+        check(all(r["status"] == "done" and r["interrupted"] == "False" and r["state"] for r in rows),
+              "results.csv: finished runs with their state")
+        check(all(r["sessions"] == "2" for r in rows), "the restarted runs report 2 sessions")
+        check(all(r["in_fits"] == str(r["state"] == "steady") for r in rows), "only steady runs are used in fits")
+        check("excluded" in p.stdout, "collect says which runs are excluded from the fits")
+        check((d / "steady_ranges.csv").is_file(), "steady_ranges.csv written")
+
+        # 5. figures
+        p = sweep("figures", "--dir", str(d), *tools)
+        check(p.returncode == 0, "figures runs")
+        for f in FIGURES:
+            png, c = d / "figures" / f"{f}.png", d / "figures" / f"{f}.csv"
+            check(png.is_file() and png.stat().st_size > 1000 and c.is_file(), f"figure {f}.png and .csv")
+        check((d / "figures" / "fits.json").is_file(), "fits.json written")
+
+        # 6. job list
+        d2 = work / "joblist"
+        p = sweep("joblist", "--tiny", "--dir", str(d2), *tools)
+        jobs = (d2 / "jobs.txt").read_text().splitlines() if (d2 / "jobs.txt").is_file() else []
+        check(len(jobs) == 3 and all(a.incline in j and f"--out {d2}/runs/" in j for j in jobs),
+              "jobs.txt: 3 lines, each an incline invocation with --out under the sweep dir")
+        slurm = (d2 / "slurm_array.sh").read_text() if (d2 / "slurm_array.sh").is_file() else ""
+        check("#SBATCH --array=1-3" in slurm and "SLURM_ARRAY_TASK_ID" in slurm, "SLURM array script")
+        check("parallel" in p.stdout and "--sshlogin" in p.stdout, "joblist prints the GNU parallel command lines")
+        par = shutil.which("parallel")
+        if not par:
+            print("note: GNU parallel not installed (apt-get install parallel): job list not executed")
+        else:
+            q = subprocess.run([par, "--jobs", str(a.jobs), "--joblog", str(d2 / "parallel.joblog")],
+                               stdin=open(d2 / "jobs.txt"), capture_output=True, text=True)
+            check(q.returncode == 0, f"GNU parallel executes the job list (exit {q.returncode})")
+            sweep("collect", "--dir", str(d2))
+            rows = read_results(d2)
+            check(len(rows) == 3 and all(r["status"] == "done" for r in rows), "collect merges the 3 job-list runs")
+            before = summaries(d2)
+            q = subprocess.run([par, "--jobs", str(a.jobs)], stdin=open(d2 / "jobs.txt"), capture_output=True, text=True)
+            check(q.returncode == 0 and summaries(d2) == before, "the job list run again recomputes nothing")
+            env = dict(os.environ, SLURM_ARRAY_TASK_ID="2")
+            q = subprocess.run(["bash", str(d2 / "slurm_array.sh")], env=env, capture_output=True, text=True)
+            check(q.returncode == 0 and summaries(d2) == before, "slurm_array.sh runs its line (a finished run: no-op)")
+            p = sweep("run", "--dir", str(d2), *tools)
+            check("3 already finished, 0 to run" in p.stderr, "sweep.py run sees the job-list runs as finished")
+    finally:
+        if not a.keep and not a.work:
+            shutil.rmtree(work, ignore_errors=True)
+    print(f"{len(failures)} failures" + (": " + "; ".join(failures) if failures else ""))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
