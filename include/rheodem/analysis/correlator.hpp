@@ -187,7 +187,6 @@ class MultipleTauCorrelator {
   const MultipleTauSchedule& schedule() const { return sched_; }
   std::size_t samples() const { return samples_; }
 
-
   // Accumulated state for checkpoints; read_state expects an object built with the same
   // grain count and parameters.
   void write_state(io::ByteWriter& w) const {
@@ -200,36 +199,12 @@ class MultipleTauCorrelator {
     w.put<std::uint64_t>(samples_);
   }
   void read_state(io::ByteReader& r) {
-    {
-      auto v = r.get_vector<typename decltype(value_)::value_type>();
-      if (v.size() != value_.size()) throw io::CheckpointError("checkpoint: correlator state value_ has the wrong size");
-      value_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(block_sum_)::value_type>();
-      if (v.size() != block_sum_.size()) throw io::CheckpointError("checkpoint: correlator state block_sum_ has the wrong size");
-      block_sum_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(z_)::value_type>();
-      if (v.size() != z_.size()) throw io::CheckpointError("checkpoint: correlator state z_ has the wrong size");
-      z_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(z_block_sum_)::value_type>();
-      if (v.size() != z_block_sum_.size()) throw io::CheckpointError("checkpoint: correlator state z_block_sum_ has the wrong size");
-      z_block_sum_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(count_)::value_type>();
-      if (v.size() != count_.size()) throw io::CheckpointError("checkpoint: correlator state count_ has the wrong size");
-      count_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(acc_)::value_type>();
-      if (v.size() != acc_.size()) throw io::CheckpointError("checkpoint: correlator state acc_ has the wrong size");
-      acc_ = std::move(v);
-    }
+    r.get_vector_into(value_, "correlator value_");
+    r.get_vector_into(block_sum_, "correlator block_sum_");
+    r.get_vector_into(z_, "correlator z_");
+    r.get_vector_into(z_block_sum_, "correlator z_block_sum_");
+    r.get_vector_into(count_, "correlator count_");
+    r.get_vector_into(acc_, "correlator acc_");
     samples_ = r.get<std::uint64_t>();
   }
 

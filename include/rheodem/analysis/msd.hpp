@@ -114,7 +114,6 @@ class MsdAccumulator {
   const MultipleTauSchedule& schedule() const { return sched_; }
   std::size_t samples() const { return samples_; }
 
-
   // Accumulated state for checkpoints; read_state expects an object built with the same
   // grain count and parameters.
   void write_state(io::ByteWriter& w) const {
@@ -125,26 +124,10 @@ class MsdAccumulator {
     w.put<std::uint64_t>(samples_);
   }
   void read_state(io::ByteReader& r) {
-    {
-      auto v = r.get_vector<typename decltype(pos_)::value_type>();
-      if (v.size() != pos_.size()) throw io::CheckpointError("checkpoint: msd state pos_ has the wrong size");
-      pos_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(group_)::value_type>();
-      if (v.size() != group_.size()) throw io::CheckpointError("checkpoint: msd state group_ has the wrong size");
-      group_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(count_)::value_type>();
-      if (v.size() != count_.size()) throw io::CheckpointError("checkpoint: msd state count_ has the wrong size");
-      count_ = std::move(v);
-    }
-    {
-      auto v = r.get_vector<typename decltype(acc_)::value_type>();
-      if (v.size() != acc_.size()) throw io::CheckpointError("checkpoint: msd state acc_ has the wrong size");
-      acc_ = std::move(v);
-    }
+    r.get_vector_into(pos_, "msd pos_");
+    r.get_vector_into(group_, "msd group_");
+    r.get_vector_into(count_, "msd count_");
+    r.get_vector_into(acc_, "msd acc_");
     samples_ = r.get<std::uint64_t>();
   }
 

@@ -98,6 +98,15 @@ class ByteReader {
     at_ += n * sizeof(T);
     return v;
   }
+  // Reads a vector that must have the size `v` already has (an accumulator of a known shape).
+  template <Raw T>
+  void get_vector_into(std::vector<T>& v, const char* what) {
+    std::vector<T> got = get_vector<T>();
+    if (got.size() != v.size())
+      throw CheckpointError(what_ + ": " + what + " has " + std::to_string(got.size()) + " values, expected " +
+                            std::to_string(v.size()));
+    v = std::move(got);
+  }
   std::string get_string() {
     const auto n = get<std::uint64_t>();
     if (n > remaining()) throw CheckpointError(what_ + ": corrupted (string longer than the file)");
