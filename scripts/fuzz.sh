@@ -17,6 +17,6 @@ cp tests/fuzz/corpus/checkpoint/* "$out/corpus-checkpoint/" 2>/dev/null || true
 cp tests/fuzz/corpus/options/* "$out/corpus-options/"
 for h in checkpoint options; do
   echo "fuzz_$h: ${secs} s"
-  "$out/fuzz_$h" -max_total_time="$secs" -max_len=4096 -print_final_stats=1 "$out/corpus-$h" 2>&1 | tail -4
+  "$out/fuzz_$h" -max_total_time="$secs" -max_len=4096 -print_final_stats=1 -artifact_prefix="$out/" "$out/corpus-$h" 2>&1 | tail -4
 done
 echo "fuzz: no crash found"
