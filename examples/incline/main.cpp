@@ -217,11 +217,15 @@ class InclineRun {
 
   analysis::StructureParams structure_params() const {
     const auto len = sim_.boundary().domain().length();
-    return {.d = o_.grains.diameter, .lx = len[0], .ly = len[1], .slab_width = o_.grains.diameter, .z_lo = 0.0};
+    analysis::StructureParams p;
+    p.d = o_.grains.diameter, p.lx = len[0], p.ly = len[1], p.slab_width = o_.grains.diameter, p.z_lo = 0.0;
+    return p;
   }
   analysis::LayeringParams layering_params() const {
     const auto len = sim_.boundary().domain().length();
-    return {.d = o_.grains.diameter, .lx = len[0], .ly = len[1], .z_lo = 0.0, .z_hi = binner_.params().z_hi};
+    analysis::LayeringParams p;
+    p.d = o_.grains.diameter, p.lx = len[0], p.ly = len[1], p.z_lo = 0.0, p.z_hi = binner_.params().z_hi;
+    return p;
   }
   // Bond order of the mobile grains and the layering of phi(z) now; the ordered-flow rule is
   // applied between 5 d above the base and 2 d below the current free surface.
@@ -233,8 +237,10 @@ class InclineRun {
     const analysis::StructureSummary sum = analysis::summarize(ls, xm, structure_params());
     const analysis::LayeringProfile lay = analysis::layering_profile(p.x, p.radius, layering_params());
     const double z_surface = binner_.snapshot().free_surface();
-    const analysis::OrderVerdict v =
-        analysis::classify_order(lay, ls, xm, {.z_base = st_.base.top_z, .z_top = z_surface - 2 * o_.grains.diameter});
+    analysis::OrderedFlowRule rule;
+    rule.z_base = st_.base.top_z;
+    rule.z_top = z_surface - 2 * o_.grains.diameter;
+    const analysis::OrderVerdict v = analysis::classify_order(lay, ls, xm, rule);
     auto& a = st_.structure;
     a.q6 += sum.q6, a.qbar6 += sum.qbar6, a.crystal += sum.crystal_fraction;
     a.layering_upper += v.layering, a.crystal_upper += v.crystal_fraction;
