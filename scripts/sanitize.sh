@@ -8,9 +8,10 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRHEODEM_BU
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# Every test, except that the two long physics flows of the incline example (minutes each, 5-10x
-# slower under ASan) are replaced by its shorter end-to-end cases (restart, bad input, help).
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^examples/test_incline$'
+# Every test, except the example-driving ones (test_sweep drives the same example through Python;
+# the incline test's two long flows take minutes, 5-10x slower under ASan): its shorter
+# end-to-end cases (restart, bad input, checkpoint errors, help) run instead.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^examples/'
 RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_incline \
   -tce='*short frictional flow*,*Kubo integral*'
 echo "sanitizers: clean"
