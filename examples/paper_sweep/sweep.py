@@ -477,14 +477,15 @@ COLUMNS = [
     "mu_bulk", "tan_theta", "gammadot_bulk_per_s", "dvx2_bulk_m2_per_s2", "v_surface_m_per_s", "bagnold_A_dimensionless",
     "bagnold_relative_residual", "lc_over_d", "dv_bulk_m_per_s", "D_z_msd_m2_per_s", "D_z_msd_error", "D_z_msd_diffusive",
     "D_z_kubo_m2_per_s", "D_z_kubo_error", "tau_exp_s", "tau_exp_error", "tau_integral_s",
-    "tau_predicted_0.26_d_over_lc_gammadot_s", "steady_since_s", "end_s", "sessions", "steps", "wall_time_s",
+    "tau_predicted_0.26_d_over_lc_gammadot_s", "q6_mean", "layering_above_5d", "crystal_fraction_above_5d",
+    "ordered", "steady_since_s", "end_s", "sessions", "steps", "wall_time_s",
     "mobile_particle_steps_per_s", "diameter_m", "density_kg_per_m3", "note",
 ]
 
 
 def row_from_summary(s: dict) -> dict:
-    p, sy, pr, re, mi, pe = (s.get(k, {}) for k in ("parameters", "system", "protocol", "results", "microscopic",
-                                                     "performance"))
+    p, sy, pr, re, mi, pe, st = (s.get(k, {}) for k in ("parameters", "system", "protocol", "results", "microscopic",
+                                                         "performance", "structure"))
     bag = re.get("bagnold", {})
     return {
         "friction": p.get("friction"), "mu_s": p.get("mu_s"), "mu_r": p.get("mu_r"), "H_i_d": p.get("H_i_requested_d"),
@@ -500,6 +501,7 @@ def row_from_summary(s: dict) -> dict:
                                   "D_z_msd_diffusive", "D_z_kubo_m2_per_s", "D_z_kubo_error", "tau_exp_s",
                                   "tau_exp_error", "tau_integral_s", "tau_predicted_0.26_d_over_lc_gammadot_s")},
         **{k: pe.get(k) for k in ("steps", "wall_time_s", "mobile_particle_steps_per_s")},
+        **{k: st.get(k) for k in ("q6_mean", "layering_above_5d", "crystal_fraction_above_5d", "ordered")},
     }
 
 
@@ -509,6 +511,13 @@ def fnum(x):
     except (TypeError, ValueError):
         return float("nan")
     return v
+
+
+def why_excluded(r: dict) -> str:
+    """Why a finished run is not in the fits: its flow state, or 'ordered' for a steady layered flow."""
+    if r["status"] != "done":
+        return r["status"]
+    return "ordered" if r["state"] == "steady" and r["ordered"] is True else r["state"]
 
 
 def collect(d: Path, g: dict, quiet=False) -> list:
@@ -547,10 +556,13 @@ def collect(d: Path, g: dict, quiet=False) -> list:
             row["note"] = " ".join((rd / FAILED).read_text(errors="replace").split())
         elif st == "done" and row["interrupted"] is False and row["state"] != "steady":
             row["note"] = "not steady: excluded from the fits"
+        elif st == "done" and row["ordered"] is True:
+            # a layered/crystalline flow is not the amorphous flow the mu(I) laws describe (docs/structure.md)
+            row["note"] = "ordered (layered, crystal-like): excluded from the fits"
         elif st in ("checkpoint", "partial"):
             row["interrupted"] = True
             row["note"] = (row["note"] + "; " if row["note"] else "") + "interrupted: continue with sweep.py run (or the job list)"
-        ok = (st == "done" and row["state"] == "steady" and row["interrupted"] is False and
+        ok = (st == "done" and row["state"] == "steady" and row["interrupted"] is False and row["ordered"] is not True and
               all(math.isfinite(fnum(row[k])) for k in ("I_bulk", "mu_bulk", "phi_bulk")) and fnum(row["I_bulk"]) > 0)
         row["in_fits"] = ok
         rows.append(row)
@@ -585,7 +597,7 @@ def collect(d: Path, g: dict, quiet=False) -> list:
         used = [r for r in rows if r["in_fits"]]
         print(f"collect: {d / 'results.csv'}: {len(rows)} runs ({', '.join(f'{k} {v}' for k, v in sorted(counts.items()))})")
         print(f"collect: the fits use the {len(used)} finished steady runs; excluded: "
-              + (", ".join(f"{r['name']} ({r['state'] if r['status'] == 'done' else r['status']})"
+              + (", ".join(f"{r['name']} ({why_excluded(r)})"
                            for r in rows if not r["in_fits"]) or "none"))
         for key, lo, hi, states in ranges:
             label = "frictionless" if key[0] == "frictionless" else f"frictional mu_s={key[1]:g}"
@@ -696,7 +708,7 @@ def cmd_figures(args):
     steady = [r for r in done if r["in_fits"]]
     excluded = [r for r in done if not r["in_fits"]]
     msg = (f"fits use the {len(steady)} finished steady runs; {len(excluded)} finished non-steady runs are drawn as open "
-           f"grey markers and excluded from every fit" + (": " + ", ".join(f"{r['name']} ({r['state']})" for r in excluded)
+           f"grey markers and excluded from every fit" + (": " + ", ".join(f"{r['name']} ({why_excluded(r)})" for r in excluded)
                                                           if excluded else ""))
     notes.append(msg)
     print("figures: " + msg)
@@ -724,8 +736,8 @@ def cmd_figures(args):
     def scatter_excluded(ax, xk, yfun):
         ex_fr = [r for r in excluded if not is_fl(r)]
         ex_fl = [r for r in excluded if is_fl(r)]
-        for grp, m, lab in ((ex_fr, "o", "frictional, not steady (excluded)"),
-                            (ex_fl, "D", "frictionless, not steady (excluded)")):
+        for grp, m, lab in ((ex_fr, "o", "frictional, not steady or ordered (excluded)"),
+                            (ex_fl, "D", "frictionless, not steady or ordered (excluded)")):
             xs = [fnum(r[xk]) for r in grp]
             ys = [yfun(r) for r in grp]
             pts = [(a, b) for a, b in zip(xs, ys) if math.isfinite(a) and math.isfinite(b) and a > 0 and b > 0]
@@ -906,7 +918,7 @@ def cmd_figures(args):
             if not pts:
                 continue
             c = f"C{k % 10}"
-            st = "" if r["in_fits"] else f", {r['state']}"
+            st = "" if r["in_fits"] else f", {why_excluded(r)}"
             ax.plot([q[0] for q in pts], [q[1] for q in pts], "o" if r["in_fits"] else "s", color=c, ms=4,
                     mfc=c if r["in_fits"] else "none", label=f"$\\theta$ = {fnum(r['theta_deg']):g}°{st}")
             bulk = [q for q in pts if math.isfinite(H) and 2 <= q[0] <= H - 2]
@@ -1062,7 +1074,7 @@ def cmd_figures(args):
         z = np.array(p["z_over_d_from_base"])
         vx, phi, I = np.array(p["vx_m_per_s"]), np.array(p["phi"]), np.array(p["I"])
         c = f"C{k % 10}"
-        lab = f"$\\theta$ = {fnum(r['theta_deg']):g}°" + ("" if r["in_fits"] else f" ({r['state']})")
+        lab = f"$\\theta$ = {fnum(r['theta_deg']):g}°" + ("" if r["in_fits"] else f" ({why_excluded(r)})")
         vs = vx / math.sqrt(g_ * dm)
         axs[0].plot(z, vs, "o", ms=3, color=c, label=lab)
         s = json.loads((d / "runs" / r["name"] / "summary.json").read_text())
@@ -1099,7 +1111,7 @@ def cmd_figures(args):
     for k, r in enumerate(pick):
         rd = d / "runs" / r["name"]
         c = f"C{k % 10}"
-        lab = f"$\\theta$ = {fnum(r['theta_deg']):g}°" + ("" if r["in_fits"] else f" ({r['state']})")
+        lab = f"$\\theta$ = {fnum(r['theta_deg']):g}°" + ("" if r["in_fits"] else f" ({why_excluded(r)})")
         if (rd / "msd.csv").is_file():
             m = read_table(rd / "msd.csv")
             t, mz = np.array(m["t_s"]), np.array(m["msd_z_m2"])

@@ -16,6 +16,7 @@ Exit 0: pass; 1: failure; 77: skipped (incline or paper_sweep_fit not built).
 import argparse
 import csv
 import importlib.util
+import json
 import os
 import shutil
 import subprocess
@@ -127,6 +128,19 @@ def main():
             png, c = d / "figures" / f"{f}.png", d / "figures" / f"{f}.csv"
             check(png.is_file() and png.stat().st_size > 1000 and c.is_file(), f"figure {f}.png and .csv")
         check((d / "figures" / "fits.json").is_file(), "fits.json written")
+
+        # 5b. a steady but ordered (layered) run is kept out of the fits and named as ordered
+        victim = sorted(first)[0]
+        sf = d / "runs" / victim / "summary.json"
+        s = json.loads(sf.read_text())
+        s["protocol"]["state"] = "steady"
+        s.setdefault("structure", {})["ordered"] = True
+        sf.write_text(json.dumps(s))
+        p = sweep("collect", "--dir", str(d))
+        row = {r["name"]: r for r in read_results(d)}.get(victim, {})
+        check(row.get("ordered") == "True" and row.get("in_fits") == "False" and "ordered" in row.get("note", ""),
+              "an ordered steady run is excluded from the fits, with the reason in its note")
+        check(f"{victim} (ordered)" in p.stdout, "collect names the ordered run as excluded")
 
         # 6. job list
         d2 = work / "joblist"
