@@ -17,6 +17,13 @@ cp tests/fuzz/corpus/checkpoint/* "$out/corpus-checkpoint/" 2>/dev/null || true
 cp tests/fuzz/corpus/options/* "$out/corpus-options/"
 for h in checkpoint options; do
   echo "fuzz_$h: ${secs} s"
-  "$out/fuzz_$h" -max_total_time="$secs" -max_len=4096 -print_final_stats=1 -artifact_prefix="$out/" "$out/corpus-$h" 2>&1 | tail -4
+  # the whole log is kept: on a crash the sanitizer report and the artifact name are printed
+  if ! "$out/fuzz_$h" -max_total_time="$secs" -max_len=4096 -print_final_stats=1 -artifact_prefix="$out/" \
+      "$out/corpus-$h" >"$out/fuzz_$h.log" 2>&1; then
+    grep -v '^#[0-9]' "$out/fuzz_$h.log" | tail -40
+    echo "fuzz_$h: crash (reproduce with: $out/fuzz_$h $out/crash-*; add the input to tests/fuzz/corpus/$h/)"
+    exit 1
+  fi
+  tail -4 "$out/fuzz_$h.log"
 done
 echo "fuzz: no crash found"

@@ -41,8 +41,14 @@ class PeriodicXY {
           throw std::range_error("grain " + std::to_string(s.id[i]) + " is " + detail::format_real(shift) +
                                  " box lengths outside the periodic box");
         if (shift != 0.0) {
+          // image counts are int: a count pushed past its range (only a corrupt or absurd state
+          // gets there) is an error, not a silent wrap-around of the unwrapped position
+          const double count = static_cast<double>(s.image[i][k]) + shift;
+          if (!(std::abs(count) < 2.0e9))
+            throw std::range_error("grain " + std::to_string(s.id[i]) + ": periodic image count " +
+                                   detail::format_real(count) + " along " + "xyz"[k] + " is out of range");
           s.x[i][k] -= shift * len[k];
-          s.image[i][k] += static_cast<int>(shift);
+          s.image[i][k] = static_cast<int>(count);
           if (s.x[i][k] >= box_.hi[k]) s.x[i][k] = box_.lo[k];  // rounding guard
         }
       }
