@@ -114,7 +114,7 @@ inline void check_vector(const std::vector<double>& m, int ntypes, const char* w
 
 inline std::string join(const std::vector<double>& v) {
   std::string s;
-  for (double x : v) s += " " + fmt(x);
+  for (double x : v) (s += ' ') += fmt(x);  // (not " " + str: GCC 12's false -Wrestrict)
   return s;
 }
 
@@ -221,7 +221,7 @@ inline std::string liggghts_input(const Scenario& s, const std::string& dump_pat
       << "\n";
 
   std::string frozen_ids, mobile_ids;
-  for (const auto& g : s.grains) (g.frozen ? frozen_ids : mobile_ids) += " " + std::to_string(g.id);
+  for (const auto& g : s.grains) ((g.frozen ? frozen_ids : mobile_ids) += ' ') += std::to_string(g.id);
   if (!frozen_ids.empty()) o << "group frozen id" << frozen_ids << "\n";
   if (!mobile_ids.empty()) {
     o << "group mobile id" << mobile_ids << "\n";
