@@ -64,8 +64,11 @@ class CellGrid {
 
   std::uint32_t cell_index(const Vec3& x) const {
     std::array<int, 3> c{};
-    for (int k = 0; k < 3; ++k)
-      c[k] = static_cast<int>(std::clamp(std::floor((x[k] - lo_[k]) * inv_size_[k]), 0.0, static_cast<real>(nc_[k] - 1)));
+    for (int k = 0; k < 3; ++k) {
+      const real t = std::floor((x[k] - lo_[k]) * inv_size_[k]);
+      // !(t > 0) also catches NaN (inf * 0 for absurd but finite coordinates): never cast NaN
+      c[k] = !(t > 0) ? 0 : static_cast<int>(std::min(t, static_cast<real>(nc_[k] - 1)));
+    }
     return static_cast<std::uint32_t>((c[2] * nc_[1] + c[1]) * nc_[0] + c[0]);
   }
   std::uint32_t cell_of(std::size_t i) const { return cell_of_[i]; }
@@ -105,6 +108,8 @@ class CellGrid {
         for (int d = 0; d < count[0]; ++d)
           fn(static_cast<std::uint32_t>((cand[2][a] * nc_[1] + cand[1][b]) * nc_[0] + cand[0][d]));
   }
+
+  std::size_t memory_bytes() const { return detail::capacity_bytes(cell_of_, start_, items_, fill_); }
 
  private:
   Vec3 lo_ = Vec3::Zero();
