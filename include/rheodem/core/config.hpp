@@ -14,6 +14,14 @@ namespace rheodem {
 using real = double;  // SI units everywhere; double because contact overlaps are ~1e-6 of positions
 
 inline constexpr std::string_view version = RHEODEM_VERSION_STRING;
+
+namespace detail {
+// Heap bytes reserved by a set of std::vector-like containers (for memory_bytes() reports).
+template <class... V>
+std::size_t capacity_bytes(const V&... v) {
+  return (std::size_t{0} + ... + (v.capacity() * sizeof(typename V::value_type)));
+}
+}  // namespace detail
 }  // namespace rheodem
 
 // Internal invariant check: always on (cheap, outside inner loops), throws so a caller can report.

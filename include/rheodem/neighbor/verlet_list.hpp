@@ -108,6 +108,11 @@ class VerletList {
     sorted_.clear();
   }
 
+  // Heap bytes of the list, its histories and the rebuild scratch.
+  std::size_t memory_bytes() const {
+    return detail::capacity_bytes(offset, partner, hist, saved_, sorted_, by_lo_, fill_);
+  }
+
  private:
   struct Saved {
     std::uint32_t lo, hi;

@@ -85,6 +85,12 @@ class ParticleStore {
     return s;
   }
 
+  // Heap bytes held by the fields and the permutation scratch.
+  std::size_t memory_bytes() const {
+    return detail::capacity_bytes(x, v, omega, force, torque, radius, mass, inv_mass, inv_inertia, id, type, image,
+                                  s_vec_, s_real_, s_u32_, s_veci_);
+  }
+
   real max_radius() const {
     real r = 0;
     for (real ri : radius) r = std::max(r, ri);

@@ -1,8 +1,11 @@
 #pragma once
 // Simulator<Law, Friction, Boundary, Integrator>: a DEM engine composed at compile time from
 // policies (C++20 concepts; no virtual call in the inner loop). One step is, as in LIGGGHTS:
-//   half kick + drift (integrator) -> neighbour rebuild if some grain moved more than skin/2
-//   -> forces (pairs, walls, body forces) -> half kick.
+//   half kick + drift (integrator) -> neighbour rebuild if a contact could otherwise be missed
+//   (neighbor/displacement_check.hpp: displacements relative to the mean flow, or the classic
+//   "some grain moved more than skin/2") -> forces (pairs, walls, body forces) -> half kick.
+// Pair forces are computed in two passes: the overlapping pairs are first gathered into a
+// compact list, then their forces are computed in one loop without the per-pair overlap branch.
 // The forces of step n therefore see positions x(n) and half-step velocities v(n - 1/2).
 // Frozen ("glued") grains take part in contacts but are never integrated.
 #include <algorithm>
@@ -19,6 +22,7 @@
 #include "rheodem/integrate/velocity_verlet.hpp"
 #include "rheodem/io/checkpoint.hpp"
 #include "rheodem/neighbor/cell_grid.hpp"
+#include "rheodem/neighbor/displacement_check.hpp"
 #include "rheodem/neighbor/verlet_list.hpp"
 #include "rheodem/particles/particle_store.hpp"
 
@@ -55,6 +59,8 @@ struct SimulatorOptions {
   real skin = 0.1e-3;                          // neighbour skin, m
   FrozenMass frozen_mass = FrozenMass::mobile_mass;
   bool sort_on_rebuild = true;                 // re-sort grains in cell order at each rebuild
+  bool relative_rebuild = true;                // rebuild on displacements relative to the mean flow
+                                               // (false: lab-frame "moved > skin/2", as LIGGGHTS)
   int threads = 1;                             // pair-loop threads (OpenMP); 0 = OpenMP's default
   real max_overlap_fraction = 0.3;             // fault when an overlap exceeds this fraction of the smaller radius
                                                // (E = 1 MPa grains meeting at 1 m/s reach 0.17)
@@ -225,6 +231,7 @@ class Simulator {
     time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
     set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
     boundary_.set_gravity(r.get<Vec3>());
+    disp_check_.reset(x_ref_, range());  // derived from the reference positions only
     // Validate values and indices so a corrupted file cannot cause UB or out-of-bounds access later.
     const boundary::Box box = boundary_.domain();
     auto finite = [](const Vec3& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); };
@@ -266,6 +273,19 @@ class Simulator {
     r.expect_end();
   }
 
+  // Heap bytes held by the simulator: grains, cells, neighbour list with histories, and every
+  // scratch and per-thread buffer (what a bytes-per-grain budget must count).
+  std::size_t memory_bytes() const {
+    std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
+    b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
+                                law_params_, fric_params_, bounds_, thread_worst_);
+    for (const auto& c : compact_) b += c.memory_bytes();
+    for (const auto& v : thread_force_) b += detail::capacity_bytes(v);
+    for (const auto& v : thread_torque_) b += detail::capacity_bytes(v);
+    for (const auto& v : thread_contacts_) b += detail::capacity_bytes(v);
+    return b;
+  }
+
   real kinetic_energy() const {
     real e = 0;
     for (std::size_t i = 0; i < s_.n_mobile(); ++i)
@@ -279,29 +299,39 @@ class Simulator {
   }
 
  private:
-  bool needs_rebuild() const {
+  bool needs_rebuild() {
     const real lim2 = 0.25 * opt_.skin * opt_.skin;
+    const std::size_t nm = s_.n_mobile();
     bool rebuild = false;
     real worst = 0;
     std::size_t worst_i = 0;
-    for (std::size_t i = 0; i < s_.n_mobile(); ++i) {
+    disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
+    for (std::size_t i = 0; i < nm; ++i) {
       Vec3 d = s_.x[i] - x_ref_[i];
       const real raw2 = d.squaredNorm();  // before min_image: a jump of a whole box length counts too
       boundary_.min_image(d);
-      const real d2 = d.squaredNorm();
-      rebuild |= d2 > lim2;
+      disp_[i] = d;
+      rebuild |= d.squaredNorm() > lim2;
       if (!std::isfinite(raw2)) fault_nan(i);
       if (raw2 > worst) worst = raw2, worst_i = i;
     }
-    // Since the last rebuild every grain moved less than skin/2 before this step; a displacement
-    // of many skins means one step moved a grain absurdly far: the integration has diverged.
+    // Before this step every grain had moved less than kMaxLabSkins skins since the last rebuild
+    // (a rebuild is forced there, which also keeps the periodic wrap regular); 50 skins now means
+    // one step moved a grain absurdly far: the integration has diverged.
     if (!force_rebuild_ && worst > 1e4 * lim2 + 1e-30)  // (after invalidate() positions were edited)
       throw SimulationFault("grain " + std::to_string(s_.id[worst_i]) + " moved " + detail::format_real(std::sqrt(worst)) +
                                 " m in one step at step " + std::to_string(steps_) +
                                 ": the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) + " s)",
                             steps_, time_, s_.id[worst_i]);
-    return rebuild || force_rebuild_;
+    if (force_rebuild_) return true;
+    if (!opt_.relative_rebuild) return rebuild;
+    if (!rebuild) return false;  // nobody moved skin/2 even in the lab frame
+    if (worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin) return true;
+    return disp_check_.margin(disp_, opt_.skin, range()) > 0;
   }
+  static constexpr real kMaxLabSkins = 20;
+
+  real range() const { return 2.0 * s_.max_radius() + opt_.skin; }
 
   [[noreturn]] void fault_nan(std::size_t i) const {
     throw SimulationFault("grain " + std::to_string(s_.id[i]) + " has a non-finite position at step " +
@@ -341,6 +371,7 @@ class Simulator {
       if (s_.id[i] >= index_of_id_.size()) index_of_id_.resize(s_.id[i] + 1);
       index_of_id_[s_.id[i]] = static_cast<std::uint32_t>(i);
     }
+    disp_check_.reset(x_ref_, range);
     force_rebuild_ = false;
     ++rebuilds_;
   }
@@ -401,7 +432,9 @@ class Simulator {
         s_.force[i].setZero();
         s_.torque[i].setZero();
       }
-      worst_ = pair_forces(0, nm, update_history, s_.force.data(), s_.torque.data(), record_ ? &contacts_ : nullptr);
+      compact_.resize(1);
+      worst_ = pair_forces(0, nm, update_history, s_.force.data(), s_.torque.data(), record_ ? &contacts_ : nullptr,
+                           compact_[0]);
     } else {
 #ifdef RHEODEM_HAVE_OPENMP
       const auto T = static_cast<std::size_t>(nthreads);
@@ -409,6 +442,7 @@ class Simulator {
       thread_torque_.resize(T);
       thread_contacts_.resize(T);
       thread_worst_.assign(T, {});
+      compact_.resize(T);
       // owner ranges with about equal numbers of listed pairs
       bounds_.assign(T + 1, nm);
       bounds_[0] = 0;
@@ -428,7 +462,7 @@ class Simulator {
         tq.assign(n, Vec3::Zero());
         thread_contacts_[t].clear();
         thread_worst_[t] = pair_forces(bounds_[t], bounds_[t + 1], update_history, f.data(), tq.data(),
-                                       record_ ? &thread_contacts_[t] : nullptr);
+                                       record_ ? &thread_contacts_[t] : nullptr, compact_[t]);
 #pragma omp barrier
 #pragma omp for schedule(static)
         for (std::size_t i = 0; i < n; ++i) {
@@ -457,58 +491,81 @@ class Simulator {
     std::uint32_t i = 0, j = 0;
   };
 
+  // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
+  struct CompactPairs {
+    std::vector<std::uint32_t> i, j, k;  // owner, partner, list slot (history)
+    std::vector<Vec3> d;                 // x_i - x_j, minimum image
+    std::size_t memory_bytes() const { return detail::capacity_bytes(i, j, k, d); }
+  };
+
   // Forces of the pairs owned by grains [i0, i1), accumulated into f and tq; returns the largest
-  // relative overlap seen.
+  // relative overlap seen. Pass 1 gathers the overlapping pairs without branching on the
+  // overlap (a listed pair overlaps about half the time: a branch there is mispredicted
+  // constantly) and clears the history of the others; pass 2 computes only real contacts.
   WorstOverlap pair_forces(std::size_t i0, std::size_t i1, bool update_history, Vec3* f_out, Vec3* tq_out,
-                   std::vector<ContactRecord>* record) {
+                           std::vector<ContactRecord>* record, CompactPairs& cp) {
     const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
-    WorstOverlap worst;
+    const std::size_t listed = list_.offset[i1] - list_.offset[i0];
+    cp.i.resize(listed);
+    cp.j.resize(listed);
+    cp.k.resize(listed);
+    cp.d.resize(listed);
+    std::size_t m = 0;
     for (std::size_t i = i0; i < i1; ++i) {
-      const Vec3 xi = s_.x[i], vi = s_.v[i], wi = s_.omega[i];
-      const real ri = s_.radius[i], mi = s_.mass[i];
-      const std::size_t ti = s_.type[i] * nt;
-      contact::ContactGeometry g = geometry_base(i, update_history);
+      const Vec3 xi = s_.x[i];
+      const real ri = s_.radius[i];
       for (std::uint32_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
         const std::uint32_t j = list_.partner[k];
         Vec3 d = xi - s_.x[j];
         boundary_.min_image(d);
-        const real rj = s_.radius[j];
-        const real radsum = ri + rj;
-        const real r2 = d.squaredNorm();
-        if (r2 >= radsum * radsum) {
-          if constexpr (H > 0) std::fill_n(list_.hist.data() + std::size_t{k} * H, H, 0.0);
-          continue;
+        const real radsum = ri + s_.radius[j];
+        const bool touching = d.squaredNorm() < radsum * radsum;
+        cp.i[m] = static_cast<std::uint32_t>(i);
+        cp.j[m] = j;
+        cp.k[m] = k;
+        cp.d[m] = d;
+        m += touching ? 1 : 0;
+        if constexpr (H > 0) {
+          real* h = list_.hist.data() + std::size_t{k} * H;
+          for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
         }
-        const real r = std::sqrt(r2);
-        const real mj = s_.mass[j];
-        g.n = d / r;
-        g.overlap = radsum - r;
-        g.r_eff = ri * rj / radsum;
-        g.m_eff = (j >= nm && !two_body) ? mi : mi * mj / (mi + mj);
-        g.m_j = mj;
-        g.r_j = rj;
-        g.c_i = ri - 0.5 * g.overlap;
-        g.c_j = rj - 0.5 * g.overlap;
-        g.is_wall = false;
-        const real ratio = g.overlap / std::min(ri, rj);
-        if (ratio > worst.ratio) worst = {ratio, static_cast<std::uint32_t>(i), j};
-        const Vec3 vr = vi - s_.v[j];
-        g.v_n = vr.dot(g.n);
-        const Vec3 wj = s_.omega[j];
-        g.v_tr = (vr - g.v_n * g.n) - (g.c_i * wi + g.c_j * wj).cross(g.n);
-        g.omega_rel = wi - wj;
-        const std::size_t tp = ti + s_.type[j];
-        const contact::NormalForce nf = law_.normal(law_params_[tp], g);
-        contact::PairForce pf;
-        friction_.apply(fric_params_[tp], g, nf, std::span<real>(list_.hist.data() + std::size_t{k} * H, H), pf);
-        const Vec3 f = nf.fn * g.n + pf.force;
-        f_out[i] += f;
-        f_out[j] -= f;
-        tq_out[i] += pf.torque_i;
-        tq_out[j] += pf.torque_j;
-        if (record) record->push_back({static_cast<std::uint32_t>(i), j, d, f});
       }
+    }
+    WorstOverlap worst;
+    for (std::size_t c = 0; c < m; ++c) {
+      const std::uint32_t i = cp.i[c], j = cp.j[c], k = cp.k[c];
+      const Vec3 d = cp.d[c];
+      const real ri = s_.radius[i], rj = s_.radius[j], mi = s_.mass[i], mj = s_.mass[j];
+      const real radsum = ri + rj;
+      const real r = std::sqrt(d.squaredNorm());
+      contact::ContactGeometry g = geometry_base(i, update_history);
+      g.n = d / r;
+      g.overlap = radsum - r;
+      g.r_eff = ri * rj / radsum;
+      g.m_eff = (j >= nm && !two_body) ? mi : mi * mj / (mi + mj);
+      g.m_j = mj;
+      g.r_j = rj;
+      g.c_i = ri - 0.5 * g.overlap;
+      g.c_j = rj - 0.5 * g.overlap;
+      g.is_wall = false;
+      const real ratio = g.overlap / std::min(ri, rj);
+      if (ratio > worst.ratio) worst = {ratio, i, j};
+      const Vec3 wi = s_.omega[i], wj = s_.omega[j];
+      const Vec3 vr = s_.v[i] - s_.v[j];
+      g.v_n = vr.dot(g.n);
+      g.v_tr = (vr - g.v_n * g.n) - (g.c_i * wi + g.c_j * wj).cross(g.n);
+      g.omega_rel = wi - wj;
+      const std::size_t tp = s_.type[i] * nt + s_.type[j];
+      const contact::NormalForce nf = law_.normal(law_params_[tp], g);
+      contact::PairForce pf;
+      friction_.apply(fric_params_[tp], g, nf, std::span<real>(list_.hist.data() + std::size_t{k} * H, H), pf);
+      const Vec3 f = nf.fn * g.n + pf.force;
+      f_out[i] += f;
+      f_out[j] -= f;
+      tq_out[i] += pf.torque_i;
+      tq_out[j] += pf.torque_j;
+      if (record) record->push_back({i, j, d, f});
     }
     return worst;
   }
@@ -573,7 +630,9 @@ class Simulator {
   std::vector<typename Friction::Params> fric_params_;
   neighbor::CellGrid grid_;
   neighbor::VerletList<H> list_;
-  std::vector<Vec3> x_ref_;
+  std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
+  neighbor::DisplacementCheck disp_check_;
+  std::vector<CompactPairs> compact_;  // per thread
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
   std::vector<real> wall_hist_, wall_scratch_;
   std::vector<ContactRecord> contacts_;

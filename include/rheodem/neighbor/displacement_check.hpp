@@ -1,0 +1,109 @@
+#pragma once
+// DisplacementCheck: decides when a Verlet list built with skin s must be rebuilt, from the
+// displacements relative to the local mean flow rather than in the lab frame.
+//
+// The classic rule rebuilds when some grain moved more than s/2 since the last build. In a
+// flowing layer every grain moves with the mean flow, so that rule rebuilds every few steps
+// although neighbours barely move relative to each other. Here the displacements d_i since the
+// build are compared with u(z), the mean displacement of the grains in slabs of the reference
+// height z (piecewise linear between slab centres, with largest slope G):
+//   |d_i - d_j| <= |d_i - u(z_i)| + |d_j - u(z_j)| + G |z_i - z_j|.
+// A pair that was not listed had |s_ij| >= r_i + r_j + s, so with e = max_i |d_i - u(z_i)| its
+// distance is now at least (r_i + r_j + s)(1 - G) - 2e, which stays >= r_i + r_j while
+//   2 e + G (2 R_max + s) <= s.
+// The list is rebuilt as soon as that fails: no contact is ever missed, exactly as with the
+// classic rule (which is the special case u = 0). Frozen grains take part with d = 0.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "rheodem/core/vec.hpp"
+#include "rheodem/particles/particle_store.hpp"
+
+namespace rheodem::neighbor {
+
+class DisplacementCheck {
+ public:
+  // After a rebuild: slabs of width `width` over the reference heights; the nodes of u(z) sit at
+  // the mean reference height of each non-empty slab (so a linear shear is followed exactly).
+  void reset(const std::vector<Vec3>& x_ref, real width) {
+    const std::size_t n = x_ref.size();
+    real z0 = INFINITY, z1 = -INFINITY;
+    for (const Vec3& x : x_ref) z0 = std::min(z0, x[2]), z1 = std::max(z1, x[2]);
+    if (n == 0) z0 = z1 = 0;
+    const std::size_t nbins = std::max<std::size_t>(1, static_cast<std::size_t>((z1 - z0) / width) + 1);
+    std::vector<real> zsum(nbins, 0.0);
+    std::vector<std::uint32_t> cnt(nbins, 0);
+    home_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto b = std::min(nbins - 1, static_cast<std::size_t>(std::max(0.0, (x_ref[i][2] - z0) / width)));
+      home_[i] = static_cast<std::uint32_t>(b);
+      zsum[b] += x_ref[i][2];
+      ++cnt[b];
+    }
+    // one node per non-empty slab, in z order; home_ becomes the node index
+    std::vector<std::uint32_t> node_of_bin(nbins, 0);
+    node_z_.clear();
+    for (std::size_t b = 0; b < nbins; ++b)
+      if (cnt[b] > 0) {
+        node_of_bin[b] = static_cast<std::uint32_t>(node_z_.size());
+        node_z_.push_back(zsum[b] / cnt[b]);
+      }
+    node_count_.assign(node_z_.size(), 0);
+    lower_.resize(n);
+    frac_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t a = node_of_bin[home_[i]];
+      home_[i] = a;
+      ++node_count_[a];
+      // interpolation interval: the node below and the node above the grain's reference height
+      const real z = x_ref[i][2];
+      std::uint32_t lo = (z < node_z_[a] && a > 0) ? a - 1 : a;
+      if (lo + 1 >= node_z_.size()) {  // above the top node (or a single node): constant
+        lower_[i] = static_cast<std::uint32_t>(node_z_.size() - 1);
+        frac_[i] = 0;
+        continue;
+      }
+      lower_[i] = lo;
+      frac_[i] = std::clamp((z - node_z_[lo]) / (node_z_[lo + 1] - node_z_[lo]), 0.0, 1.0);
+    }
+  }
+
+  // The displacements d[i] (minimum image) since the build, one per grain of the reset; returns
+  // the rebuild test's left side minus its right side: > 0 means rebuild. range = 2 R_max + skin.
+  real margin(const std::vector<Vec3>& d, real skin, real range) {
+    const std::size_t nn = node_z_.size();
+    u_.assign(nn, Vec3::Zero());
+    for (std::size_t i = 0; i < d.size(); ++i) u_[home_[i]] += d[i];
+    for (std::size_t a = 0; a < nn; ++a) u_[a] /= static_cast<real>(node_count_[a]);
+    real slope = 0;
+    for (std::size_t a = 0; a + 1 < nn; ++a)
+      slope = std::max(slope, (u_[a + 1] - u_[a]).norm() / (node_z_[a + 1] - node_z_[a]));
+    real e2 = 0;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const std::size_t a = lower_[i];
+      const Vec3 u = a + 1 < nn ? ((1.0 - frac_[i]) * u_[a] + frac_[i] * u_[a + 1]).eval() : u_[a];
+      e2 = std::max(e2, (d[i] - u).squaredNorm());
+    }
+    last_slope_ = slope;
+    last_e_ = std::sqrt(e2);
+    return 2.0 * last_e_ + slope * range - skin;
+  }
+
+  real last_slope() const { return last_slope_; }  // G of the last check (strain since the build)
+  real last_deviation() const { return last_e_; }  // e of the last check, m
+  std::size_t memory_bytes() const {
+    return detail::capacity_bytes(home_, lower_, frac_, node_z_, node_count_, u_);
+  }
+
+ private:
+  real last_slope_ = 0, last_e_ = 0;
+  std::vector<std::uint32_t> home_, lower_;  // node of the grain's slab; lower node of its interval
+  std::vector<real> frac_;                   // position in that interval, 0 .. 1
+  std::vector<real> node_z_;                 // mean reference height of each non-empty slab
+  std::vector<std::uint32_t> node_count_;
+  std::vector<Vec3> u_;                      // mean displacement at each node
+};
+
+}  // namespace rheodem::neighbor
