@@ -494,7 +494,7 @@ class Simulator {
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
     std::vector<std::uint32_t> i, j, k;  // owner, partner, list slot (history)
-    std::vector<Vec3> d;                 // x_i - x_j, minimum image
+    std::vector<Vec3> d;                 // x_i - x_j, minimum image (recomputing it costs more)
     std::size_t memory_bytes() const { return detail::capacity_bytes(i, j, k, d); }
   };
 
@@ -511,31 +511,41 @@ class Simulator {
     cp.j.resize(listed);
     cp.k.resize(listed);
     cp.d.resize(listed);
+    // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
+    std::uint32_t* const ci = cp.i.data();
+    std::uint32_t* const cj = cp.j.data();
+    std::uint32_t* const ck = cp.k.data();
+    Vec3* const cd = cp.d.data();
+    const Vec3* const x = s_.x.data();
+    const real* const rad = s_.radius.data();
+    const std::uint32_t* const off = list_.offset.data();
+    const std::uint32_t* const partner = list_.partner.data();
+    real* const hist = list_.hist.data();
     std::size_t m = 0;
     for (std::size_t i = i0; i < i1; ++i) {
-      const Vec3 xi = s_.x[i];
-      const real ri = s_.radius[i];
-      for (std::uint32_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
-        const std::uint32_t j = list_.partner[k];
-        Vec3 d = xi - s_.x[j];
+      const Vec3 xi = x[i];
+      const real ri = rad[i];
+      for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+        const std::uint32_t j = partner[k];
+        Vec3 d = xi - x[j];
         boundary_.min_image(d);
-        const real radsum = ri + s_.radius[j];
+        const real radsum = ri + rad[j];
         const bool touching = d.squaredNorm() < radsum * radsum;
-        cp.i[m] = static_cast<std::uint32_t>(i);
-        cp.j[m] = j;
-        cp.k[m] = k;
-        cp.d[m] = d;
+        ci[m] = static_cast<std::uint32_t>(i);
+        cj[m] = j;
+        ck[m] = k;
+        cd[m] = d;
         m += touching ? 1 : 0;
         if constexpr (H > 0) {
-          real* h = list_.hist.data() + std::size_t{k} * H;
+          real* h = hist + std::size_t{k} * H;
           for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
         }
       }
     }
     WorstOverlap worst;
     for (std::size_t c = 0; c < m; ++c) {
-      const std::uint32_t i = cp.i[c], j = cp.j[c], k = cp.k[c];
-      const Vec3 d = cp.d[c];
+      const std::uint32_t i = ci[c], j = cj[c], k = ck[c];
+      const Vec3 d = cd[c];
       const real ri = s_.radius[i], rj = s_.radius[j], mi = s_.mass[i], mj = s_.mass[j];
       const real radsum = ri + rj;
       const real r = std::sqrt(d.squaredNorm());
