@@ -364,6 +364,20 @@ TEST_CASE("layering and the ordered-flow rule: layered stacks vs amorphous packi
     CHECK(v.layering > 0.3);
     CHECK(v.ordered);
   }
+  SUBCASE("a thin crystallised layer (7 d) is judged below its surface and found ordered") {
+    // the whole 5 d .. surface - 2 d range is thinner than one window: the thin-layer range is used
+    std::vector<int> abc;
+    for (int k = 0; k < 9; ++k) abc.push_back(k % 3);
+    const Config c = hex_stack(10, 12, abc, s, 0.5 * d);  // top layer centre at 7.0 d
+    OrderedFlowRule r = rule;
+    r.z_top = 7.5 * d - 2 * d;
+    const OrderVerdict v = classify_order(c.x, {}, params_for(c), layering_for(c, 0.0, 9 * d), r);
+    MESSAGE("thin FCC layer: L ", v.layering, " crystal fraction ", v.crystal_fraction, " from ", v.from / d, " d");
+    CHECK(v.thin_layer);
+    CHECK(v.from == doctest::Approx(1.5 * d));
+    CHECK(v.windows >= 1);
+    CHECK(v.ordered);
+  }
   SUBCASE("quenched amorphous packing between flat walls: layered at the wall only, not ordered") {
     const Config& c = dense_packing();
     const LayeringParams lpar = layering_for(c, 0.0, 16 * d);

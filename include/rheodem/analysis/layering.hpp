@@ -21,6 +21,10 @@
 // can raise the crystal fraction without layers spanning the flow. The thresholds sit between what
 // the tests measure for layered stacks (L >= 0.18 with 0.05 d jitter, crystal fraction ~1) and for
 // amorphous packings (L < 0.05, crystal fraction < 0.05).
+// A layer too thin for that range (less than one layering window, 4 d, between z_base + 5 d and
+// z_top) is judged on the window just below z_top, starting no lower than z_base + 1 d: an 8 d
+// frictionless layer can crystallise whole, and a rule that cannot see it would pass it as
+// amorphous. The crystal fraction keeps a frictional layer, layered next to its base only, out.
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -167,6 +171,7 @@ struct OrderedFlowRule {
   real z_top = INFINITY;             // upper bound, m (e.g. the free surface minus 2 d)
   real min_layering = 0.1;           // on the mean L
   real min_crystal_fraction = 0.2;   // on the crystal-like fraction of the grains in range
+  real min_height_thin = 1.0;        // in d: the lowest start for a layer too thin for min_height
 };
 
 struct OrderVerdict {
@@ -174,6 +179,8 @@ struct OrderVerdict {
   real layering = std::numeric_limits<real>::quiet_NaN();          // mean L in range
   real crystal_fraction = std::numeric_limits<real>::quiet_NaN();  // in range
   std::size_t windows = 0, grains = 0;                              // what the two numbers rest on
+  real from = 0, to = 0;                                            // the range judged, m
+  bool thin_layer = false;                                          // the thin-layer range was used
 };
 
 // The rule of the header comment; `structure` and `x` are the same grains (the layering profile
@@ -182,8 +189,15 @@ inline OrderVerdict classify_order(const LayeringProfile& layering, const LocalS
                                    std::span<const Vec3> x, const OrderedFlowRule& rule) {
   RHEODEM_ASSERT(structure.size() == x.size(), "classify_order: structure and positions differ in size");
   require_positive("LayeringProfile.d", layering.d, "m");
-  const real from = rule.z_base + rule.min_height * layering.d;
+  real from = rule.z_base + rule.min_height * layering.d;
   OrderVerdict v;
+  const real span = layering.windows() > 0 ? layering.window_hi[0] - layering.window_lo[0] : 0.0;
+  if (rule.z_top - from < span) {
+    from = std::max(rule.z_base + rule.min_height_thin * layering.d, rule.z_top - span);
+    v.thin_layer = true;
+  }
+  v.from = from;
+  v.to = rule.z_top;
   v.layering = layering.average(from, rule.z_top, &v.windows);
   std::size_t crystal = 0;
   for (std::size_t i = 0; i < x.size(); ++i)
