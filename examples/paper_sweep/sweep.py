@@ -740,7 +740,9 @@ def cmd_figures(args):
                             (ex_fl, "D", "frictionless, not steady or ordered (excluded)")):
             xs = [fnum(r[xk]) for r in grp]
             ys = [yfun(r) for r in grp]
-            pts = [(a, b) for a, b in zip(xs, ys) if math.isfinite(a) and math.isfinite(b) and a > 0 and b > 0]
+            # arrested runs (I ~ 1e-7: creep) would stretch the I axis over decades: left out of the plot
+            lo = 1e-4 if xk == "I_bulk" else 0.0
+            pts = [(a, b) for a, b in zip(xs, ys) if math.isfinite(a) and math.isfinite(b) and a > lo and b > 0]
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=m, label=lab, **EXC)
 

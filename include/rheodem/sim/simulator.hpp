@@ -456,8 +456,9 @@ class Simulator {
 #pragma omp parallel num_threads(nthreads)
       {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        auto& f = thread_force_[t];
-        auto& tq = thread_torque_[t];
+        // thread 0 accumulates straight into the store, the others into their own buffers
+        auto& f = t == 0 ? s_.force : thread_force_[t];
+        auto& tq = t == 0 ? s_.torque : thread_torque_[t];
         f.assign(n, Vec3::Zero());
         tq.assign(n, Vec3::Zero());
         thread_contacts_[t].clear();
@@ -465,15 +466,11 @@ class Simulator {
                                        record_ ? &thread_contacts_[t] : nullptr, compact_[t]);
 #pragma omp barrier
 #pragma omp for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-          Vec3 fi = thread_force_[0][i], ti = thread_torque_[0][i];
-          for (std::size_t u = 1; u < T; ++u) {
-            fi += thread_force_[u][i];
-            ti += thread_torque_[u][i];
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t u = 1; u < T; ++u) {  // fixed order: bit-identical for a given T
+            s_.force[i] += thread_force_[u][i];
+            s_.torque[i] += thread_torque_[u][i];
           }
-          s_.force[i] = fi;
-          s_.torque[i] = ti;
-        }
       }
       if (record_)
         for (const auto& c : thread_contacts_) contacts_.insert(contacts_.end(), c.begin(), c.end());
@@ -493,9 +490,9 @@ class Simulator {
 
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
-    std::vector<std::uint32_t> i, j, k;  // owner, partner, list slot (history)
+    std::vector<std::uint32_t> i, k;     // owner, list slot (partner and history)
     std::vector<Vec3> d;                 // x_i - x_j, minimum image (recomputing it costs more)
-    std::size_t memory_bytes() const { return detail::capacity_bytes(i, j, k, d); }
+    std::size_t memory_bytes() const { return detail::capacity_bytes(i, k, d); }
   };
 
   // Forces of the pairs owned by grains [i0, i1), accumulated into f and tq; returns the largest
@@ -508,12 +505,10 @@ class Simulator {
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
     cp.i.resize(listed);
-    cp.j.resize(listed);
     cp.k.resize(listed);
     cp.d.resize(listed);
     // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
     std::uint32_t* const ci = cp.i.data();
-    std::uint32_t* const cj = cp.j.data();
     std::uint32_t* const ck = cp.k.data();
     Vec3* const cd = cp.d.data();
     const Vec3* const x = s_.x.data();
@@ -532,7 +527,6 @@ class Simulator {
         const real radsum = ri + rad[j];
         const bool touching = d.squaredNorm() < radsum * radsum;
         ci[m] = static_cast<std::uint32_t>(i);
-        cj[m] = j;
         ck[m] = k;
         cd[m] = d;
         m += touching ? 1 : 0;
@@ -544,7 +538,7 @@ class Simulator {
     }
     WorstOverlap worst;
     for (std::size_t c = 0; c < m; ++c) {
-      const std::uint32_t i = ci[c], j = cj[c], k = ck[c];
+      const std::uint32_t i = ci[c], k = ck[c], j = partner[k];
       const Vec3 d = cd[c];
       const real ri = s_.radius[i], rj = s_.radius[j], mi = s_.mass[i], mj = s_.mass[j];
       const real radsum = ri + rj;
