@@ -370,13 +370,16 @@ TEST_CASE("layering and the ordered-flow rule: layered stacks vs amorphous packi
     for (int k = 0; k < 9; ++k) abc.push_back(k % 3);
     const Config c = hex_stack(10, 12, abc, s, 0.5 * d);  // top layer centre at 7.0 d
     OrderedFlowRule r = rule;
-    r.z_top = 7.5 * d - 2 * d;
-    const OrderVerdict v = classify_order(c.x, {}, params_for(c), layering_for(c, 0.0, 9 * d), r);
-    MESSAGE("thin FCC layer: L ", v.layering, " crystal fraction ", v.crystal_fraction, " from ", v.from / d, " d");
-    CHECK(v.thin_layer);
-    CHECK(v.from == doctest::Approx(1.5 * d));
-    CHECK(v.windows >= 1);
-    CHECK(v.ordered);
+    for (double top : {5.5, 5.2, 5.3, 5.45}) {  // any top, aligned with the window grid or not
+      r.z_top = top * d;
+      const OrderVerdict v = classify_order(c.x, {}, params_for(c), layering_for(c, 0.0, 9 * d), r);
+      MESSAGE("thin FCC layer, top ", top, " d: L ", v.layering, " crystal fraction ", v.crystal_fraction, " from ",
+              v.from / d, " d");
+      CHECK(v.thin_layer);
+      CHECK(v.from == doctest::Approx(std::max(1.0, top - 4.5) * d));
+      CHECK(v.windows >= 1);
+      CHECK(v.ordered);
+    }
   }
   SUBCASE("quenched amorphous packing between flat walls: layered at the wall only, not ordered") {
     const Config& c = dense_packing();

@@ -21,8 +21,8 @@
 // can raise the crystal fraction without layers spanning the flow. The thresholds sit between what
 // the tests measure for layered stacks (L >= 0.18 with 0.05 d jitter, crystal fraction ~1) and for
 // amorphous packings (L < 0.05, crystal fraction < 0.05).
-// A layer too thin for that range (less than one layering window, 4 d, between z_base + 5 d and
-// z_top) is judged on the window just below z_top, starting no lower than z_base + 1 d: an 8 d
+// A layer too thin for that range (less than one layering window, 4 d, plus one window step between
+// z_base + 5 d and z_top) is judged on the 4.5 d just below z_top, from no lower than z_base + 1 d: an 8 d
 // frictionless layer can crystallise whole, and a rule that cannot see it would pass it as
 // amorphous. The crystal fraction keeps a frictional layer, layered next to its base only, out.
 #include <algorithm>
@@ -191,9 +191,12 @@ inline OrderVerdict classify_order(const LayeringProfile& layering, const LocalS
   require_positive("LayeringProfile.d", layering.d, "m");
   real from = rule.z_base + rule.min_height * layering.d;
   OrderVerdict v;
-  const real span = layering.windows() > 0 ? layering.window_hi[0] - layering.window_lo[0] : 0.0;
-  if (rule.z_top - from < span) {
-    from = std::max(rule.z_base + rule.min_height_thin * layering.d, rule.z_top - span);
+  // one window wide plus one window step, so that a whole window always fits in the range
+  const std::size_t nw = layering.windows();
+  const real span = nw > 0 ? layering.window_hi[0] - layering.window_lo[0] : 0.0;
+  const real step = nw > 1 ? layering.window_lo[1] - layering.window_lo[0] : 0.0;
+  if (rule.z_top - from < span + step) {
+    from = std::max(rule.z_base + rule.min_height_thin * layering.d, rule.z_top - span - step);
     v.thin_layer = true;
   }
   v.from = from;
