@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer harnesses (clang, with ASan + UBSan) and runs each for a bounded time.
 #   scripts/fuzz.sh [seconds per harness, default 60]
+# FUZZ_SEED=N fixes libFuzzer's seed (CI uses 1, so a CI run repeats the same search and a new
+# find shows up in a developer's longer random-seed runs, not as a surprise on an unrelated change).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-60}
+seed=${FUZZ_SEED:-0}  # 0: libFuzzer picks one
 command -v clang++ >/dev/null || { echo "fuzz: clang++ missing (apt-get install clang)"; exit 1; }
 out=build-fuzz
 mkdir -p "$out"
@@ -18,7 +21,7 @@ cp tests/fuzz/corpus/options/* "$out/corpus-options/"
 for h in checkpoint options; do
   echo "fuzz_$h: ${secs} s"
   # the whole log is kept: on a crash the sanitizer report and the artifact name are printed
-  if ! "$out/fuzz_$h" -max_total_time="$secs" -max_len=4096 -print_final_stats=1 -artifact_prefix="$out/" \
+  if ! "$out/fuzz_$h" -max_total_time="$secs" -seed="$seed" -max_len=4096 -print_final_stats=1 -artifact_prefix="$out/" \
       "$out/corpus-$h" >"$out/fuzz_$h.log" 2>&1; then
     grep -v '^#[0-9]' "$out/fuzz_$h.log" | tail -40
     echo "fuzz_$h: crash (reproduce with: $out/fuzz_$h $out/crash-*; add the input to tests/fuzz/corpus/$h/)"

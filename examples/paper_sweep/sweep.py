@@ -983,7 +983,8 @@ def cmd_figures(args):
         gd = np.abs(np.array(col(rs, "gammadot_bulk_per_s")))
         lc_paper = 0.25 * (1 + 1.5 * I ** -0.52)
         pred = 0.26 / (lc_paper * gd)
-        ax.plot(I, pred, "-", color="k" if lab == "frictional" else "0.4",
+        # markers, not a line: each run has its own shear rate (it depends on H as well as on I)
+        ax.plot(I, pred, "s", mfc="none", ls="none", color="k" if lab == "frictional" else "0.4",
                 label=f"{lab}: 0.26 d/($l_c\\dot\\gamma$), $l_c/d$ = 0.25(1 + 1.5/$I^{{0.52}}$)")
         ax.plot(I, col(rs, "tau_predicted_0.26_d_over_lc_gammadot_s"), "x", color=sty["color"],
                 label=f"{lab}: 0.26 d/($l_c\\dot\\gamma$), measured $l_c$")
