@@ -592,7 +592,7 @@ int InclineRun<Sim>::write_outputs() const {
     // the keys keep their names; for a layer thinner than 11 d the range is the thin-layer one
     const double top_d = h / g.diameter - 2.0;
     const bool thin = top_d - rule.min_height < 4.5;
-    w.value("thin_layer", thin).value("range_from_base_d", thin ? std::max(rule.min_height_thin, top_d - 4.5) : rule.min_height);
+    w.value("thin_layer", thin).value("range_from_base_d", thin ? std::max(0.0, std::min(std::max(rule.min_height_thin, top_d - 4.5), top_d - 4.5)) : rule.min_height);
     w.value("rule", "ordered if, from 5 d above the base to 2 d below the surface (a thinner layer: the 4.5 d below "
                     "that top, from at least 1 d above the base), layering L >= 0.1 and crystal fraction >= 0.2");
     w.end_object();

@@ -376,7 +376,7 @@ TEST_CASE("layering and the ordered-flow rule: layered stacks vs amorphous packi
       MESSAGE("thin FCC layer, top ", top, " d: L ", v.layering, " crystal fraction ", v.crystal_fraction, " from ",
               v.from / d, " d");
       CHECK(v.thin_layer);
-      CHECK(v.from == doctest::Approx(std::max(1.0, top - 4.5) * d));
+      CHECK(v.from == doctest::Approx((top - 4.5) * d));  // below the 1 d guard: a whole window must fit
       CHECK(v.windows >= 1);
       CHECK(v.ordered);
     }

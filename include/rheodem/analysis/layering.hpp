@@ -22,7 +22,8 @@
 // the tests measure for layered stacks (L >= 0.18 with 0.05 d jitter, crystal fraction ~1) and for
 // amorphous packings (L < 0.05, crystal fraction < 0.05).
 // A layer too thin for that range (less than one layering window, 4 d, plus one window step between
-// z_base + 5 d and z_top) is judged on the 4.5 d just below z_top, from no lower than z_base + 1 d: an 8 d
+// z_base + 5 d and z_top) is judged on the 4.5 d just below z_top (from no lower than z_base + 1 d
+// where the layer allows it): an 8 d
 // frictionless layer can crystallise whole, and a rule that cannot see it would pass it as
 // amorphous. The crystal fraction keeps a frictional layer, layered next to its base only, out.
 #include <algorithm>
@@ -197,6 +198,8 @@ inline OrderVerdict classify_order(const LayeringProfile& layering, const LocalS
   const real step = nw > 1 ? layering.window_lo[1] - layering.window_lo[0] : 0.0;
   if (rule.z_top - from < span + step) {
     from = std::max(rule.z_base + rule.min_height_thin * layering.d, rule.z_top - span - step);
+    // never so short that no window fits: a layer that thin is judged closer to its base
+    if (rule.z_top - from < span + step) from = rule.z_top - span - step;
     v.thin_layer = true;
   }
   v.from = from;

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The paper's study at the quick scale in one command: builds the incline example and the fit
+# tool (installing missing packages), runs the 30-run quick grid on all cores (resumable: run it
+# again after an interruption and it continues), collects the table and draws every figure.
+#   scripts/reproduce-quick.sh [DIR]     (default out/sweep_quick; about 35-50 min on 2 cores)
+# The results it produced here, and how they compare with the paper: docs/reproduction.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dir=${1:-out/sweep_quick}
+scripts/install-deps.sh --plots
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$(nproc)" --target incline paper_sweep_fit
+S=examples/paper_sweep/sweep.py
+nice /usr/bin/python3 $S run --quick --dir "$dir"
+/usr/bin/python3 $S collect --quick --dir "$dir"
+/usr/bin/python3 $S figures --quick --dir "$dir"
+echo "reproduce-quick: table $dir/results.csv, figures and fits in $dir/figures/"
