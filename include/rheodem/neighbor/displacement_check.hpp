@@ -32,7 +32,12 @@ class DisplacementCheck {
     real z0 = INFINITY, z1 = -INFINITY;
     for (const Vec3& x : x_ref) z0 = std::min(z0, x[2]), z1 = std::max(z1, x[2]);
     if (n == 0) z0 = z1 = 0;
-    const std::size_t nbins = std::max<std::size_t>(1, static_cast<std::size_t>((z1 - z0) / width) + 1);
+    // at most one slab per grain (and never a cast of an absurd extent): wider slabs only make
+    // the bound more conservative
+    const real max_bins = static_cast<real>(std::max<std::size_t>(1, n));
+    if (!((z1 - z0) / width < max_bins)) width = (z1 - z0) / max_bins * (1.0 + 1e-12) + 1e-300;
+    const std::size_t nbins =
+        std::min<std::size_t>(std::max<std::size_t>(1, n), static_cast<std::size_t>((z1 - z0) / width) + 1);
     std::vector<real> zsum(nbins, 0.0);
     std::vector<std::uint32_t> cnt(nbins, 0);
     home_.resize(n);
