@@ -73,6 +73,9 @@ TEST_CASE("crossover fit l_c / d = a (1 + b / I^beta)") {
   std::vector<double> inertial;
   for (int k = 0; k < 16; ++k) inertial.push_back(0.003 * std::pow(0.6 / 0.003, k / 15.0));
   auto truth = [](double i) { return 0.25 * (1 + 1.5 * std::pow(i, -0.52)); };
+  // the I range must span both regimes, or a, b and beta cannot be told apart
+  CHECK(truth(inertial.front()) > 10 * 0.25);
+  CHECK(truth(inertial.back()) < 3 * 0.25);
   SUBCASE("exact") {
     std::vector<double> y;
     for (double i : inertial) y.push_back(truth(i));

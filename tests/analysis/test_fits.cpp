@@ -64,6 +64,10 @@ TEST_CASE("linear and proportional fits: exact data, errors against the closed f
 
 TEST_CASE("threshold power laws: mu - mu_c = A I^gamma and phi_c - phi = B I^alpha") {
   const std::vector<double> inertial = log_spaced(1e-3, 0.5, 20);
+  REQUIRE(inertial.size() == 20);
+  CHECK(inertial.front() == rel(1e-3, 1e-12));
+  CHECK(inertial.back() == rel(0.5, 1e-12));
+  CHECK(inertial[10] / inertial[9] == rel(inertial[1] / inertial[0], 1e-12));  // log-spaced
   SUBCASE("exact data") {
     std::vector<double> mu, phi;
     for (double i : inertial) {

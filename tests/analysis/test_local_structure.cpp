@@ -183,6 +183,12 @@ TEST_CASE("spherical harmonics: closed forms and the addition theorem") {
 }
 
 TEST_CASE("q4, q6 of perfect lattices against the textbook values") {
+  // crystal detection relies on FCC scoring above simple cubic in q6
+  const double q6_fcc = structure_summary(fcc(4, 6).x, {}, params_for(fcc(4, 6))).q6;
+  const double q6_sc = structure_summary(simple_cubic(6, 8).x, {}, params_for(simple_cubic(6, 8))).q6;
+  CHECK(q6_fcc == rel(0.57452, 1e-3));
+  MESSAGE("whole-sample mean q6 (surface grains included): FCC ", q6_fcc, ", simple cubic ", q6_sc);
+  CHECK(q6_sc < q6_fcc - 0.1);
   SUBCASE("FCC, 12 neighbours") {
     const Config c = fcc(4, 6);
     check_lattice(c, params_for(c), 12, 0.19094, 0.57452, true);
@@ -257,6 +263,14 @@ TEST_CASE("periodic x, y: edge grains equal interior ones; an open box does not"
 }
 
 TEST_CASE("amorphous packings: low q6 and qbar6, crystal fraction near 0") {
+  {  // the generator's premise: the requested number of grains, none overlapping
+    const Config c = rsa(150, 8 * d, 8 * d, 5);  // phi = 0.15, far below the RSA limit (0.38)
+    REQUIRE(c.x.size() == 150);
+    double closest = INFINITY;
+    for (std::size_t i = 0; i < c.x.size(); ++i)
+      for (std::size_t j = i + 1; j < c.x.size(); ++j) closest = std::min(closest, (c.x[i] - c.x[j]).norm());
+    CHECK(closest >= d * (1 - 1e-9));
+  }
   SUBCASE("random sequential addition, phi = 0.35, 12 nearest within 2 d") {
     const double l = 10 * d, h = 15 * d;
     const Config c = rsa(1000, l, h, 11);
@@ -309,6 +323,12 @@ TEST_CASE("layering: a cosine profile returns its amplitude and wavelength") {
 TEST_CASE("layering and the ordered-flow rule: layered stacks vs amorphous packings") {
   const double s = std::sqrt(2.0 / 3.0) * d;
   const OrderedFlowRule rule{};  // above 5 d; L >= 0.1 and crystal fraction >= 0.2
+  // the default thresholds lie between the measured amorphous (L < 0.05, crystal < 0.05) and
+  // layered (L >= 0.18, crystal ~1) levels of the subcases
+  CHECK(rule.min_layering > 0.05);
+  CHECK(rule.min_layering < 0.18);
+  CHECK(rule.min_crystal_fraction > 0.05);
+  CHECK(rule.min_crystal_fraction < 0.8);
   std::mt19937 rng(3);
   SUBCASE("FCC (111) stack: L = 2 F(pi d / s) = 0.24, ordered") {
     std::vector<int> abc;
@@ -376,7 +396,7 @@ TEST_CASE("layering and the ordered-flow rule: layered stacks vs amorphous packi
       MESSAGE("thin FCC layer, top ", top, " d: L ", v.layering, " crystal fraction ", v.crystal_fraction, " from ",
               v.from / d, " d");
       CHECK(v.thin_layer);
-      CHECK(v.from == doctest::Approx((top - 4.5) * d));  // below the 1 d guard: a whole window must fit
+      CHECK(v.from == doctest::Approx((top - 4.5) * d));  // one window plus one step below the top
       CHECK(v.windows >= 1);
       CHECK(v.ordered);
     }
