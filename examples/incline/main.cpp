@@ -589,12 +589,14 @@ int InclineRun<Sim>::write_outputs() const {
     w.value("q6_mean", a.q6 / n).value("qbar6_mean", a.qbar6 / n).value("crystal_fraction", a.crystal / n);
     w.value("layering_above_5d", lay).value("crystal_fraction_above_5d", cf);
     w.value("ordered", a.frames > 0 && lay >= rule.min_layering && cf >= rule.min_crystal_fraction);
-    // the keys keep their names; for a layer thinner than 11 d the range is the thin-layer one
-    const double top_d = h / g.diameter - 2.0;
-    const bool thin = top_d - rule.min_height < 4.5;
-    w.value("thin_layer", thin).value("range_from_base_d", thin ? std::max(0.0, std::min(std::max(rule.min_height_thin, top_d - 4.5), top_d - 4.5)) : rule.min_height);
+    // the keys keep their names; a layer thinner than about 11.5 d is judged on its thin-layer range
+    analysis::OrderedFlowRule judged = rule;
+    judged.z_top = h - 2.0 * g.diameter;  // heights from the base here
+    const analysis::LayeringParams lp = analysis::detail::resolved(layering_params());
+    const double from = analysis::judged_from(judged, g.diameter, lp.window + lp.window_step);
+    w.value("thin_layer", from != rule.min_height * g.diameter).value("range_from_base_d", from / g.diameter);
     w.value("rule", "ordered if, from 5 d above the base to 2 d below the surface (a thinner layer: the 4.5 d below "
-                    "that top, from at least 1 d above the base), layering L >= 0.1 and crystal fraction >= 0.2");
+                    "that top), layering L >= 0.1 and crystal fraction >= 0.2");
     w.end_object();
   }
   w.begin_object("microscopic");

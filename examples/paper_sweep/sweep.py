@@ -308,12 +308,18 @@ class Progress:
         sys.stderr.flush()
 
 
-def cmd_run(args):
+def prepare(args):
+    """The sweep directory with its runs/ and logs/, the grid (saved), and the incline executable."""
     d = sweep_dir(args)
     g = load_grid(args, d, write=True)
     exe = find_incline(args)
     (d / "runs").mkdir(parents=True, exist_ok=True)
     (d / "logs").mkdir(parents=True, exist_ok=True)
+    return d, g, exe
+
+
+def cmd_run(args):
+    d, g, exe = prepare(args)
     runs = g["runs"]
     if args.only:
         runs = [r for r in runs if any(o in r.name for o in args.only)]
@@ -422,11 +428,7 @@ def job_line(exe: Path, r: Run, rd: Path, log: Path, checkpoint_every: float) ->
 
 
 def cmd_joblist(args):
-    d = sweep_dir(args)
-    g = load_grid(args, d, write=True)
-    exe = find_incline(args)
-    (d / "runs").mkdir(parents=True, exist_ok=True)
-    (d / "logs").mkdir(parents=True, exist_ok=True)
+    d, g, exe = prepare(args)
     runs = g["runs"]
     lines = [job_line(exe, r, d / "runs" / r.name, d / "logs" / f"{r.name}.log", args.checkpoint_every) for r in runs]
     jobs = d / "jobs.txt"

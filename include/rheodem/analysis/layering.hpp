@@ -22,8 +22,7 @@
 // the tests measure for layered stacks (L >= 0.18 with 0.05 d jitter, crystal fraction ~1) and for
 // amorphous packings (L < 0.05, crystal fraction < 0.05).
 // A layer too thin for that range (less than one layering window, 4 d, plus one window step between
-// z_base + 5 d and z_top) is judged on the 4.5 d just below z_top (from no lower than z_base + 1 d
-// where the layer allows it): an 8 d
+// z_base + 5 d and z_top) is judged on the 4.5 d just below z_top: an 8 d
 // frictionless layer can crystallise whole, and a rule that cannot see it would pass it as
 // amorphous. The crystal fraction keeps a frictional layer, layered next to its base only, out.
 #include <algorithm>
@@ -172,8 +171,14 @@ struct OrderedFlowRule {
   real z_top = INFINITY;             // upper bound, m (e.g. the free surface minus 2 d)
   real min_layering = 0.1;           // on the mean L
   real min_crystal_fraction = 0.2;   // on the crystal-like fraction of the grains in range
-  real min_height_thin = 1.0;        // in d: the lowest start for a layer too thin for min_height
 };
+
+// The lower end of the range the rule judges: z_base + min_height d, or, for a layer too thin
+// for one window plus one window step (`need`, m) above that, z_top - need.
+inline real judged_from(const OrderedFlowRule& rule, real d, real need) {
+  const real from = rule.z_base + rule.min_height * d;
+  return rule.z_top - from < need ? rule.z_top - need : from;
+}
 
 struct OrderVerdict {
   bool ordered = false;
@@ -190,18 +195,13 @@ inline OrderVerdict classify_order(const LayeringProfile& layering, const LocalS
                                    std::span<const Vec3> x, const OrderedFlowRule& rule) {
   RHEODEM_ASSERT(structure.size() == x.size(), "classify_order: structure and positions differ in size");
   require_positive("LayeringProfile.d", layering.d, "m");
-  real from = rule.z_base + rule.min_height * layering.d;
   OrderVerdict v;
   // one window wide plus one window step, so that a whole window always fits in the range
   const std::size_t nw = layering.windows();
   const real span = nw > 0 ? layering.window_hi[0] - layering.window_lo[0] : 0.0;
   const real step = nw > 1 ? layering.window_lo[1] - layering.window_lo[0] : 0.0;
-  if (rule.z_top - from < span + step) {
-    from = std::max(rule.z_base + rule.min_height_thin * layering.d, rule.z_top - span - step);
-    // never so short that no window fits: a layer that thin is judged closer to its base
-    if (rule.z_top - from < span + step) from = rule.z_top - span - step;
-    v.thin_layer = true;
-  }
+  const real from = judged_from(rule, layering.d, span + step);
+  v.thin_layer = from != rule.z_base + rule.min_height * layering.d;
   v.from = from;
   v.to = rule.z_top;
   v.layering = layering.average(from, rule.z_top, &v.windows);

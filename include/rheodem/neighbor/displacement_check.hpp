@@ -38,8 +38,12 @@ class DisplacementCheck {
     if (!((z1 - z0) / width < max_bins)) width = (z1 - z0) / max_bins * (1.0 + 1e-12) + 1e-300;
     const std::size_t nbins =
         std::min<std::size_t>(std::max<std::size_t>(1, n), static_cast<std::size_t>((z1 - z0) / width) + 1);
-    std::vector<real> zsum(nbins, 0.0);
-    std::vector<std::uint32_t> cnt(nbins, 0);
+    // scratch kept as members: a rebuild allocates nothing once the sizes have settled
+    std::vector<real>& zsum = zsum_;
+    std::vector<std::uint32_t>& cnt = bin_count_;
+    std::vector<std::uint32_t>& node_of_bin = node_of_bin_;
+    zsum.assign(nbins, 0.0);
+    cnt.assign(nbins, 0);
     home_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const auto b = std::min(nbins - 1, static_cast<std::size_t>(std::max(0.0, (x_ref[i][2] - z0) / width)));
@@ -48,7 +52,7 @@ class DisplacementCheck {
       ++cnt[b];
     }
     // one node per non-empty slab, in z order; home_ becomes the node index
-    std::vector<std::uint32_t> node_of_bin(nbins, 0);
+    node_of_bin.assign(nbins, 0);
     node_z_.clear();
     for (std::size_t b = 0; b < nbins; ++b)
       if (cnt[b] > 0) {
@@ -99,7 +103,7 @@ class DisplacementCheck {
   real last_slope() const { return last_slope_; }  // G of the last check (strain since the build)
   real last_deviation() const { return last_e_; }  // e of the last check, m
   std::size_t memory_bytes() const {
-    return detail::capacity_bytes(home_, lower_, frac_, node_z_, node_count_, u_);
+    return detail::capacity_bytes(home_, lower_, frac_, node_z_, node_count_, u_, zsum_, bin_count_, node_of_bin_);
   }
 
  private:
@@ -109,6 +113,8 @@ class DisplacementCheck {
   std::vector<real> node_z_;                 // mean reference height of each non-empty slab
   std::vector<std::uint32_t> node_count_;
   std::vector<Vec3> u_;                      // mean displacement at each node
+  std::vector<real> zsum_;                   // reset() scratch, per slab
+  std::vector<std::uint32_t> bin_count_, node_of_bin_;
 };
 
 }  // namespace rheodem::neighbor
