@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "rheodem/setup/protocol.hpp"
@@ -36,6 +37,24 @@ TEST_CASE("a constant flow with fluctuations is steady after one stretch") {
 TEST_CASE("a slow drift is not steady: 10 % per second (the flow that fooled a window-to-window test)") {
   const auto det = feed([](double t) { return 0.5 * (1 + 0.1 * t); }, 5.0, 0.01);
   CHECK(det.state() == FlowState::transient);
+  CHECK(det.verdict_after_timeout() == FlowState::accelerating);
+}
+
+TEST_CASE("an intermittent creep near arrest is undetermined, not accelerating, whatever the phase at the timeout") {
+  // <v_x> in bursts of +-50 % with a 0.9 s period (as a polydisperse frictionless layer at 9 deg,
+  // 8 d thick, showed): over one 1 s stretch a burst can look like a growth beyond the tolerance.
+  int accelerating = 0;
+  for (int k = 0; k < 40; ++k) {
+    const double duration = 6.0 + 0.025 * k;
+    const auto det = feed([](double t) { return 0.01 * (1 + 0.5 * std::sin(2 * std::numbers::pi * t / 0.9)); }, duration);
+    CHECK(det.state() != FlowState::steady);
+    accelerating += det.verdict_after_timeout() == FlowState::accelerating;
+  }
+  CHECK(accelerating == 0);
+}
+
+TEST_CASE("a noisy but real acceleration is still called accelerating") {
+  const auto det = feed([](double t) { return 0.2 * (1 + 0.05 * t * t); }, 6.0, 0.3);
   CHECK(det.verdict_after_timeout() == FlowState::accelerating);
 }
 

@@ -81,7 +81,7 @@ class DisplacementCheck {
 
   // The displacements d[i] (minimum image) since the build, one per grain of the reset; returns
   // the rebuild test's left side minus its right side: > 0 means rebuild. range = 2 R_max + skin.
-  real margin(const std::vector<Vec3>& d, real skin, real range) {
+  real margin(const std::vector<Vec3>& d, real skin, real range, [[maybe_unused]] int threads = 1) {
     const std::size_t nn = node_z_.size();
     u_.assign(nn, Vec3::Zero());
     for (std::size_t i = 0; i < d.size(); ++i) u_[home_[i]] += d[i];
@@ -90,6 +90,7 @@ class DisplacementCheck {
     for (std::size_t a = 0; a + 1 < nn; ++a)
       slope = std::max(slope, (u_[a + 1] - u_[a]).norm() / (node_z_[a + 1] - node_z_[a]));
     real e2 = 0;
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(max : e2)
     for (std::size_t i = 0; i < d.size(); ++i) {
       const std::size_t a = lower_[i];
       const Vec3 u = a + 1 < nn ? ((1.0 - frac_[i]) * u_[a] + frac_[i] * u_[a + 1]).eval() : u_[a];

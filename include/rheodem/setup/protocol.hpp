@@ -9,8 +9,10 @@
 //      the whole stretch (and the kinetic energy by less than twice that), and no window deviates
 //      from the trend line by more than 2 steady_tol: a slow drift is not a steady state.
 //      *arrested* when a window's <v_x> falls below `arrest_velocity`; after `max_transient`
-//      without a steady state, *accelerating* if <v_x> grew by more than steady_tol across the
-//      last stretch, else *undetermined*.
+//      without a steady state, *accelerating* if, over the last two stretches, the trend of <v_x>
+//      grew by more than steady_tol of its mean and by more than 3 times the largest deviation of
+//      a window from that trend; else *undetermined* (e.g. an intermittent creep near arrest,
+//      whose bursts can mimic a growth over one stretch).
 #include <cmath>
 #include <deque>
 #include <numbers>
@@ -155,14 +157,16 @@ class SteadyStateDetector {
   real steady_since_ = -1;
 
  public:
-  // After max_transient without a steady state: accelerating if <v_x> grew by more than the
-  // tolerance across the last stretch.
+  // After max_transient without a steady state: accelerating if <v_x> grew, over the last two
+  // stretches, by more than the tolerance and clearly more than the window-to-window scatter
+  // (a 2 s stretch averages bursts of about a second out; measured near arrest, see docs/sweep.md).
   FlowState verdict_after_timeout() const {
     if (state_ == FlowState::steady || state_ == FlowState::arrested) return state_;
-    const auto m = std::min<std::size_t>(windows_.size(), static_cast<std::size_t>(p_.steady_windows));
+    const auto m = std::min<std::size_t>(windows_.size(), 2 * static_cast<std::size_t>(p_.steady_windows));
     if (m < 3) return FlowState::undetermined;
     const Trend tv = trend(m, false);
-    return tv.change > p_.steady_tol * std::abs(tv.mean) ? FlowState::accelerating : FlowState::undetermined;
+    const bool grew = tv.change > p_.steady_tol * std::abs(tv.mean) && tv.change > 3 * tv.max_dev;
+    return grew ? FlowState::accelerating : FlowState::undetermined;
   }
 };
 

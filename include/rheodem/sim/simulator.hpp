@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "rheodem/boundary/concepts.hpp"
+#include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/material.hpp"
@@ -62,6 +63,9 @@ struct SimulatorOptions {
   bool relative_rebuild = true;                // rebuild on displacements relative to the mean flow
                                                // (false: lab-frame "moved > skin/2", as LIGGGHTS)
   int threads = 1;                             // pair-loop threads (OpenMP); 0 = OpenMP's default
+  bool batch_kernels = true;                   // SIMD contact kernels over blocks of contacts where the
+                                               // law and friction provide them (contact/batch.hpp);
+                                               // false: the scalar kernels (the reference path)
   real max_overlap_fraction = 0.3;             // fault when an overlap exceeds this fraction of the smaller radius
                                                // (E = 1 MPa grains meeting at 1 m/s reach 0.17)
 };
@@ -91,6 +95,8 @@ class Simulator {
   using friction_type = Friction;
   using boundary_type = Bnd;
   static constexpr std::size_t H = Friction::history_size;
+  // Whether the pair forces can take the batched (SIMD) path: every contact stage has a kernel.
+  static constexpr bool batched = contact::BatchedLaw<Law, H> && contact::BatchedFriction<Friction, H>;
 
   Simulator(ParticleStore particles, MaterialTable materials, Bnd boundary, SimulatorOptions options,
             Law law = {}, Friction friction = {}, Integ integrator = {})
@@ -280,6 +286,7 @@ class Simulator {
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
                                 law_params_, fric_params_, bounds_, thread_worst_);
     for (const auto& c : compact_) b += c.memory_bytes();
+    b += blocks_.capacity() * sizeof(PairBlock);
     for (const auto& v : thread_force_) b += detail::capacity_bytes(v);
     for (const auto& v : thread_torque_) b += detail::capacity_bytes(v);
     for (const auto& v : thread_contacts_) b += detail::capacity_bytes(v);
@@ -302,19 +309,36 @@ class Simulator {
   bool needs_rebuild() {
     const real lim2 = 0.25 * opt_.skin * opt_.skin;
     const std::size_t nm = s_.n_mobile();
-    bool rebuild = false;
+    bool rebuild = false, non_finite = false;
     real worst = 0;
     std::size_t worst_i = 0;
     disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
-    for (std::size_t i = 0; i < nm; ++i) {
-      Vec3 d = s_.x[i] - x_ref_[i];
-      const real raw2 = d.squaredNorm();  // before min_image: a jump of a whole box length counts too
-      boundary_.min_image(d);
-      disp_[i] = d;
-      rebuild |= d.squaredNorm() > lim2;
-      if (!std::isfinite(raw2)) fault_nan(i);
-      if (raw2 > worst) worst = raw2, worst_i = i;
+    [[maybe_unused]] const int nthreads = thread_count();
+#pragma omp parallel num_threads(nthreads) if (nthreads > 1)
+    {
+      bool rb = false, nf = false;
+      real w = 0;
+      std::size_t wi = 0;
+#pragma omp for schedule(static) nowait
+      for (std::size_t i = 0; i < nm; ++i) {
+        Vec3 d = s_.x[i] - x_ref_[i];
+        const real raw2 = d.squaredNorm();  // before min_image: a jump of a whole box length counts too
+        boundary_.min_image(d);
+        disp_[i] = d;
+        rb |= d.squaredNorm() > lim2;
+        nf |= !std::isfinite(raw2);
+        if (raw2 > w) w = raw2, wi = i;
+      }
+#pragma omp critical(rheodem_needs_rebuild)
+      {
+        rebuild |= rb;
+        non_finite |= nf;
+        if (w > worst || (w == worst && wi < worst_i)) worst = w, worst_i = wi;  // thread-order independent
+      }
     }
+    if (non_finite)
+      for (std::size_t i = 0; i < nm; ++i)
+        if (!std::isfinite((s_.x[i] - x_ref_[i]).squaredNorm())) fault_nan(i);
     // Before this step every grain had moved less than kMaxLabSkins skins since the last rebuild
     // (a rebuild is forced there, which also keeps the periodic wrap regular); 50 skins now means
     // one step moved a grain absurdly far: the integration has diverged.
@@ -327,7 +351,7 @@ class Simulator {
     if (!opt_.relative_rebuild) return rebuild;
     if (!rebuild) return false;  // nobody moved skin/2 even in the lab frame
     if (worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin) return true;
-    return disp_check_.margin(disp_, opt_.skin, range()) > 0;
+    return disp_check_.margin(disp_, opt_.skin, range(), thread_count()) > 0;
   }
   static constexpr real kMaxLabSkins = 20;
 
@@ -433,8 +457,9 @@ class Simulator {
         s_.torque[i].setZero();
       }
       compact_.resize(1);
+      blocks_.resize(1);
       worst_ = pair_forces(0, nm, update_history, s_.force.data(), s_.torque.data(), record_ ? &contacts_ : nullptr,
-                           compact_[0]);
+                           compact_[0], blocks_[0]);
     } else {
 #ifdef RHEODEM_HAVE_OPENMP
       const auto T = static_cast<std::size_t>(nthreads);
@@ -443,6 +468,7 @@ class Simulator {
       thread_contacts_.resize(T);
       thread_worst_.assign(T, {});
       compact_.resize(T);
+      blocks_.resize(T);
       // owner ranges with about equal numbers of listed pairs
       bounds_.assign(T + 1, nm);
       bounds_[0] = 0;
@@ -463,7 +489,7 @@ class Simulator {
         tq.assign(n, Vec3::Zero());
         thread_contacts_[t].clear();
         thread_worst_[t] = pair_forces(bounds_[t], bounds_[t + 1], update_history, f.data(), tq.data(),
-                                       record_ ? &thread_contacts_[t] : nullptr, compact_[t]);
+                                       record_ ? &thread_contacts_[t] : nullptr, compact_[t], blocks_[t]);
 #pragma omp barrier
 #pragma omp for schedule(static)
         for (std::size_t i = 0; i < n; ++i)
@@ -495,12 +521,22 @@ class Simulator {
     std::size_t memory_bytes() const { return detail::capacity_bytes(i, k, d); }
   };
 
+  // Scratch of the batched pass 2, per thread: the policies' block plus the gathered grain data.
+  struct PairBlock {
+    using Batch = contact::ContactBatch<H>;
+    static constexpr std::size_t cap = Batch::capacity;
+    Batch b;
+    alignas(64) real dx[cap], dy[cap], dz[cap], vx[cap], vy[cap], vz[cap];
+    alignas(64) real wix[cap], wiy[cap], wiz[cap], wjx[cap], wjy[cap], wjz[cap];
+    alignas(64) real ri[cap], rj[cap], mi[cap], mj[cap], mobile_mass[cap], ratio[cap];
+  };
+
   // Forces of the pairs owned by grains [i0, i1), accumulated into f and tq; returns the largest
   // relative overlap seen. Pass 1 gathers the overlapping pairs without branching on the
   // overlap (a listed pair overlaps about half the time: a branch there is mispredicted
   // constantly) and clears the history of the others; pass 2 computes only real contacts.
   WorstOverlap pair_forces(std::size_t i0, std::size_t i1, bool update_history, Vec3* f_out, Vec3* tq_out,
-                           std::vector<ContactRecord>* record, CompactPairs& cp) {
+                           std::vector<ContactRecord>* record, CompactPairs& cp, PairBlock& blk) {
     const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
@@ -536,6 +572,8 @@ class Simulator {
         }
       }
     }
+    if constexpr (batched)
+      if (opt_.batch_kernels) return batched_forces(m, update_history, f_out, tq_out, record, cp, blk);
     WorstOverlap worst;
     for (std::size_t c = 0; c < m; ++c) {
       const std::uint32_t i = ci[c], k = ck[c], j = partner[k];
@@ -574,53 +612,162 @@ class Simulator {
     return worst;
   }
 
+  // Pass 2 of the pair loop on the batched path: blocks of `capacity` contacts go through a
+  // scalar gather (grain data by index), a SIMD geometry loop, the policies' SIMD kernels, and a
+  // scalar scatter of forces, torques and history.
+  WorstOverlap batched_forces(std::size_t m, bool update_history, Vec3* f_out, Vec3* tq_out,
+                              std::vector<ContactRecord>* record, const CompactPairs& cp, PairBlock& blk) {
+    constexpr std::size_t cap = PairBlock::cap;
+    const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
+    const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
+    const std::uint32_t* const partner = list_.partner.data();
+    real* const hist = list_.hist.data();
+    auto& b = blk.b;
+    b.dt = opt_.dt;
+    b.update_history = update_history;
+    WorstOverlap worst;
+    for (std::size_t c0 = 0; c0 < m; c0 += cap) {
+      const std::size_t nb = std::min(cap, m - c0);
+      b.size = nb;
+      for (std::size_t c = 0; c < cap; ++c) {  // gather; lanes past nb: a benign dummy contact
+        const bool real_lane = c < nb;
+        const std::size_t src = c0 + (real_lane ? c : 0);
+        const std::uint32_t i = cp.i[src], k = cp.k[src], j = partner[k];
+        const Vec3 d = real_lane ? cp.d[src] : Vec3(0, 0, s_.radius[i] + s_.radius[j]);
+        const Vec3 zero = Vec3::Zero();
+        const Vec3 vr = real_lane ? Vec3(s_.v[i] - s_.v[j]) : zero;
+        const Vec3 wi = real_lane ? s_.omega[i] : zero, wj = real_lane ? s_.omega[j] : zero;
+        blk.dx[c] = d[0], blk.dy[c] = d[1], blk.dz[c] = d[2];
+        blk.vx[c] = vr[0], blk.vy[c] = vr[1], blk.vz[c] = vr[2];
+        blk.wix[c] = wi[0], blk.wiy[c] = wi[1], blk.wiz[c] = wi[2];
+        blk.wjx[c] = wj[0], blk.wjy[c] = wj[1], blk.wjz[c] = wj[2];
+        blk.ri[c] = s_.radius[i], blk.rj[c] = s_.radius[j];
+        blk.mi[c] = s_.mass[i], blk.mj[c] = s_.mass[j];
+        blk.mobile_mass[c] = (j >= nm && !two_body) ? 1.0 : 0.0;
+        b.tp[c] = static_cast<std::uint32_t>(s_.type[i] * nt + s_.type[j]);
+        for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = real_lane ? hist[std::size_t{k} * H + q] : 0.0;
+      }
+#pragma omp simd
+      for (std::size_t c = 0; c < cap; ++c) {  // geometry, as ContactGeometry in the scalar path
+        const real dx = blk.dx[c], dy = blk.dy[c], dz = blk.dz[c];
+        const real ri = blk.ri[c], rj = blk.rj[c], radsum = ri + rj;
+        const real r = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const real nx = dx / r, ny = dy / r, nz = dz / r;
+        const real overlap = radsum - r;
+        b.nx[c] = nx, b.ny[c] = ny, b.nz[c] = nz;
+        b.overlap[c] = overlap;
+        b.r_eff[c] = ri * rj / radsum;
+        const real mi = blk.mi[c], mj = blk.mj[c];
+        b.m_eff[c] = blk.mobile_mass[c] > 0 ? mi : mi * mj / (mi + mj);
+        const real ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+        b.c_i[c] = ci, b.c_j[c] = cj;
+        blk.ratio[c] = overlap / std::min(ri, rj);
+        const real vn = blk.vx[c] * nx + blk.vy[c] * ny + blk.vz[c] * nz;
+        b.v_n[c] = vn;
+        // v_tr = (v_r - v_n n) - (c_i w_i + c_j w_j) x n
+        const real sx = ci * blk.wix[c] + cj * blk.wjx[c], sy = ci * blk.wiy[c] + cj * blk.wjy[c],
+                   sz = ci * blk.wiz[c] + cj * blk.wjz[c];
+        b.vtx[c] = (blk.vx[c] - vn * nx) - (sy * nz - sz * ny);
+        b.vty[c] = (blk.vy[c] - vn * ny) - (sz * nx - sx * nz);
+        b.vtz[c] = (blk.vz[c] - vn * nz) - (sx * ny - sy * nx);
+        b.wx[c] = blk.wix[c] - blk.wjx[c], b.wy[c] = blk.wiy[c] - blk.wjy[c], b.wz[c] = blk.wiz[c] - blk.wjz[c];
+        b.fx[c] = b.fy[c] = b.fz[c] = 0;
+        b.tix[c] = b.tiy[c] = b.tiz[c] = b.tjx[c] = b.tjy[c] = b.tjz[c] = 0;
+      }
+      if (nt == 1) {
+        law_.normal_batch(contact::UniformParams<typename Law::Params>{law_params_.data()}, b);
+        friction_.apply_batch(contact::UniformParams<typename Friction::Params>{fric_params_.data()}, b, 0);
+      } else {
+        const auto* lp = law_params_.data();
+        const auto* fp = fric_params_.data();
+        law_.normal_batch([&](std::size_t c) -> const typename Law::Params& { return lp[b.tp[c]]; }, b);
+        friction_.apply_batch([&](std::size_t c) -> const typename Friction::Params& { return fp[b.tp[c]]; }, b, 0);
+      }
+      for (std::size_t c = 0; c < nb; ++c) {  // scatter
+        const std::uint32_t i = cp.i[c0 + c], k = cp.k[c0 + c], j = partner[k];
+        const real fn = b.fn[c];
+        const Vec3 f(fn * b.nx[c] + b.fx[c], fn * b.ny[c] + b.fy[c], fn * b.nz[c] + b.fz[c]);
+        f_out[i] += f;
+        f_out[j] -= f;
+        tq_out[i] += Vec3(b.tix[c], b.tiy[c], b.tiz[c]);
+        tq_out[j] += Vec3(b.tjx[c], b.tjy[c], b.tjz[c]);
+        for (std::size_t q = 0; q < H; ++q) hist[std::size_t{k} * H + q] = b.hist[q][c];
+        if (blk.ratio[c] > worst.ratio) worst = {blk.ratio[c], i, j};
+        if (record) record->push_back({i, j, Vec3(blk.dx[c], blk.dy[c], blk.dz[c]), f});
+      }
+    }
+    return worst;
+  }
+
+  // Wall contacts of every mobile grain; grains are independent, so threads split them.
   void compute_wall_forces(bool update_history) {
     const auto& walls = boundary_.walls();
-    const std::size_t nw = walls.size(), nm = s_.n_mobile(), nt = materials_.ntypes();
+    const std::size_t nw = walls.size(), nm = s_.n_mobile();
     if (nw == 0) return;
     wall_hist_.resize(nm * nw * H);
-    for (std::size_t i = 0; i < nm; ++i)
-      for (std::size_t w = 0; w < nw; ++w) {
-        const real dist = walls[w].normal_sign * (s_.x[i][2] - walls[w].z0);
-        const real overlap = s_.radius[i] - dist;
-        real* h = wall_hist_.data() + (i * nw + w) * H;
-        if (dist < 0)
-          throw SimulationFault("grain " + std::to_string(s_.id[i]) + " passed through the wall z = " +
-                                    detail::format_real(walls[w].z0) + " m at step " + std::to_string(steps_) +
-                                    ": reduce dt (now " + detail::format_real(opt_.dt) + " s)",
-                                steps_, time_, s_.id[i]);
-        if (overlap / s_.radius[i] > worst_.ratio) worst_ = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
-        if (overlap <= 0) {
-          if constexpr (H > 0) std::fill_n(h, H, 0.0);
-          continue;
-        }
-        contact::ContactGeometry g = geometry_base(i, update_history);
-        g.n = Vec3(0, 0, walls[w].normal_sign);
-        g.overlap = overlap;
-        g.r_eff = s_.radius[i];
-        g.m_eff = s_.mass[i];
-        g.m_j = 0;
-        g.r_j = 0;
-        g.c_i = s_.radius[i] - 0.5 * overlap;
-        g.c_j = 0;
-        g.is_wall = true;
-        const Vec3 vr = s_.v[i];
-        g.v_n = vr.dot(g.n);
-        g.v_tr = (vr - g.v_n * g.n) - (g.c_i * s_.omega[i]).cross(g.n);
-        // LIGGGHTS passes a wall's rolling models w_i scaled by (R - d/2)/(R - d) (its wr for walls
-        // is c_i w_i / r with r the centre-wall distance); kept for force-for-force agreement. cdt
-        // only uses the direction; epsd sees a relative difference of order overlap/(2R).
-        g.omega_rel = (g.c_i / dist) * s_.omega[i];
-        const std::size_t tp = s_.type[i] * nt + walls[w].type;
-        const contact::NormalForce nf = law_.normal(law_params_[tp], g);
-        contact::PairForce pf;
-        friction_.apply(fric_params_[tp], g, nf, std::span<real>(h, H), pf);
-        const Vec3 f = nf.fn * g.n + pf.force;
-        s_.force[i] += f;
-        s_.torque[i] += pf.torque_i;
-        if (record_)
-          contacts_.push_back({static_cast<std::uint32_t>(i), UINT32_MAX, dist * g.n, f});
+    [[maybe_unused]] const int nthreads = record_ ? 1 : thread_count();  // records are appended in order
+    std::size_t through = SIZE_MAX;  // first grain found beyond a wall
+    std::size_t through_wall = 0;
+#pragma omp parallel num_threads(nthreads) if (nthreads > 1)
+    {
+      WorstOverlap w = worst_;
+      std::size_t bad = SIZE_MAX, bad_wall = 0;
+#pragma omp for schedule(static) nowait
+      for (std::size_t i = 0; i < nm; ++i)
+        for (std::size_t k = 0; k < nw; ++k)
+          if (!wall_contact(i, k, update_history, w) && i < bad) bad = i, bad_wall = k;
+#pragma omp critical(rheodem_walls)
+      {
+        if (w.ratio > worst_.ratio || (w.ratio == worst_.ratio && w.i < worst_.i)) worst_ = w;
+        if (bad < through) through = bad, through_wall = bad_wall;
       }
+    }
+    if (through != SIZE_MAX)
+      throw SimulationFault("grain " + std::to_string(s_.id[through]) + " passed through the wall z = " +
+                                detail::format_real(walls[through_wall].z0) + " m at step " + std::to_string(steps_) +
+                                ": reduce dt (now " + detail::format_real(opt_.dt) + " s)",
+                            steps_, time_, s_.id[through]);
+  }
+
+  // Contact of grain i with wall w; false when the grain is beyond the wall (a fault).
+  bool wall_contact(std::size_t i, std::size_t w, bool update_history, WorstOverlap& worst) {
+    const auto& wall = boundary_.walls()[w];
+    const std::size_t nw = boundary_.walls().size(), nt = materials_.ntypes();
+    const real dist = wall.normal_sign * (s_.x[i][2] - wall.z0);
+    const real overlap = s_.radius[i] - dist;
+    real* h = wall_hist_.data() + (i * nw + w) * H;
+    if (dist < 0) return false;
+    if (overlap / s_.radius[i] > worst.ratio) worst = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
+    if (overlap <= 0) {
+      if constexpr (H > 0) std::fill_n(h, H, 0.0);
+      return true;
+    }
+    contact::ContactGeometry g = geometry_base(i, update_history);
+    g.n = Vec3(0, 0, wall.normal_sign);
+    g.overlap = overlap;
+    g.r_eff = s_.radius[i];
+    g.m_eff = s_.mass[i];
+    g.m_j = 0;
+    g.r_j = 0;
+    g.c_i = s_.radius[i] - 0.5 * overlap;
+    g.c_j = 0;
+    g.is_wall = true;
+    const Vec3 vr = s_.v[i];
+    g.v_n = vr.dot(g.n);
+    g.v_tr = (vr - g.v_n * g.n) - (g.c_i * s_.omega[i]).cross(g.n);
+    // LIGGGHTS passes a wall's rolling models w_i scaled by (R - d/2)/(R - d) (its wr for walls
+    // is c_i w_i / r with r the centre-wall distance); kept for force-for-force agreement. cdt
+    // only uses the direction; epsd sees a relative difference of order overlap/(2R).
+    g.omega_rel = (g.c_i / dist) * s_.omega[i];
+    const std::size_t tp = s_.type[i] * nt + wall.type;
+    const contact::NormalForce nf = law_.normal(law_params_[tp], g);
+    contact::PairForce pf;
+    friction_.apply(fric_params_[tp], g, nf, std::span<real>(h, H), pf);
+    const Vec3 f = nf.fn * g.n + pf.force;
+    s_.force[i] += f;
+    s_.torque[i] += pf.torque_i;
+    if (record_) contacts_.push_back({static_cast<std::uint32_t>(i), UINT32_MAX, dist * g.n, f});
+    return true;
   }
 
   ParticleStore s_;
@@ -637,6 +784,7 @@ class Simulator {
   std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
   neighbor::DisplacementCheck disp_check_;
   std::vector<CompactPairs> compact_;  // per thread
+  std::vector<PairBlock> blocks_;      // per thread (batched path)
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
   std::vector<real> wall_hist_, wall_scratch_;
   std::vector<ContactRecord> contacts_;

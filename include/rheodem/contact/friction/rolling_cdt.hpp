@@ -7,7 +7,7 @@
 // it dissipates but cannot hold a static torque.
 #include <cmath>
 
-#include "rheodem/contact/concepts.hpp"
+#include "rheodem/contact/batch.hpp"
 
 namespace rheodem::contact::friction {
 
@@ -32,8 +32,33 @@ struct RollingCdt {
       out.torque_j += m;
     }
   }
+
+  // The same torque over a block of contacts (contact/batch.hpp).
+  template <class ParamOf, std::size_t H>
+  void apply_batch(ParamOf&& param_of, ContactBatch<H>& b, std::size_t) const {
+#pragma omp simd
+    for (std::size_t c = 0; c < ContactBatch<H>::capacity; ++c) {
+      const real wx = b.wx[c], wy = b.wy[c], wz = b.wz[c];
+      const real w_mag = std::sqrt(wx * wx + wy * wy + wz * wz);
+      const bool spin = w_mag > 0.0;
+      const real mu_r = param_of(c).mu_r;
+      const real s = spin ? mu_r * b.fn_el[c] * b.r_eff[c] / (spin ? w_mag : 1.0) : 0.0;
+      real mx = s * wx, my = s * wy, mz = s * wz;
+      const real mn = mx * b.nx[c] + my * b.ny[c] + mz * b.nz[c];
+      mx -= mn * b.nx[c];
+      my -= mn * b.ny[c];
+      mz -= mn * b.nz[c];
+      b.tix[c] -= mx;
+      b.tiy[c] -= my;
+      b.tiz[c] -= mz;
+      b.tjx[c] += mx;
+      b.tjy[c] += my;
+      b.tjz[c] += mz;
+    }
+  }
 };
 
 static_assert(FrictionModel<RollingCdt>);
+static_assert(BatchedFriction<RollingCdt, 3>);
 
 }  // namespace rheodem::contact::friction

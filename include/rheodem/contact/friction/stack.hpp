@@ -1,7 +1,7 @@
 #pragma once
 // Stack<First, Second>: two friction stages applied in order (e.g. sliding, then rolling) as one
 // FrictionModel. Histories are concatenated [First | Second]; nest stacks for more stages.
-#include "rheodem/contact/concepts.hpp"
+#include "rheodem/contact/batch.hpp"
 
 namespace rheodem::contact::friction {
 
@@ -34,6 +34,16 @@ struct Stack {
              PairForce& out) const {
     first.apply(p.first, g, nf, hist.first(First::history_size), out);
     second.apply(p.second, g, nf, hist.subspan(First::history_size, Second::history_size), out);
+  }
+
+  // Batched when both stages are (contact/batch.hpp); each stage sees its own parameters and
+  // history rows.
+  template <class ParamOf, std::size_t H>
+    requires BatchedFriction<First, H> && BatchedFriction<Second, H>
+  void apply_batch(ParamOf&& param_of, ContactBatch<H>& b, std::size_t h0) const {
+    first.apply_batch([&](std::size_t c) -> const typename First::Params& { return param_of(c).first; }, b, h0);
+    second.apply_batch([&](std::size_t c) -> const typename Second::Params& { return param_of(c).second; }, b,
+                       h0 + First::history_size);
   }
 };
 
