@@ -10,6 +10,7 @@
 // Pairs of two frozen grains are never listed (they cannot interact).
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -27,6 +28,12 @@ class VerletList {
   std::vector<std::uint32_t> offset;   // size n+1
   std::vector<std::uint32_t> partner;  // size = pair count
   std::vector<real> hist;              // size = pair count * H
+  // Derived per pair (rebuilt by find_images): the owner, and the periodic image of the partner
+  // that the pair uses, coded (n_x+1) + 3 (n_y+1) + 9 (n_z+1) for d = x_i - x_j - n L. Between
+  // rebuilds grains move far less than L/2 - range, so a pair that can touch keeps its image:
+  // the pair loop adds a tabulated shift instead of rounding (image_shifts()).
+  std::vector<std::uint32_t> owner;
+  std::vector<std::uint8_t> image;
 
   std::size_t pair_count() const { return partner.size(); }
   std::span<real> history(std::size_t k) { return {hist.data() + k * H, H}; }
@@ -55,6 +62,44 @@ class VerletList {
     }
     offset[n] = static_cast<std::uint32_t>(partner.size());
     hist.assign(partner.size() * H, 0.0);
+    find_images(s, boundary);
+  }
+
+  // Owner and image code of every pair, from the current positions (after a build or a restart).
+  template <class B>
+  void find_images(const ParticleStore& s, const B& boundary) {
+    const Vec3 len = boundary.domain().length();
+    owner.resize(partner.size());
+    image.resize(partner.size());
+    const std::size_t n = offset.empty() ? 0 : offset.size() - 1;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
+        const Vec3 raw = s.x[i] - s.x[partner[k]];
+        Vec3 d = raw;
+        boundary.min_image(d);
+        int code = 0;
+        for (int a = 2; a >= 0; --a) {
+          const real m = len[a] > 0 ? std::nearbyint((raw[a] - d[a]) / len[a]) : 0.0;
+          if (std::abs(m) > 1) throw ParameterError("pair separation", "more than one box length", "< L/2");
+          code = 3 * code + static_cast<int>(m) + 1;
+        }
+        owner[k] = static_cast<std::uint32_t>(i);
+        image[k] = static_cast<std::uint8_t>(code);
+      }
+  }
+
+  // The shift d_min - (x_i - x_j) = -n L of each image code, for a box of lengths len (exact:
+  // adding it reproduces the boundary's min_image d - L nearbyint(d / L) bit for bit).
+  static std::array<Vec3, 27> image_shifts(const Vec3& len) {
+    std::array<Vec3, 27> t{};
+    for (int code = 0; code < 27; ++code) {
+      int c = code;
+      for (int a = 0; a < 3; ++a, c /= 3) {
+        const real m = static_cast<real>(c % 3 - 1);
+        t[static_cast<std::size_t>(code)][a] = -(len[a] * m);
+      }
+    }
+    return t;
   }
 
   // Records the non-zero histories by id pair. Call with the store *before* any re-sort.
@@ -110,7 +155,7 @@ class VerletList {
 
   // Heap bytes of the list, its histories and the rebuild scratch.
   std::size_t memory_bytes() const {
-    return detail::capacity_bytes(offset, partner, hist, saved_, sorted_, by_lo_, fill_);
+    return detail::capacity_bytes(offset, partner, hist, owner, image, saved_, sorted_, by_lo_, fill_);
   }
 
  private:

@@ -128,6 +128,7 @@ class Simulator {
       for (const auto& w : boundary_.walls())
         if (w.type >= nt) throw ParameterError("wall type", std::to_string(w.type), "< ntypes");
     const boundary::Box box = boundary_.domain();
+    image_shift_ = neighbor::VerletList<H>::image_shifts(box.length());
     const real range = 2.0 * s_.max_radius() + opt_.skin;
     for (int k = 0; k < 3; ++k)
       if (box.periodic[k] && box.length()[k] < 2.0 * range)
@@ -266,6 +267,11 @@ class Simulator {
     if constexpr (boundary::HasWalls<Bnd>)
       if (!wall_hist_.empty() && wall_hist_.size() != nm * boundary_.walls().size() * H)
         throw io::CheckpointError("checkpoint: wall history has the wrong size");
+    try {
+      list_.find_images(s_, boundary_);  // derived: the images the pairs use now
+    } catch (const ParameterError&) {
+      throw io::CheckpointError("checkpoint: a listed pair spans more than one box length");
+    }
   }
   void save_checkpoint(const std::filesystem::path& path) const {
     io::ByteWriter w;
@@ -321,11 +327,11 @@ class Simulator {
       std::size_t wi = 0;
 #pragma omp for schedule(static) nowait
       for (std::size_t i = 0; i < nm; ++i) {
-        Vec3 d = s_.x[i] - x_ref_[i];
-        const real raw2 = d.squaredNorm();  // before min_image: a jump of a whole box length counts too
-        boundary_.min_image(d);
+        // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
+        const Vec3 d = s_.x[i] - x_ref_[i];
+        const real raw2 = d.squaredNorm();
         disp_[i] = d;
-        rb |= d.squaredNorm() > lim2;
+        rb |= raw2 > lim2;
         nf |= !std::isfinite(raw2);
         if (raw2 > w) w = raw2, wi = i;
       }
@@ -551,25 +557,24 @@ class Simulator {
     const real* const rad = s_.radius.data();
     const std::uint32_t* const off = list_.offset.data();
     const std::uint32_t* const partner = list_.partner.data();
+    const std::uint32_t* const owner = list_.owner.data();
+    const std::uint8_t* const image = list_.image.data();
+    const Vec3* const shift = image_shift_.data();
     real* const hist = list_.hist.data();
     std::size_t m = 0;
-    for (std::size_t i = i0; i < i1; ++i) {
-      const Vec3 xi = x[i];
-      const real ri = rad[i];
-      for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
-        const std::uint32_t j = partner[k];
-        Vec3 d = xi - x[j];
-        boundary_.min_image(d);
-        const real radsum = ri + rad[j];
-        const bool touching = d.squaredNorm() < radsum * radsum;
-        ci[m] = static_cast<std::uint32_t>(i);
-        ck[m] = k;
-        cd[m] = d;
-        m += touching ? 1 : 0;
-        if constexpr (H > 0) {
-          real* h = hist + std::size_t{k} * H;
-          for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
-        }
+    for (std::uint32_t k = off[i0]; k < off[i1]; ++k) {  // flat over the pairs: no per-owner loop
+      const std::uint32_t i = owner[k], j = partner[k];
+      Vec3 d = x[i] - x[j];
+      d += shift[image[k]];  // = the boundary's min_image, without rounding
+      const real radsum = rad[i] + rad[j];
+      const bool touching = d.squaredNorm() < radsum * radsum;
+      ci[m] = i;
+      ck[m] = k;
+      cd[m] = d;
+      m += touching ? 1 : 0;
+      if constexpr (H > 0) {
+        real* h = hist + std::size_t{k} * H;
+        for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
       }
     }
     if constexpr (batched)
@@ -629,23 +634,27 @@ class Simulator {
     for (std::size_t c0 = 0; c0 < m; c0 += cap) {
       const std::size_t nb = std::min(cap, m - c0);
       b.size = nb;
-      for (std::size_t c = 0; c < cap; ++c) {  // gather; lanes past nb: a benign dummy contact
-        const bool real_lane = c < nb;
-        const std::size_t src = c0 + (real_lane ? c : 0);
-        const std::uint32_t i = cp.i[src], k = cp.k[src], j = partner[k];
-        const Vec3 d = real_lane ? cp.d[src] : Vec3(0, 0, s_.radius[i] + s_.radius[j]);
-        const Vec3 zero = Vec3::Zero();
-        const Vec3 vr = real_lane ? Vec3(s_.v[i] - s_.v[j]) : zero;
-        const Vec3 wi = real_lane ? s_.omega[i] : zero, wj = real_lane ? s_.omega[j] : zero;
+      for (std::size_t c = 0; c < nb; ++c) {  // gather
+        const std::uint32_t i = cp.i[c0 + c], k = cp.k[c0 + c], j = partner[k];
+        const Vec3& d = cp.d[c0 + c];
+        const Vec3 &vi = s_.v[i], &vj = s_.v[j], &wi = s_.omega[i], &wj = s_.omega[j];
         blk.dx[c] = d[0], blk.dy[c] = d[1], blk.dz[c] = d[2];
-        blk.vx[c] = vr[0], blk.vy[c] = vr[1], blk.vz[c] = vr[2];
+        blk.vx[c] = vi[0] - vj[0], blk.vy[c] = vi[1] - vj[1], blk.vz[c] = vi[2] - vj[2];
         blk.wix[c] = wi[0], blk.wiy[c] = wi[1], blk.wiz[c] = wi[2];
         blk.wjx[c] = wj[0], blk.wjy[c] = wj[1], blk.wjz[c] = wj[2];
         blk.ri[c] = s_.radius[i], blk.rj[c] = s_.radius[j];
         blk.mi[c] = s_.mass[i], blk.mj[c] = s_.mass[j];
         blk.mobile_mass[c] = (j >= nm && !two_body) ? 1.0 : 0.0;
         b.tp[c] = static_cast<std::uint32_t>(s_.type[i] * nt + s_.type[j]);
-        for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = real_lane ? hist[std::size_t{k} * H + q] : 0.0;
+        for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = hist[std::size_t{k} * H + q];
+      }
+      for (std::size_t c = nb; c < cap; ++c) {  // lanes past nb: a benign dummy contact (zero overlap)
+        blk.dx[c] = blk.dy[c] = 0, blk.dz[c] = 1.0;
+        blk.vx[c] = blk.vy[c] = blk.vz[c] = 0;
+        blk.wix[c] = blk.wiy[c] = blk.wiz[c] = blk.wjx[c] = blk.wjy[c] = blk.wjz[c] = 0;
+        blk.ri[c] = blk.rj[c] = 0.5, blk.mi[c] = blk.mj[c] = 1.0, blk.mobile_mass[c] = 0;
+        b.tp[c] = 0;
+        for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = 0;
       }
 #pragma omp simd
       for (std::size_t c = 0; c < cap; ++c) {  // geometry, as ContactGeometry in the scalar path
@@ -737,11 +746,11 @@ class Simulator {
     const real overlap = s_.radius[i] - dist;
     real* h = wall_hist_.data() + (i * nw + w) * H;
     if (dist < 0) return false;
-    if (overlap / s_.radius[i] > worst.ratio) worst = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
-    if (overlap <= 0) {
+    if (overlap <= 0) {  // the common case: no division, no contact
       if constexpr (H > 0) std::fill_n(h, H, 0.0);
       return true;
     }
+    if (overlap / s_.radius[i] > worst.ratio) worst = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
     contact::ContactGeometry g = geometry_base(i, update_history);
     g.n = Vec3(0, 0, wall.normal_sign);
     g.overlap = overlap;
@@ -783,6 +792,7 @@ class Simulator {
   neighbor::VerletList<H> list_;
   std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
   neighbor::DisplacementCheck disp_check_;
+  std::array<Vec3, 27> image_shift_{};  // per image code of the neighbour list
   std::vector<CompactPairs> compact_;  // per thread
   std::vector<PairBlock> blocks_;      // per thread (batched path)
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
