@@ -54,12 +54,14 @@ class Run:
     max_transient: float
     tilt_duration: float = 0.3
     seed: int = 1
-    series: list = field(default_factory=list)  # main | frictionless | mu_s
+    series: list = field(default_factory=list)  # main | frictionless | frictionless_poly | mu_s
+    poly: float = 0.0      # polydispersity (relative half-width of the uniform diameter spread)
 
     @property
     def name(self) -> str:
         if self.friction == "frictionless":
-            return f"fl_H{self.H:g}_th{self.theta:g}"
+            p = f"_p{100 * self.poly:g}" if self.poly > 0 else ""
+            return f"fl{p}_H{self.H:g}_th{self.theta:g}"
         return f"fr_mus{self.mu_s:g}_mur{self.mu_r:g}_H{self.H:g}_th{self.theta:g}"
 
     def incline_args(self) -> list:
@@ -69,6 +71,8 @@ class Run:
             a += ["--mu-s", f"{self.mu_s:g}", "--mu-r", f"{self.mu_r:g}"]
         a += ["--measure", f"{self.measure:g}", "--max-transient", f"{self.max_transient:g}",
               "--tilt-duration", f"{self.tilt_duration:g}", "--seed", str(self.seed)]
+        if self.poly > 0:
+            a += ["--polydispersity", f"{self.poly:g}"]
         return a
 
     def mobile_grains(self) -> float:
@@ -82,7 +86,7 @@ class Run:
 
     def to_json(self) -> dict:
         return {k: getattr(self, k) for k in ("friction", "mu_s", "mu_r", "H", "theta", "lx", "ly", "measure",
-                                               "max_transient", "tilt_duration", "seed", "series")}
+                                               "max_transient", "tilt_duration", "seed", "series", "poly")}
 
 
 def frange(lo, hi, step):
@@ -123,6 +127,11 @@ def make_grid(scale: str) -> dict:
         for H in (10, 20):
             for th in frange(4, 16, 1):
                 add("frictionless", friction="frictionless", mu_s=0.0, mu_r=0.0, H=H, theta=th, **geo)
+        # Monodisperse frictionless layers crystallise (docs/structure.md); 5 % polydispersity keeps
+        # them amorphous, the series the frictionless fits use (docs/reproduction.md).
+        for H in (10, 20):
+            for th in frange(10, 20, 1):
+                add("frictionless_poly", friction="frictionless", mu_s=0.0, mu_r=0.0, H=H, theta=th, poly=0.05, **geo)
         for mus in (0.3, 0.5, 0.7, 1.0):
             for th in frange(16, 36, 2):
                 add("mu_s", friction="frictional", mu_s=mus, mu_r=0.01, H=20, theta=th, **geo)
@@ -135,8 +144,13 @@ def make_grid(scale: str) -> dict:
             add("main", friction="frictional", mu_s=0.5, mu_r=0.01, H=8, theta=th, **geo)
         for th in frange(22, 32, 2):
             add("main", friction="frictional", mu_s=0.5, mu_r=0.01, H=12, theta=th, **geo)
-        for th in frange(7, 13, 1):  # at least 4 steady angles are needed for the mu - mu_c fit
+        # Monodisperse frictionless grains order in 8 d layers at every steady angle (11-13 deg
+        # measured): 4 angles show it; the fits use the 5 % polydisperse series (steady 12-16 deg
+        # measured, 9-11 deg creep intermittently), at least 4 steady angles for the mu - mu_c fit.
+        for th in frange(10, 13, 1):
             add("frictionless", friction="frictionless", mu_s=0.0, mu_r=0.0, H=8, theta=th, **geo)
+        for th in frange(11, 18, 1):
+            add("frictionless_poly", friction="frictionless", mu_s=0.0, mu_r=0.0, H=8, theta=th, poly=0.05, **geo)
         for mus in (0.3, 0.5, 0.7, 1.0):
             for th in (20, 24, 28):
                 add("mu_s", friction="frictional", mu_s=mus, mu_r=0.01, H=8, theta=th, **geo)
@@ -475,7 +489,7 @@ exit $rc
 # ---------------------------------------------------------------------------------------------
 COLUMNS = [
     "name", "series", "friction", "mu_s", "mu_r", "H_i_d", "theta_deg", "lx_d", "ly_d", "measure_s", "max_transient_s",
-    "seed", "status", "state", "interrupted", "in_fits", "mobile_grains", "H_i_settled_d", "H_d", "phi_bulk", "I_bulk",
+    "seed", "polydispersity", "status", "state", "interrupted", "in_fits", "mobile_grains", "H_i_settled_d", "H_d", "phi_bulk", "I_bulk",
     "mu_bulk", "tan_theta", "gammadot_bulk_per_s", "dvx2_bulk_m2_per_s2", "v_surface_m_per_s", "bagnold_A_dimensionless",
     "bagnold_relative_residual", "lc_over_d", "dv_bulk_m_per_s", "D_z_msd_m2_per_s", "D_z_msd_error", "D_z_msd_diffusive",
     "D_z_kubo_m2_per_s", "D_z_kubo_error", "tau_exp_s", "tau_exp_error", "tau_integral_s",
@@ -492,7 +506,7 @@ def row_from_summary(s: dict) -> dict:
     return {
         "friction": p.get("friction"), "mu_s": p.get("mu_s"), "mu_r": p.get("mu_r"), "H_i_d": p.get("H_i_requested_d"),
         "theta_deg": p.get("theta_deg"), "lx_d": p.get("lx_d"), "ly_d": p.get("ly_d"), "measure_s": p.get("measure_s"),
-        "max_transient_s": p.get("max_transient_s"), "seed": p.get("seed"),
+        "max_transient_s": p.get("max_transient_s"), "seed": p.get("seed"), "polydispersity": p.get("polydispersity"),
         "diameter_m": p.get("diameter_m"), "density_kg_per_m3": p.get("density_kg_per_m3"),
         "state": pr.get("state"), "interrupted": pr.get("interrupted"), "steady_since_s": pr.get("steady_since_s"),
         "end_s": pr.get("end_s"), "sessions": pr.get("sessions"), "mobile_grains": sy.get("mobile_grains"), "H_i_settled_d": sy.get("H_i_settled_d"),
@@ -541,7 +555,7 @@ def collect(d: Path, g: dict, quiet=False) -> list:
         if r:
             row.update({"series": "+".join(r.series), "friction": r.friction, "mu_s": r.mu_s, "mu_r": r.mu_r,
                         "H_i_d": r.H, "theta_deg": r.theta, "lx_d": r.lx, "ly_d": r.ly, "measure_s": r.measure,
-                        "max_transient_s": r.max_transient, "seed": r.seed})
+                        "max_transient_s": r.max_transient, "seed": r.seed, "polydispersity": r.poly})
         else:
             row["series"] = "extra"
         sf = rd / "summary.json"
@@ -578,18 +592,20 @@ def collect(d: Path, g: dict, quiet=False) -> list:
     for row in rows:
         if row["status"] not in ("done", "failed"):
             continue
-        key = (row["friction"], fnum(row["mu_s"]), fnum(row["H_i_d"]))
+        poly = fnum(row["polydispersity"])
+        key = (row["friction"], fnum(row["mu_s"]), fnum(row["H_i_d"]), poly if math.isfinite(poly) else 0.0)
         fam.setdefault(key, []).append((fnum(row["theta_deg"]), row["state"]))
     with open(d / "steady_ranges.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["friction", "mu_s", "H_i_d", "theta_steady_min", "theta_steady_max", "states_by_theta"])
+        w.writerow(["friction", "mu_s", "H_i_d", "polydispersity", "theta_steady_min", "theta_steady_max",
+                    "states_by_theta"])
         ranges = []
-        for key in sorted(fam, key=lambda k: (k[0], k[1], k[2])):
+        for key in sorted(fam):
             pts = sorted(fam[key])
             steady = [t for t, s in pts if s == "steady"]
             states = " ".join(f"{t:g}:{s}" for t, s in pts)
             lo, hi = (min(steady), max(steady)) if steady else ("", "")
-            w.writerow([key[0], f"{key[1]:g}", f"{key[2]:g}", lo, hi, states])
+            w.writerow([key[0], f"{key[1]:g}", f"{key[2]:g}", f"{key[3]:g}", lo, hi, states])
             ranges.append((key, lo, hi, states))
     if not quiet:
         counts = {}
@@ -603,6 +619,8 @@ def collect(d: Path, g: dict, quiet=False) -> list:
                            for r in rows if not r["in_fits"]) or "none"))
         for key, lo, hi, states in ranges:
             label = "frictionless" if key[0] == "frictionless" else f"frictional mu_s={key[1]:g}"
+            if key[3] > 0:
+                label += f", {100 * key[3]:g} % polydisperse"
             rng = f"steady for theta in [{lo:g}, {hi:g}] deg" if lo != "" else "no steady flow"
             print(f"collect: {label}, H_i = {key[2]:g} d: {rng} ({states})")
     return rows
@@ -730,6 +748,20 @@ def cmd_figures(args):
 
     fr = [r for r in steady if main_fr(r)]
     fl = [r for r in steady if is_fl(r)]
+    # One frictionless family in the fits: the polydisperse one where it has steady runs (the
+    # monodisperse runs order, and are excluded anyway), never the two mixed.
+    fl_poly = [r for r in fl if fnum(r["polydispersity"]) > 0]
+    if fl_poly and len(fl_poly) != len(fl):
+        dropped = [r["name"] for r in fl if fnum(r["polydispersity"]) <= 0 or not math.isfinite(fnum(r["polydispersity"]))]
+        notes.append("frictionless fits use the polydisperse series only; monodisperse steady runs not fitted: " +
+                     ", ".join(dropped))
+    if fl_poly:
+        fl = fl_poly
+        steady = [r for r in steady if not is_fl(r) or r in fl]
+    FL_LAB = "frictionless, 5 % polydisperse" if fl_poly else "frictionless"
+
+    def disp(lab):  # legend text of a family key
+        return FL_LAB if lab == "frictionless" else lab
 
     def mu_of(r):
         m = fnum(r["mu_bulk"])
@@ -746,7 +778,7 @@ def cmd_figures(args):
             lo = 1e-4 if xk == "I_bulk" else 0.0
             pts = [(a, b) for a, b in zip(xs, ys) if math.isfinite(a) and math.isfinite(b) and a > lo and b > 0]
             if pts:
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=m, label=lab, **EXC)
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=m, label=disp(lab), **EXC)
 
     def by_H(rs):
         out_ = {}
@@ -774,7 +806,7 @@ def cmd_figures(args):
         ax.plot(col(rs, "I_bulk"), [mu_of(r) for r in rs], label=f"frictional, $H_i$ = {H:g} d", **{**FR, "color": None,
                                                                                                  "mfc": None})
     if fl:
-        ax.plot(col(fl, "I_bulk"), [mu_of(r) for r in fl], label="frictionless", **FL)
+        ax.plot(col(fl, "I_bulk"), [mu_of(r) for r in fl], label=FL_LAB, **FL)
     scatter_excluded(ax, "I_bulk", mu_of)
     for r in fr + fl + excluded:
         rows_1b.append([r["name"], r["friction"], r["mu_s"], r["H_i_d"], r["theta_deg"], r["state"], r["in_fits"],
@@ -807,7 +839,7 @@ def cmd_figures(args):
             muc = min(mu_of(r) for r in rs) - 1e-3
             shown = f"no fit ({len(rs)} runs), shifted by {muc:.3f}"
         ys = [mu_of(r) - muc for r in rs]
-        ax.plot(col(rs, "I_bulk"), ys, label=f"{lab} ({shown})", **sty)
+        ax.plot(col(rs, "I_bulk"), ys, label=f"{disp(lab)} ({shown})", **sty)
         for r, y in zip(rs, ys):
             rows_1c.append([r["name"], lab, r["H_i_d"], r["theta_deg"], fnum(r["I_bulk"]), mu_of(r), muc, y])
         if f and f.get("ok"):
@@ -848,7 +880,7 @@ def cmd_figures(args):
             phic = 0.6 if lab == "frictional" else 0.64  # the paper's values, for display only
             shown = f"no fit ({len(rs)} runs), paper's $\\phi_c$ = {phic:g}"
         ys = [fnum(r["phi_bulk"]) / phic for r in rs]
-        ax.plot(col(rs, "I_bulk"), ys, label=f"{lab} ({shown})", **sty)
+        ax.plot(col(rs, "I_bulk"), ys, label=f"{disp(lab)} ({shown})", **sty)
         for r, y in zip(rs, ys):
             rows_1d.append([r["name"], lab, r["H_i_d"], r["theta_deg"], fnum(r["I_bulk"]), fnum(r["phi_bulk"]), phic, y])
         if f and f.get("ok"):
@@ -877,7 +909,7 @@ def cmd_figures(args):
     fig, ax = plt.subplots(figsize=(5, 4))
     for lab, rs, sty in (("frictional", [r for r in both if not is_fl(r)], FR), ("frictionless", [r for r in both if is_fl(r)], FL)):
         if rs:
-            ax.plot(col(rs, "I_bulk"), col(rs, "lc_over_d"), label=lab, **sty)
+            ax.plot(col(rs, "I_bulk"), col(rs, "lc_over_d"), label=disp(lab), **sty)
     scatter_excluded(ax, "I_bulk", lambda r: fnum(r["lc_over_d"]))
     xs = Ispan(both or done, 3e-3, 1.0)
     if f_pow and f_pow.get("ok"):
@@ -952,12 +984,12 @@ def cmd_figures(args):
     fig, ax = plt.subplots(figsize=(5, 4))
     for lab, rs, sty in (("frictional", dz_fr, FR), ("frictionless", [r for r in dz if is_fl(r)], FL)):
         if rs:
-            ax.plot(col(rs, "dv_bulk_m_per_s"), col(rs, "D_z_msd_m2_per_s"), label=f"{lab}, MSD", **sty)
+            ax.plot(col(rs, "dv_bulk_m_per_s"), col(rs, "D_z_msd_m2_per_s"), label=f"{disp(lab)}, MSD", **sty)
             kub = [(fnum(r["dv_bulk_m_per_s"]), fnum(r["D_z_kubo_m2_per_s"])) for r in rs]
             kub = [q for q in kub if math.isfinite(q[1])]
             if kub:
                 ax.plot([q[0] for q in kub], [q[1] for q in kub], marker=sty["marker"], ls="none", mfc="none",
-                        color=sty["color"], ms=8, label=f"{lab}, Kubo")
+                        color=sty["color"], ms=8, label=f"{disp(lab)}, Kubo")
     if f_2c and f_2c.get("ok"):
         i0, _ = pv(f_2c, "intercept")
         s1, _ = pv(f_2c, "slope")
@@ -979,7 +1011,7 @@ def cmd_figures(args):
     for lab, rs, sty in (("frictional", [r for r in ta if not is_fl(r)], FR), ("frictionless", [r for r in ta if is_fl(r)], FL)):
         if not rs:
             continue
-        ax.plot(col(rs, "I_bulk"), col(rs, "tau_exp_s"), label=f"{lab}: $\\tau$ (exponential fit)", **sty)
+        ax.plot(col(rs, "I_bulk"), col(rs, "tau_exp_s"), label=f"{disp(lab)}: $\\tau$ (exponential fit)", **sty)
         rs = sorted(rs, key=lambda r: fnum(r["I_bulk"]))
         I = np.array(col(rs, "I_bulk"))
         gd = np.abs(np.array(col(rs, "gammadot_bulk_per_s")))
@@ -987,9 +1019,9 @@ def cmd_figures(args):
         pred = 0.26 / (lc_paper * gd)
         # markers, not a line: each run has its own shear rate (it depends on H as well as on I)
         ax.plot(I, pred, "s", mfc="none", ls="none", color="k" if lab == "frictional" else "0.4",
-                label=f"{lab}: 0.26 d/($l_c\\dot\\gamma$), $l_c/d$ = 0.25(1 + 1.5/$I^{{0.52}}$)")
+                label=f"{disp(lab)}: 0.26 d/($l_c\\dot\\gamma$), $l_c/d$ = 0.25(1 + 1.5/$I^{{0.52}}$)")
         ax.plot(I, col(rs, "tau_predicted_0.26_d_over_lc_gammadot_s"), "x", color=sty["color"],
-                label=f"{lab}: 0.26 d/($l_c\\dot\\gamma$), measured $l_c$")
+                label=f"{disp(lab)}: 0.26 d/($l_c\\dot\\gamma$), measured $l_c$")
         for r, p_ in zip(rs, pred):
             rows_2d.append([r["name"], lab, r["H_i_d"], r["theta_deg"], fnum(r["I_bulk"]), fnum(r["tau_exp_s"]),
                             fnum(r["tau_exp_error"]), fnum(r["gammadot_bulk_per_s"]), p_,
@@ -1081,7 +1113,7 @@ def cmd_figures(args):
         c = f"C{k % 10}"
         lab = f"$\\theta$ = {fnum(r['theta_deg']):g}°" + ("" if r["in_fits"] else f" ({why_excluded(r)})")
         vs = vx / math.sqrt(g_ * dm)
-        axs[0].plot(z, vs, "o", ms=3, color=c, label=lab)
+        axs[0].plot(z, vs, "o", ms=3, color=c, label=disp(lab))
         s = json.loads((d / "runs" / r["name"] / "summary.json").read_text())
         bag = s.get("results", {}).get("bagnold", {})
         H = fnum(r["H_d"])
@@ -1090,8 +1122,8 @@ def cmd_figures(args):
             Hm, zm = H * dm, zz * dm
             vfit = bag["v0_m_per_s"] + bag["A_per_sqrt_m_s"] * (Hm ** 1.5 - (Hm - zm) ** 1.5)
             axs[0].plot(zz, vfit / math.sqrt(g_ * dm), "-", color=c, lw=0.8)
-        axs[1].plot(z, phi, "-o", ms=2, color=c, label=lab)
-        axs[2].plot(z, I, "-o", ms=2, color=c, label=lab)
+        axs[1].plot(z, phi, "-o", ms=2, color=c, label=disp(lab))
+        axs[2].plot(z, I, "-o", ms=2, color=c, label=disp(lab))
         for q in range(len(z)):
             rows_s2.append([r["name"], r["theta_deg"], r["state"], z[q], vs[q], phi[q], I[q]])
     axs[0].set_ylabel(r"$v_x/\sqrt{g d}$ (lines: Bagnold fits)")
@@ -1121,7 +1153,7 @@ def cmd_figures(args):
             m = read_table(rd / "msd.csv")
             t, mz = np.array(m["t_s"]), np.array(m["msd_z_m2"])
             ok = (t > 0) & (mz > 0)
-            a1.plot(t[ok], mz[ok], "-", color=c, label=lab)
+            a1.plot(t[ok], mz[ok], "-", color=c, label=disp(lab))
             D = fnum(r["D_z_msd_m2_per_s"])
             if math.isfinite(D):
                 a1.plot(t[ok], 2 * D * t[ok], ":", color=c, lw=0.8)
@@ -1130,7 +1162,7 @@ def cmd_figures(args):
         if (rd / "vacf.csv").is_file():
             v = read_table(rd / "vacf.csv")
             t, C = np.array(v["t_s"]), np.array(v["C"])
-            a2.plot(t, C, "-", color=c, label=lab)
+            a2.plot(t, C, "-", color=c, label=disp(lab))
             pos = C > 0
             ins.plot(t[pos], C[pos], "-", color=c)
             for q in range(len(t)):

@@ -73,6 +73,20 @@ def main():
     if importlib.util.find_spec("matplotlib") is None or importlib.util.find_spec("numpy") is None:
         print("skipped: /usr/bin/python3 has no matplotlib/numpy")
         return 77
+    # The grids: the polydisperse frictionless series is named apart and passes --polydispersity.
+    spec = importlib.util.spec_from_file_location("sweep", SWEEP)
+    sw = importlib.util.module_from_spec(spec)
+    sys.modules["sweep"] = sw  # dataclasses look their module up
+    spec.loader.exec_module(sw)
+    for scale in ("quick", "full"):
+        runs = sw.make_grid(scale)["runs"]
+        poly = [r for r in runs if r.poly > 0]
+        mono_fl = [r for r in runs if r.friction == "frictionless" and r.poly == 0]
+        check(len(poly) >= 5 and all(r.name.startswith("fl_p5_") and "--polydispersity" in r.incline_args() and
+                                     r.incline_args()[r.incline_args().index("--polydispersity") + 1] == "0.05"
+                                     for r in poly), f"{scale} grid: polydisperse frictionless series fl_p5_* with 5 %")
+        check(mono_fl and all("--polydispersity" not in r.incline_args() for r in mono_fl) and
+              not {r.name for r in poly} & {r.name for r in mono_fl}, f"{scale} grid: monodisperse runs kept apart")
     work = Path(a.work) if a.work else Path(tempfile.mkdtemp(prefix="rheodem_sweep_test_"))
     if work.exists():
         shutil.rmtree(work)
