@@ -109,6 +109,43 @@ class CellGrid {
           fn(static_cast<std::uint32_t>((cand[2][a] * nc_[1] + cand[1][b]) * nc_[0] + cand[0][d]));
   }
 
+  // Whether every periodic axis has at least 3 cells: the 27 neighbour cells are then distinct
+  // and each has one periodic image, so for_each_neighbor_cell_imaged can name it.
+  bool distinct_images() const {
+    for (int k = 0; k < 3; ++k)
+      if (periodic_[k] && nc_[k] < 3) return false;
+    return true;
+  }
+
+  // Calls fn(cell, code) for the neighbour cells of cell c (itself included), where code is the
+  // periodic image of that cell as seen from c: (n_x+1) + 3 (n_y+1) + 9 (n_z+1), with the
+  // members' image at x_j + n L (n = -1 where the neighbour index wrapped below 0, +1 above the
+  // last cell; the pair separation x_i - x_j - n L needs no rounding). Requires distinct_images().
+  template <class Fn>
+  void for_each_neighbor_cell_imaged(std::uint32_t c, Fn&& fn) const {
+    const int cc[3] = {static_cast<int>(c % nc_[0]), static_cast<int>((c / nc_[0]) % nc_[1]),
+                       static_cast<int>(c / (nc_[0] * nc_[1]))};
+    int idx[3][3], img[3][3], cnt[3];
+    for (int k = 0; k < 3; ++k) {
+      cnt[k] = 0;
+      for (int o = -1; o <= 1; ++o) {
+        int v = cc[k] + o, n = 0;
+        if (v < 0 || v >= nc_[k]) {
+          if (!periodic_[k]) continue;
+          n = v < 0 ? -1 : 1;
+          v -= n * nc_[k];
+        }
+        idx[k][cnt[k]] = v;
+        img[k][cnt[k]++] = n;
+      }
+    }
+    for (int a = 0; a < cnt[2]; ++a)
+      for (int b = 0; b < cnt[1]; ++b)
+        for (int d = 0; d < cnt[0]; ++d)
+          fn(static_cast<std::uint32_t>((idx[2][a] * nc_[1] + idx[1][b]) * nc_[0] + idx[0][d]),
+             static_cast<std::uint8_t>((img[0][d] + 1) + 3 * (img[1][b] + 1) + 9 * (img[2][a] + 1)));
+  }
+
   std::size_t memory_bytes() const { return detail::capacity_bytes(cell_of_, start_, items_, fill_); }
 
  private:

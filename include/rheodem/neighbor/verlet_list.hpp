@@ -18,6 +18,10 @@
 #include "rheodem/core/error.hpp"
 #include "rheodem/neighbor/cell_grid.hpp"
 
+#ifdef RHEODEM_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 namespace rheodem::neighbor {
 
 template <std::size_t H>
@@ -38,31 +42,77 @@ class VerletList {
   std::size_t pair_count() const { return partner.size(); }
   std::span<real> history(std::size_t k) { return {hist.data() + k * H, H}; }
 
-  // Builds the list for interaction range r_i + r_j + skin, using the boundary's min_image.
+  // Builds the list for interaction range r_i + r_j + skin, using the boundary's min_image, with
+  // `threads` threads over owner ranges (the result does not depend on the thread count).
   template <class B>
-  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin) {
+  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin, int threads = 1) {
     const std::size_t n = s.size();
-    const std::size_t n_mobile = s.n_mobile();
+    const std::size_t n_mobile = s.n_mobile();  // frozen owners would only list frozen partners (j > i)
+    const Vec3 len = boundary.domain().length();
+    const auto T = static_cast<std::size_t>(std::max(1, threads));
     offset.assign(n + 1, 0);
-    partner.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      offset[i] = static_cast<std::uint32_t>(partner.size());
-      if (i >= n_mobile) continue;  // frozen owners would only list frozen partners (j > i)
-      const Vec3 xi = s.x[i];
-      const real ri = s.radius[i];
-      grid.for_each_neighbor_cell(grid.cell_of(i), [&](std::uint32_t c) {
-        for (std::uint32_t j : grid.members(c)) {
-          if (j <= i) continue;
-          Vec3 d = xi - s.x[j];
-          boundary.min_image(d);
-          const real cut = ri + s.radius[j] + skin;
-          if (d.squaredNorm() < cut * cut) partner.push_back(j);
+    const bool imaged = grid.distinct_images();
+    const std::array<Vec3, 27> shift = image_shifts(len);
+    chunk_partner_.resize(T);
+    chunk_image_.resize(T);
+#pragma omp parallel num_threads(static_cast<int>(T)) if (T > 1)
+    {
+      std::size_t t = 0;
+#ifdef RHEODEM_HAVE_OPENMP
+      t = static_cast<std::size_t>(omp_get_thread_num());
+#endif
+      auto& P = chunk_partner_[t];
+      auto& I = chunk_image_[t];
+      P.clear();
+      I.clear();
+      for (std::size_t i = n_mobile * t / T; i < n_mobile * (t + 1) / T; ++i) {
+        const std::size_t before = P.size();
+        const Vec3 xi = s.x[i];
+        const real ri = s.radius[i];
+        if (imaged) {  // the usual case: each neighbour cell's image is known, no rounding
+          grid.for_each_neighbor_cell_imaged(grid.cell_of(i), [&](std::uint32_t c, std::uint8_t code) {
+            const Vec3& sh = shift[code];
+            for (std::uint32_t j : grid.members(c)) {
+              if (j <= i) continue;
+              Vec3 d = xi - s.x[j];
+              d += sh;
+              const real cut = ri + s.radius[j] + skin;
+              if (d.squaredNorm() < cut * cut) {
+                P.push_back(j);
+                I.push_back(code);
+              }
+            }
+          });
+        } else {  // fewer than 3 cells along a periodic axis: images by rounding
+          grid.for_each_neighbor_cell(grid.cell_of(i), [&](std::uint32_t c) {
+            for (std::uint32_t j : grid.members(c)) {
+              if (j <= i) continue;
+              const Vec3 raw = xi - s.x[j];
+              Vec3 d = raw;
+              boundary.min_image(d);
+              const real cut = ri + s.radius[j] + skin;
+              if (d.squaredNorm() < cut * cut) {
+                P.push_back(j);
+                I.push_back(image_code(raw, d, len));
+              }
+            }
+          });
         }
-      });
+        offset[i + 1] = static_cast<std::uint32_t>(P.size() - before);  // a count until the prefix sum
+      }
     }
-    offset[n] = static_cast<std::uint32_t>(partner.size());
+    for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
+    partner.resize(offset[n]);
+    image.resize(offset[n]);
+    owner.resize(offset[n]);
+    for (std::size_t t = 0; t < T; ++t) {
+      const std::size_t at = offset[n_mobile * t / T];
+      std::copy(chunk_partner_[t].begin(), chunk_partner_[t].end(), partner.begin() + static_cast<std::ptrdiff_t>(at));
+      std::copy(chunk_image_[t].begin(), chunk_image_[t].end(), image.begin() + static_cast<std::ptrdiff_t>(at));
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      std::fill(owner.begin() + offset[i], owner.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
     hist.assign(partner.size() * H, 0.0);
-    find_images(s, boundary);
   }
 
   // Owner and image code of every pair, from the current positions (after a build or a restart).
@@ -77,15 +127,20 @@ class VerletList {
         const Vec3 raw = s.x[i] - s.x[partner[k]];
         Vec3 d = raw;
         boundary.min_image(d);
-        int code = 0;
-        for (int a = 2; a >= 0; --a) {
-          const real m = len[a] > 0 ? std::nearbyint((raw[a] - d[a]) / len[a]) : 0.0;
-          if (std::abs(m) > 1) throw ParameterError("pair separation", "more than one box length", "< L/2");
-          code = 3 * code + static_cast<int>(m) + 1;
-        }
         owner[k] = static_cast<std::uint32_t>(i);
-        image[k] = static_cast<std::uint8_t>(code);
+        image[k] = image_code(raw, d, len);
       }
+  }
+
+  // Image code of a pair from its raw separation and its minimum image.
+  static std::uint8_t image_code(const Vec3& raw, const Vec3& d, const Vec3& len) {
+    int code = 0;
+    for (int a = 2; a >= 0; --a) {
+      const real m = len[a] > 0 ? std::nearbyint((raw[a] - d[a]) / len[a]) : 0.0;
+      if (std::abs(m) > 1) throw ParameterError("pair separation", "more than one box length", "< L/2");
+      code = 3 * code + static_cast<int>(m) + 1;
+    }
+    return static_cast<std::uint8_t>(code);
   }
 
   // The shift d_min - (x_i - x_j) = -n L of each image code, for a box of lengths len (exact:
@@ -155,10 +210,14 @@ class VerletList {
 
   // Heap bytes of the list, its histories and the rebuild scratch.
   std::size_t memory_bytes() const {
-    return detail::capacity_bytes(offset, partner, hist, owner, image, saved_, sorted_, by_lo_, fill_);
+    std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, saved_, sorted_, by_lo_, fill_);
+    for (std::size_t t = 0; t < chunk_partner_.size(); ++t) b += detail::capacity_bytes(chunk_partner_[t], chunk_image_[t]);
+    return b;
   }
 
  private:
+  std::vector<std::vector<std::uint32_t>> chunk_partner_;  // build(): per-thread partners
+  std::vector<std::vector<std::uint8_t>> chunk_image_;
   struct Saved {
     std::uint32_t lo, hi;
     std::array<real, H == 0 ? 1 : H> h;

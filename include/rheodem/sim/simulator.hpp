@@ -9,6 +9,8 @@
 // The forces of step n therefore see positions x(n) and half-step velocities v(n - 1/2).
 // Frozen ("glued") grains take part in contacts but are never integrated.
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -66,8 +68,19 @@ struct SimulatorOptions {
   bool batch_kernels = true;                   // SIMD contact kernels over blocks of contacts where the
                                                // law and friction provide them (contact/batch.hpp);
                                                // false: the scalar kernels (the reference path)
+  bool time_phases = false;                    // accumulate wall-clock seconds per phase (phase_times())
   real max_overlap_fraction = 0.3;             // fault when an overlap exceeds this fraction of the smaller radius
                                                // (E = 1 MPa grains meeting at 1 m/s reach 0.17)
+};
+
+// Wall-clock seconds spent in each phase of the steps so far (SimulatorOptions::time_phases).
+// gather and contacts are per thread (index = thread), so an imbalance shows.
+struct PhaseTimes {
+  static constexpr std::size_t kMaxThreads = 64;
+  double integrate = 0, rebuild_check = 0, rebuild = 0;
+  double forces = 0;            // the whole force computation: pairs, thread reduction, walls, body forces
+  double walls = 0, body = 0;   // parts of forces
+  std::array<double, kMaxThreads> gather{}, contacts{};
 };
 
 // One contact, as the pair loop saw it in the last force computation (for analysis: stress etc.).
@@ -146,10 +159,12 @@ class Simulator {
 
   void step() {
     if (!set_up_) setup();
-    integrator_.kick_drift(s_, opt_.dt);
-    if (needs_rebuild()) rebuild();
-    compute_forces(true);
-    integrator_.kick(s_, opt_.dt);
+    timed(times_.integrate, [&] { integrate(true); });
+    bool rb = false;
+    timed(times_.rebuild_check, [&] { rb = needs_rebuild(); });
+    if (rb) timed(times_.rebuild, [&] { rebuild(); });
+    timed(times_.forces, [&] { compute_forces(true); });
+    timed(times_.integrate, [&] { integrate(false); });
     time_ += opt_.dt;
     ++steps_;
   }
@@ -165,6 +180,9 @@ class Simulator {
   void run(std::size_t n) {
     run(n, [](const Simulator&) {});
   }
+
+  // Seconds per phase (all zero unless options().time_phases).
+  const PhaseTimes& phase_times() const { return times_; }
 
   // --- state -------------------------------------------------------------------------------
   const ParticleStore& particles() const { return s_; }
@@ -293,8 +311,7 @@ class Simulator {
                                 law_params_, fric_params_, bounds_, thread_worst_);
     for (const auto& c : compact_) b += c.memory_bytes();
     b += blocks_.capacity() * sizeof(PairBlock);
-    for (const auto& v : thread_force_) b += detail::capacity_bytes(v);
-    for (const auto& v : thread_torque_) b += detail::capacity_bytes(v);
+    for (const auto& v : thread_foreign_) b += detail::capacity_bytes(v);
     for (const auto& v : thread_contacts_) b += detail::capacity_bytes(v);
     return b;
   }
@@ -361,6 +378,43 @@ class Simulator {
   }
   static constexpr real kMaxLabSkins = 20;
 
+  // Runs f, adding its wall-clock duration to acc when phases are timed.
+  template <class F>
+  void timed(double& acc, F&& f) {
+    if (!opt_.time_phases) return f();
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    acc += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  static double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+  // The integrator's half steps (before the forces: kick and drift; after: kick), split over the
+  // threads when it works on grain ranges (grains are independent: any split gives the same bits).
+  void integrate(bool before_forces) {
+    [[maybe_unused]] const int nthreads = thread_count();
+    if constexpr (integrate::RangeIntegrator<Integ>) {
+      if (nthreads > 1) {
+        const std::size_t nm = s_.n_mobile();
+#pragma omp parallel num_threads(nthreads)
+        {
+#ifdef RHEODEM_HAVE_OPENMP
+          const auto t = static_cast<std::size_t>(omp_get_thread_num()), T = static_cast<std::size_t>(nthreads);
+          const std::size_t a = nm * t / T, b = nm * (t + 1) / T;
+          if (before_forces)
+            integrator_.kick_drift(s_, opt_.dt, a, b);
+          else
+            integrator_.kick(s_, opt_.dt, a, b);
+#endif
+        }
+        return;
+      }
+    }
+    if (before_forces)
+      integrator_.kick_drift(s_, opt_.dt);
+    else
+      integrator_.kick(s_, opt_.dt);
+  }
+
   real range() const { return 2.0 * s_.max_radius() + opt_.skin; }
 
   [[noreturn]] void fault_nan(std::size_t i) const {
@@ -393,7 +447,7 @@ class Simulator {
       sort_by_cell();
       grid_.build(s_, boundary_.domain(), range);
     }
-    list_.build(s_, boundary_, grid_, opt_.skin);
+    list_.build(s_, boundary_, grid_, opt_.skin, thread_count());
     list_.restore_history(s_, Friction::history_parity);
     x_ref_ = s_.x;
     index_of_id_.assign(s_.size(), 0);
@@ -449,9 +503,10 @@ class Simulator {
 #endif
   }
 
-  // Pair forces with one thread writing straight into the store, or with T threads each writing
-  // into its own force/torque buffer (owners split into T ranges of equal pair counts), reduced
-  // in thread order: race-free, and bit-identical for a given thread count.
+  // Pair forces with one thread writing straight into the store, or with T threads over owner
+  // ranges of equal pair counts, each writing straight into the store for its own grains and
+  // handing the few forces on other threads' grains over as records, applied after a barrier in
+  // thread order (Scatter): race-free, and bit-identical for a given thread count.
   void compute_forces(bool update_history) {
     const std::size_t n = s_.size(), nm = s_.n_mobile();
     const int nthreads = thread_count();
@@ -464,13 +519,16 @@ class Simulator {
       }
       compact_.resize(1);
       blocks_.resize(1);
-      worst_ = pair_forces(0, nm, update_history, s_.force.data(), s_.torque.data(), record_ ? &contacts_ : nullptr,
-                           compact_[0], blocks_[0]);
+      std::size_t m = 0;
+      timed(times_.gather[0], [&] { m = gather_contacts(0, nm, compact_[0]); });
+      timed(times_.contacts[0], [&] {
+        worst_ = contact_forces(compact_[0], 0, m, update_history, Scatter{s_.force.data(), s_.torque.data(), 0, n, nullptr},
+                                record_ ? &contacts_ : nullptr, blocks_[0]);
+      });
     } else {
 #ifdef RHEODEM_HAVE_OPENMP
       const auto T = static_cast<std::size_t>(nthreads);
-      thread_force_.resize(T);
-      thread_torque_.resize(T);
+      thread_foreign_.resize(T);
       thread_contacts_.resize(T);
       thread_worst_.assign(T, {});
       compact_.resize(T);
@@ -488,21 +546,29 @@ class Simulator {
 #pragma omp parallel num_threads(nthreads)
       {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        // thread 0 accumulates straight into the store, the others into their own buffers
-        auto& f = t == 0 ? s_.force : thread_force_[t];
-        auto& tq = t == 0 ? s_.torque : thread_torque_[t];
-        f.assign(n, Vec3::Zero());
-        tq.assign(n, Vec3::Zero());
+        // own grains: the owner range; the last thread also owns the frozen grains
+        const std::size_t g0 = bounds_[t], g1 = t + 1 == T ? n : bounds_[t + 1];
+        for (std::size_t i = g0; i < g1; ++i) {
+          s_.force[i].setZero();
+          s_.torque[i].setZero();
+        }
+        thread_foreign_[t].clear();
         thread_contacts_[t].clear();
-        thread_worst_[t] = pair_forces(bounds_[t], bounds_[t + 1], update_history, f.data(), tq.data(),
-                                       record_ ? &thread_contacts_[t] : nullptr, compact_[t], blocks_[t]);
+        const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
+        const double t0 = timing ? now_s() : 0;
+        const std::size_t m = gather_contacts(bounds_[t], bounds_[t + 1], compact_[t]);
+        const double t1 = timing ? now_s() : 0;
+        thread_worst_[t] = contact_forces(compact_[t], 0, m, update_history,
+                                          Scatter{s_.force.data(), s_.torque.data(), g0, g1, &thread_foreign_[t]},
+                                          record_ ? &thread_contacts_[t] : nullptr, blocks_[t]);
+        if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += now_s() - t1;
 #pragma omp barrier
-#pragma omp for schedule(static)
-        for (std::size_t i = 0; i < n; ++i)
-          for (std::size_t u = 1; u < T; ++u) {  // fixed order: bit-identical for a given T
-            s_.force[i] += thread_force_[u][i];
-            s_.torque[i] += thread_torque_[u][i];
-          }
+        for (std::size_t u = 0; u < T; ++u)  // the others' records for my grains, in thread order
+          for (const Foreign& r : thread_foreign_[u])
+            if (r.g >= g0 && r.g < g1) {
+              s_.force[r.g] += r.f;
+              s_.torque[r.g] += r.tq;
+            }
       }
       if (record_)
         for (const auto& c : thread_contacts_) contacts_.insert(contacts_.end(), c.begin(), c.end());
@@ -510,8 +576,8 @@ class Simulator {
         if (w.ratio > worst_.ratio) worst_ = w;
 #endif
     }
-    if constexpr (boundary::HasWalls<Bnd>) compute_wall_forces(update_history);
-    boundary_.add_body_forces(s_, time_);
+    if constexpr (boundary::HasWalls<Bnd>) timed(times_.walls, [&] { compute_wall_forces(update_history); });
+    timed(times_.body, [&] { boundary_.add_body_forces(s_, time_); });
     check_overlaps();
   }
 
@@ -520,10 +586,34 @@ class Simulator {
     std::uint32_t i = 0, j = 0;
   };
 
+  // Where a thread's pair forces go: straight into the store for grains of its own range
+  // [g0, g1), as a record for the owning thread otherwise (partners across the range boundary;
+  // grains are cell-sorted, so these are few). No per-thread copy of the force arrays, no O(N)
+  // reduction, and no cache line written by two threads in the same phase.
+  struct Foreign {
+    std::uint32_t g;
+    Vec3 f, tq;
+  };
+  struct Scatter {
+    Vec3* f;
+    Vec3* tq;
+    std::size_t g0, g1;
+    std::vector<Foreign>* foreign;  // nullptr: every grain is own (one thread)
+    void add(std::uint32_t g, const Vec3& df, const Vec3& dtq) const {
+      if (!foreign || (g >= g0 && g < g1)) {
+        f[g] += df;
+        tq[g] += dtq;
+      } else {
+        foreign->push_back({g, df, dtq});
+      }
+    }
+  };
+
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
     std::vector<std::uint32_t> i, k;     // owner, list slot (partner and history)
     std::vector<Vec3> d;                 // x_i - x_j, minimum image (recomputing it costs more)
+    std::size_t m = 0;                   // contacts in [0, m)
     std::size_t memory_bytes() const { return detail::capacity_bytes(i, k, d); }
   };
 
@@ -537,14 +627,11 @@ class Simulator {
     alignas(64) real ri[cap], rj[cap], mi[cap], mj[cap], mobile_mass[cap], ratio[cap];
   };
 
-  // Forces of the pairs owned by grains [i0, i1), accumulated into f and tq; returns the largest
-  // relative overlap seen. Pass 1 gathers the overlapping pairs without branching on the
-  // overlap (a listed pair overlaps about half the time: a branch there is mispredicted
-  // constantly) and clears the history of the others; pass 2 computes only real contacts.
-  WorstOverlap pair_forces(std::size_t i0, std::size_t i1, bool update_history, Vec3* f_out, Vec3* tq_out,
-                           std::vector<ContactRecord>* record, CompactPairs& cp, PairBlock& blk) {
-    const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
-    const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
+  // Pass 1 of the pair loop over the pairs owned by grains [i0, i1): gathers the overlapping
+  // pairs into cp without branching on the overlap (a listed pair overlaps about half the time:
+  // a branch there is mispredicted constantly) and clears the history of the others. Returns
+  // the number of contacts (cp.m).
+  std::size_t gather_contacts(std::size_t i0, std::size_t i1, CompactPairs& cp) {
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
     cp.i.resize(listed);
     cp.k.resize(listed);
@@ -577,12 +664,23 @@ class Simulator {
         for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
       }
     }
+    cp.m = m;
+    return m;
+  }
+
+  // Pass 2: forces of the contacts [c0, c1) of cp, accumulated into f_out and tq_out; returns
+  // the largest relative overlap seen.
+  WorstOverlap contact_forces(const CompactPairs& cp, std::size_t c0, std::size_t c1, bool update_history,
+                              const Scatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
     if constexpr (batched)
-      if (opt_.batch_kernels) return batched_forces(m, update_history, f_out, tq_out, record, cp, blk);
+      if (opt_.batch_kernels) return batched_forces(cp, c0, c1, update_history, out, record, blk);
+    const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
+    const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
+    const std::uint32_t* const partner = list_.partner.data();
     WorstOverlap worst;
-    for (std::size_t c = 0; c < m; ++c) {
-      const std::uint32_t i = ci[c], k = ck[c], j = partner[k];
-      const Vec3 d = cd[c];
+    for (std::size_t c = c0; c < c1; ++c) {
+      const std::uint32_t i = cp.i[c], k = cp.k[c], j = partner[k];
+      const Vec3 d = cp.d[c];
       const real ri = s_.radius[i], rj = s_.radius[j], mi = s_.mass[i], mj = s_.mass[j];
       const real radsum = ri + rj;
       const real r = std::sqrt(d.squaredNorm());
@@ -608,10 +706,8 @@ class Simulator {
       contact::PairForce pf;
       friction_.apply(fric_params_[tp], g, nf, std::span<real>(list_.hist.data() + std::size_t{k} * H, H), pf);
       const Vec3 f = nf.fn * g.n + pf.force;
-      f_out[i] += f;
-      f_out[j] -= f;
-      tq_out[i] += pf.torque_i;
-      tq_out[j] += pf.torque_j;
+      out.add(i, f, pf.torque_i);
+      out.add(j, -f, pf.torque_j);
       if (record) record->push_back({i, j, d, f});
     }
     return worst;
@@ -620,8 +716,8 @@ class Simulator {
   // Pass 2 of the pair loop on the batched path: blocks of `capacity` contacts go through a
   // scalar gather (grain data by index), a SIMD geometry loop, the policies' SIMD kernels, and a
   // scalar scatter of forces, torques and history.
-  WorstOverlap batched_forces(std::size_t m, bool update_history, Vec3* f_out, Vec3* tq_out,
-                              std::vector<ContactRecord>* record, const CompactPairs& cp, PairBlock& blk) {
+  WorstOverlap batched_forces(const CompactPairs& cp, std::size_t c_begin, std::size_t c_end, bool update_history,
+                              const Scatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
     constexpr std::size_t cap = PairBlock::cap;
     const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
@@ -631,8 +727,8 @@ class Simulator {
     b.dt = opt_.dt;
     b.update_history = update_history;
     WorstOverlap worst;
-    for (std::size_t c0 = 0; c0 < m; c0 += cap) {
-      const std::size_t nb = std::min(cap, m - c0);
+    for (std::size_t c0 = c_begin; c0 < c_end; c0 += cap) {
+      const std::size_t nb = std::min(cap, c_end - c0);
       b.size = nb;
       for (std::size_t c = 0; c < nb; ++c) {  // gather
         const std::uint32_t i = cp.i[c0 + c], k = cp.k[c0 + c], j = partner[k];
@@ -696,10 +792,8 @@ class Simulator {
         const std::uint32_t i = cp.i[c0 + c], k = cp.k[c0 + c], j = partner[k];
         const real fn = b.fn[c];
         const Vec3 f(fn * b.nx[c] + b.fx[c], fn * b.ny[c] + b.fy[c], fn * b.nz[c] + b.fz[c]);
-        f_out[i] += f;
-        f_out[j] -= f;
-        tq_out[i] += Vec3(b.tix[c], b.tiy[c], b.tiz[c]);
-        tq_out[j] += Vec3(b.tjx[c], b.tjy[c], b.tjz[c]);
+        out.add(i, f, Vec3(b.tix[c], b.tiy[c], b.tiz[c]));
+        out.add(j, -f, Vec3(b.tjx[c], b.tjy[c], b.tjz[c]));
         for (std::size_t q = 0; q < H; ++q) hist[std::size_t{k} * H + q] = b.hist[q][c];
         if (blk.ratio[c] > worst.ratio) worst = {blk.ratio[c], i, j};
         if (record) record->push_back({i, j, Vec3(blk.dx[c], blk.dy[c], blk.dz[c]), f});
@@ -798,11 +892,12 @@ class Simulator {
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
   std::vector<real> wall_hist_, wall_scratch_;
   std::vector<ContactRecord> contacts_;
-  std::vector<std::vector<Vec3>> thread_force_, thread_torque_;  // per-thread accumulators
+  std::vector<std::vector<Foreign>> thread_foreign_;  // per thread: forces on other threads' grains
   std::vector<std::vector<ContactRecord>> thread_contacts_;
   std::vector<std::size_t> bounds_;
   WorstOverlap worst_;
   std::vector<WorstOverlap> thread_worst_;
+  PhaseTimes times_;
   real time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0;
   bool set_up_ = false, force_rebuild_ = false, record_ = false;
