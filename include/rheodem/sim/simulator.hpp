@@ -611,10 +611,12 @@ class Simulator {
 
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
-    std::vector<std::uint32_t> i, k;     // owner, list slot (partner and history)
-    std::vector<Vec3> d;                 // x_i - x_j, minimum image (recomputing it costs more)
-    std::size_t m = 0;                   // contacts in [0, m)
-    std::size_t memory_bytes() const { return detail::capacity_bytes(i, k, d); }
+    std::uint32_t k0 = 0;                // list slot of the range's first pair
+    std::vector<Vec3> d;                 // per listed pair: x_i - x_j, minimum image
+    std::vector<std::uint8_t> touching;  // per listed pair: overlap flag
+    std::vector<std::uint32_t> l;        // contacts [0, m): local slot (list slot k = k0 + l)
+    std::size_t m = 0;
+    std::size_t memory_bytes() const { return detail::capacity_bytes(d, touching, l); }
   };
 
   // Scratch of the batched pass 2, per thread: the policies' block plus the gathered grain data.
@@ -633,13 +635,14 @@ class Simulator {
   // the number of contacts (cp.m).
   std::size_t gather_contacts(std::size_t i0, std::size_t i1, CompactPairs& cp) {
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
-    cp.i.resize(listed);
-    cp.k.resize(listed);
+    cp.k0 = list_.offset[i0];
+    cp.l.resize(listed);
     cp.d.resize(listed);
+    cp.touching.resize(listed);
     // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
-    std::uint32_t* const ci = cp.i.data();
-    std::uint32_t* const ck = cp.k.data();
+    std::uint32_t* const cl = cp.l.data();
     Vec3* const cd = cp.d.data();
+    std::uint8_t* const ct = cp.touching.data();
     const Vec3* const x = s_.x.data();
     const real* const rad = s_.radius.data();
     const std::uint32_t* const off = list_.offset.data();
@@ -648,19 +651,24 @@ class Simulator {
     const std::uint8_t* const image = list_.image.data();
     const Vec3* const shift = image_shift_.data();
     real* const hist = list_.hist.data();
-    std::size_t m = 0;
-    for (std::uint32_t k = off[i0]; k < off[i1]; ++k) {  // flat over the pairs: no per-owner loop
-      const std::uint32_t i = owner[k], j = partner[k];
+    const std::uint32_t k0 = off[i0];
+    // (a) separations and overlap flags, flat over the pairs: iterations are independent
+    for (std::size_t l = 0; l < listed; ++l) {
+      const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = owner[k], j = partner[k];
       Vec3 d = x[i] - x[j];
       d += shift[image[k]];  // = the boundary's min_image, without rounding
       const real radsum = rad[i] + rad[j];
-      const bool touching = d.squaredNorm() < radsum * radsum;
-      ci[m] = i;
-      ck[m] = k;
-      cd[m] = d;
+      cd[l] = d;
+      ct[l] = d.squaredNorm() < radsum * radsum ? 1 : 0;
+    }
+    // (b) compaction: only the running count links iterations (not the flag's arithmetic)
+    std::size_t m = 0;
+    for (std::size_t l = 0; l < listed; ++l) {
+      const bool touching = ct[l] != 0;
+      cl[m] = static_cast<std::uint32_t>(l);
       m += touching ? 1 : 0;
       if constexpr (H > 0) {
-        real* h = hist + std::size_t{k} * H;
+        real* h = hist + (std::size_t{k0} + l) * H;
         for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
       }
     }
@@ -679,8 +687,8 @@ class Simulator {
     const std::uint32_t* const partner = list_.partner.data();
     WorstOverlap worst;
     for (std::size_t c = c0; c < c1; ++c) {
-      const std::uint32_t i = cp.i[c], k = cp.k[c], j = partner[k];
-      const Vec3 d = cp.d[c];
+      const std::uint32_t l = cp.l[c], k = cp.k0 + l, i = list_.owner[k], j = partner[k];
+      const Vec3 d = cp.d[l];
       const real ri = s_.radius[i], rj = s_.radius[j], mi = s_.mass[i], mj = s_.mass[j];
       const real radsum = ri + rj;
       const real r = std::sqrt(d.squaredNorm());
@@ -722,6 +730,7 @@ class Simulator {
     const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
     const std::uint32_t* const partner = list_.partner.data();
+    const std::uint32_t* const owner = list_.owner.data();
     real* const hist = list_.hist.data();
     auto& b = blk.b;
     b.dt = opt_.dt;
@@ -731,8 +740,8 @@ class Simulator {
       const std::size_t nb = std::min(cap, c_end - c0);
       b.size = nb;
       for (std::size_t c = 0; c < nb; ++c) {  // gather
-        const std::uint32_t i = cp.i[c0 + c], k = cp.k[c0 + c], j = partner[k];
-        const Vec3& d = cp.d[c0 + c];
+        const std::uint32_t l = cp.l[c0 + c], k = cp.k0 + l, i = owner[k], j = partner[k];
+        const Vec3& d = cp.d[l];
         const Vec3 &vi = s_.v[i], &vj = s_.v[j], &wi = s_.omega[i], &wj = s_.omega[j];
         blk.dx[c] = d[0], blk.dy[c] = d[1], blk.dz[c] = d[2];
         blk.vx[c] = vi[0] - vj[0], blk.vy[c] = vi[1] - vj[1], blk.vz[c] = vi[2] - vj[2];
@@ -741,7 +750,7 @@ class Simulator {
         blk.ri[c] = s_.radius[i], blk.rj[c] = s_.radius[j];
         blk.mi[c] = s_.mass[i], blk.mj[c] = s_.mass[j];
         blk.mobile_mass[c] = (j >= nm && !two_body) ? 1.0 : 0.0;
-        b.tp[c] = static_cast<std::uint32_t>(s_.type[i] * nt + s_.type[j]);
+        b.tp[c] = nt == 1 ? 0u : static_cast<std::uint32_t>(s_.type[i] * nt + s_.type[j]);
         for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = hist[std::size_t{k} * H + q];
       }
       for (std::size_t c = nb; c < cap; ++c) {  // lanes past nb: a benign dummy contact (zero overlap)
@@ -789,7 +798,7 @@ class Simulator {
         friction_.apply_batch([&](std::size_t c) -> const typename Friction::Params& { return fp[b.tp[c]]; }, b, 0);
       }
       for (std::size_t c = 0; c < nb; ++c) {  // scatter
-        const std::uint32_t i = cp.i[c0 + c], k = cp.k[c0 + c], j = partner[k];
+        const std::uint32_t k = cp.k0 + cp.l[c0 + c], i = owner[k], j = partner[k];
         const real fn = b.fn[c];
         const Vec3 f(fn * b.nx[c] + b.fx[c], fn * b.ny[c] + b.fy[c], fn * b.nz[c] + b.fz[c]);
         out.add(i, f, Vec3(b.tix[c], b.tiy[c], b.tiz[c]));
