@@ -7,7 +7,12 @@
 // by rheodem (settle, 0.1 s at 30 deg) and handed to both codes as positions, velocities and
 // spins with zero contact history; same time step, same skin (0.1 d), same neighbour check.
 //
-// usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--workdir DIR]
+// Each code runs --repeat times, interleaved (rheodem 1 thread, rheodem N threads, LIGGGHTS 1 rank,
+// LIGGGHTS N ranks, again...); the ratios are of the medians and the spread is printed, since a
+// shared or virtual machine can change speed by tens of percent from one minute to the next.
+//
+// usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -26,7 +31,7 @@ namespace {
 struct Args {
   double l = 20, h = 20;
   long steps = 2000;
-  int threads = 2, mpi = 2;
+  int threads = 2, mpi = 2, repeat = 3;
   std::string workdir = "build/vs_liggghts";
 };
 
@@ -127,11 +132,16 @@ int main(int argc, char** argv) {
     else if (s == "--steps") a.steps = std::stol(next());
     else if (s == "--threads") a.threads = std::stoi(next());
     else if (s == "--mpi") a.mpi = std::stoi(next());
+    else if (s == "--repeat") a.repeat = std::stoi(next());
     else if (s == "--workdir") a.workdir = next();
     else {
-      std::fprintf(stderr, "usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--workdir DIR]\n");
+      std::fprintf(stderr, "usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR]\n");
       return 2;
     }
+  }
+  if (a.repeat < 1 || a.repeat > 100 || a.steps < 1 || a.threads < 1 || a.mpi < 1) {
+    std::fprintf(stderr, "vs_liggghts: --repeat must be in [1, 100]; --steps, --threads, --mpi at least 1\n");
+    return 2;
   }
   const fs::path dir = fs::absolute(a.workdir);
   fs::create_directories(dir);
@@ -175,26 +185,46 @@ int main(int argc, char** argv) {
     }
     return std::pair{secs, stats_of(vx, ke)};
   };
-  const auto [r1, rs1] = rheodem_run(1);
-  const auto [rn, rsn] = rheodem_run(a.threads);
-
   const std::string env = "cd '" + dir.string() + "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
-  if (sh(env + "liggghts -in in.flow -log log.serial -screen none -nocite > /dev/null 2>&1") != 0) {
-    std::fprintf(stderr, "LIGGGHTS failed: see %s/log.serial\n", dir.c_str());
-    return 1;
-  }
-  const double l1 = liggghts_seconds(dir / "log.serial");
-  const Stats ls1 = liggghts_stats(dir / "final.dump", g.mass(), 0.1 * g.mass() * g.diameter * g.diameter);
-  double ln = -1;
   const bool have_mpirun = sh("command -v mpirun > /dev/null 2>&1") == 0;
-  if (have_mpirun && a.mpi > 1) {
-    if (sh(env + "mpirun --oversubscribe -np " + std::to_string(a.mpi) +
+  std::vector<double> t_r1, t_rn, t_l1, t_ln;
+  Stats rs1, rsn, ls1;
+  for (int rep = 0; rep < a.repeat; ++rep) {
+    const auto [r1, s1] = rheodem_run(1);
+    const auto [rn, sn] = rheodem_run(a.threads);
+    t_r1.push_back(r1), t_rn.push_back(rn), rs1 = s1, rsn = sn;
+    if (sh(env + "liggghts -in in.flow -log log.serial -screen none -nocite > /dev/null 2>&1") != 0) {
+      std::fprintf(stderr, "LIGGGHTS failed: see %s/log.serial\n", dir.c_str());
+      return 1;
+    }
+    t_l1.push_back(liggghts_seconds(dir / "log.serial"));
+    ls1 = liggghts_stats(dir / "final.dump", g.mass(), 0.1 * g.mass() * g.diameter * g.diameter);
+    if (have_mpirun && a.mpi > 1 &&
+        sh(env + "mpirun --oversubscribe -np " + std::to_string(a.mpi) +
            " liggghts -in in.flow -log log.mpi -screen none -nocite > /dev/null 2>&1") == 0)
-      ln = liggghts_seconds(dir / "log.mpi");
+      t_ln.push_back(liggghts_seconds(dir / "log.mpi"));
+    std::fprintf(stderr, "round %d/%d: rheodem %.2f s (%d threads %.2f s), LIGGGHTS %.2f s%s\n", rep + 1, a.repeat, r1,
+                 a.threads, rn, t_l1.back(), t_ln.empty() ? "" : (" (" + std::to_string(a.mpi) + " ranks " +
+                                                                 std::to_string(t_ln.back()).substr(0, 5) + " s)").c_str());
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? -1.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+  };
+  auto spread = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : 100.0 * (*std::max_element(v.begin(), v.end()) / *std::min_element(v.begin(), v.end()) - 1);
+  };
+  const double r1 = median(t_r1), rn = median(t_rn), l1 = median(t_l1), ln = median(t_ln);
+  std::vector<double> round_ratio1, round_ration;  // same-round ratios: robust to slow drifts of the machine
+  for (std::size_t k = 0; k < t_r1.size(); ++k) {
+    round_ratio1.push_back(t_l1[k] / t_r1[k]);
+    if (k < t_ln.size()) round_ration.push_back(t_ln[k] / t_rn[k]);
   }
   const double ps = static_cast<double>(nm) * static_cast<double>(a.steps);
   std::printf("configuration: %zu mobile + %zu glued grains, %ld steps of %.3g s, theta = 24 deg, skin 0.1 d\n", nm,
               prep.particles().size() - nm, a.steps, dt);
+  std::printf("median of %d interleaved rounds (spread max/min - 1: rheodem %.0f %%, %.0f %%; LIGGGHTS %.0f %%, %.0f %%)\n",
+              a.repeat, spread(t_r1), spread(t_rn), spread(t_l1), spread(t_ln));
   std::printf("%-28s %14s %14s %10s\n", "", "rheodem", "LIGGGHTS", "ratio");
   std::printf("%-28s %14.3e %14.3e %10.2f\n", "1 thread/rank: p-steps/s", ps / r1, ps / l1, l1 / r1);
   if (ln > 0)
@@ -202,6 +232,16 @@ int main(int argc, char** argv) {
                 ps / rn, ps / ln, ln / rn);
   else
     std::printf("%-28s %14.3e %14s\n", ("rheodem " + std::to_string(a.threads) + " threads").c_str(), ps / rn, "(no mpirun)");
+  std::printf("same-round ratios, median [min, max]: 1 thread %.2f [%.2f, %.2f]", median(round_ratio1),
+              *std::min_element(round_ratio1.begin(), round_ratio1.end()), *std::max_element(round_ratio1.begin(), round_ratio1.end()));
+  if (!round_ration.empty())
+    std::printf(", all cores %.2f [%.2f, %.2f]", median(round_ration), *std::min_element(round_ration.begin(), round_ration.end()),
+                *std::max_element(round_ration.begin(), round_ration.end()));
+  std::printf("\n");
+  std::vector<double> eff;
+  for (std::size_t k = 0; k < t_r1.size(); ++k) eff.push_back(100.0 * t_r1[k] / t_rn[k] / a.threads);
+  std::printf("same-round parallel efficiency rheodem %d threads, median [min, max]: %.0f %% [%.0f, %.0f]\n", a.threads,
+              median(eff), *std::min_element(eff.begin(), eff.end()), *std::max_element(eff.begin(), eff.end()));
   std::printf("parallel efficiency rheodem %d threads: %.0f %%\n", a.threads, 100.0 * r1 / rn / a.threads);
   std::printf("same physics: mean v_x  rheodem %.5f (%d threads %.5f)  LIGGGHTS %.5f m/s  -> diff %.2f %%\n", rs1.mean_vx,
               a.threads, rsn.mean_vx, ls1.mean_vx, 100 * (rs1.mean_vx / ls1.mean_vx - 1));

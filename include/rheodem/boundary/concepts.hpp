@@ -31,6 +31,12 @@ concept Boundary = requires(const B& b, B& mb, Vec3& d, ParticleStore& s, real t
   { b.domain() } -> std::same_as<Box>;
 };
 
+// Body forces that can be added over a range of grains [i0, i1) (so threads split them).
+template <class B>
+concept HasRangeBodyForces = Boundary<B> && requires(const B& b, ParticleStore& s, real t, std::size_t a) {
+  { b.add_body_forces(s, t, a, a) } -> std::same_as<void>;
+};
+
 template <class B>
 concept HasWalls = Boundary<B> && requires(const B& b) {
   { b.walls() } -> std::convertible_to<const std::vector<FlatWall>&>;

@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 // PeriodicXY: periodic in x and y with any box size (at least two interaction ranges, checked by
 // the neighbour list), open in z (or periodic in z for bulk tests), gravity of any direction.
 // The incline is modelled by tilting gravity, not the box: g = |g| (sin theta, 0, -cos theta).
@@ -54,9 +55,10 @@ class PeriodicXY {
       }
   }
 
-  void add_body_forces(ParticleStore& s, real /*t*/) const {
+  void add_body_forces(ParticleStore& s, real t) const { add_body_forces(s, t, 0, s.n_mobile()); }
+  void add_body_forces(ParticleStore& s, real /*t*/, std::size_t i0, std::size_t i1) const {
     if (gravity_.squaredNorm() == 0.0) return;
-    for (std::size_t i = 0; i < s.n_mobile(); ++i) s.force[i] += s.mass[i] * gravity_;
+    for (std::size_t i = i0; i < std::min(i1, s.n_mobile()); ++i) s.force[i] += s.mass[i] * gravity_;
   }
 
   Box domain() const { return box_; }

@@ -342,8 +342,8 @@ class Simulator {
       bool rb = false, nf = false;
       real w = 0;
       std::size_t wi = 0;
-#pragma omp for schedule(static) nowait
-      for (std::size_t i = 0; i < nm; ++i) {
+      const auto [i0, i1] = grain_range(nthreads);
+      for (std::size_t i = i0; i < i1; ++i) {
         // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
         const Vec3 d = s_.x[i] - x_ref_[i];
         const real raw2 = d.squaredNorm();
@@ -388,6 +388,22 @@ class Simulator {
   }
   static double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
+  // The mobile grains of the calling thread in a parallel region of T threads: the owner ranges
+  // of the pair loop (bounds_), so that each thread integrates, checks and pushes off the walls
+  // the grains whose pair forces it computes and whose data its cache holds; equal shares before
+  // the first force computation.
+  std::pair<std::size_t, std::size_t> grain_range([[maybe_unused]] int T) const {
+    const std::size_t nm = s_.n_mobile();
+#ifdef RHEODEM_HAVE_OPENMP
+    if (T <= 1) return {0, nm};
+    const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(T);
+    if (bounds_.size() == nt + 1 && bounds_[nt] == nm) return {bounds_[t], bounds_[t + 1]};
+    return {nm * t / nt, nm * (t + 1) / nt};
+#else
+    return {0, nm};
+#endif
+  }
+
   // The integrator's half steps (before the forces: kick and drift; after: kick), split over the
   // threads when it works on grain ranges (grains are independent: any split gives the same bits).
   void integrate(bool before_forces) {
@@ -398,8 +414,7 @@ class Simulator {
 #pragma omp parallel num_threads(nthreads)
         {
 #ifdef RHEODEM_HAVE_OPENMP
-          const auto t = static_cast<std::size_t>(omp_get_thread_num()), T = static_cast<std::size_t>(nthreads);
-          const std::size_t a = nm * t / T, b = nm * (t + 1) / T;
+          const auto [a, b] = grain_range(nthreads);
           if (before_forces)
             integrator_.kick_drift(s_, opt_.dt, a, b);
           else
@@ -512,6 +527,7 @@ class Simulator {
     const int nthreads = thread_count();
     if (record_) contacts_.clear();
     worst_ = {};
+    bool body_done = false;
     if (nthreads <= 1) {
       for (std::size_t i = 0; i < n; ++i) {
         s_.force[i].setZero();
@@ -522,7 +538,7 @@ class Simulator {
       std::size_t m = 0;
       timed(times_.gather[0], [&] { m = gather_contacts(0, nm, compact_[0]); });
       timed(times_.contacts[0], [&] {
-        worst_ = contact_forces(compact_[0], 0, m, update_history, Scatter{s_.force.data(), s_.torque.data(), 0, n, nullptr},
+        worst_ = contact_forces(compact_[0], 0, m, update_history, Scatter{s_.force.data(), s_.torque.data(), 0, n, n, nullptr},
                                 record_ ? &contacts_ : nullptr, blocks_[0]);
       });
     } else {
@@ -546,9 +562,14 @@ class Simulator {
 #pragma omp parallel num_threads(nthreads)
       {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        // own grains: the owner range; the last thread also owns the frozen grains
-        const std::size_t g0 = bounds_[t], g1 = t + 1 == T ? n : bounds_[t + 1];
+        // own grains: the owner range; thread 0 also owns the frozen grains (cell order puts the
+        // grains that touch a glued base first, so their base contacts need no hand-over)
+        const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1], frozen0 = t == 0 ? nm : n;
         for (std::size_t i = g0; i < g1; ++i) {
+          s_.force[i].setZero();
+          s_.torque[i].setZero();
+        }
+        for (std::size_t i = frozen0; i < n; ++i) {
           s_.force[i].setZero();
           s_.torque[i].setZero();
         }
@@ -559,17 +580,21 @@ class Simulator {
         const std::size_t m = gather_contacts(bounds_[t], bounds_[t + 1], compact_[t]);
         const double t1 = timing ? now_s() : 0;
         thread_worst_[t] = contact_forces(compact_[t], 0, m, update_history,
-                                          Scatter{s_.force.data(), s_.torque.data(), g0, g1, &thread_foreign_[t]},
+                                          Scatter{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &thread_foreign_[t]},
                                           record_ ? &thread_contacts_[t] : nullptr, blocks_[t]);
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += now_s() - t1;
 #pragma omp barrier
         for (std::size_t u = 0; u < T; ++u)  // the others' records for my grains, in thread order
           for (const Foreign& r : thread_foreign_[u])
-            if (r.g >= g0 && r.g < g1) {
+            if ((r.g >= g0 && r.g < g1) || r.g >= frozen0) {
               s_.force[r.g] += r.f;
               s_.torque[r.g] += r.tq;
             }
+        // gravity on my mobile grains here, not in a serial loop that would pull every thread's
+        // force lines into one cache
+        if constexpr (boundary::HasRangeBodyForces<Bnd>) boundary_.add_body_forces(s_, time_, bounds_[t], bounds_[t + 1]);
       }
+      body_done = boundary::HasRangeBodyForces<Bnd>;
       if (record_)
         for (const auto& c : thread_contacts_) contacts_.insert(contacts_.end(), c.begin(), c.end());
       for (const auto& w : thread_worst_)
@@ -577,7 +602,7 @@ class Simulator {
 #endif
     }
     if constexpr (boundary::HasWalls<Bnd>) timed(times_.walls, [&] { compute_wall_forces(update_history); });
-    timed(times_.body, [&] { boundary_.add_body_forces(s_, time_); });
+    if (!body_done) timed(times_.body, [&] { boundary_.add_body_forces(s_, time_); });
     check_overlaps();
   }
 
@@ -597,10 +622,12 @@ class Simulator {
   struct Scatter {
     Vec3* f;
     Vec3* tq;
-    std::size_t g0, g1;
+    std::size_t g0, g1;             // own mobile grains
+    std::size_t frozen0;            // own frozen grains: [frozen0, n) (n: none)
     std::vector<Foreign>* foreign;  // nullptr: every grain is own (one thread)
+    bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
     void add(std::uint32_t g, const Vec3& df, const Vec3& dtq) const {
-      if (!foreign || (g >= g0 && g < g1)) {
+      if (!foreign || own(g)) {
         f[g] += df;
         tq[g] += dtq;
       } else {
@@ -824,8 +851,8 @@ class Simulator {
     {
       WorstOverlap w = worst_;
       std::size_t bad = SIZE_MAX, bad_wall = 0;
-#pragma omp for schedule(static) nowait
-      for (std::size_t i = 0; i < nm; ++i)
+      const auto [i0, i1] = grain_range(nthreads);
+      for (std::size_t i = i0; i < i1; ++i)
         for (std::size_t k = 0; k < nw; ++k)
           if (!wall_contact(i, k, update_history, w) && i < bad) bad = i, bad_wall = k;
 #pragma omp critical(rheodem_walls)
