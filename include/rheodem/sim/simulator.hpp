@@ -410,7 +410,6 @@ class Simulator {
     [[maybe_unused]] const int nthreads = thread_count();
     if constexpr (integrate::RangeIntegrator<Integ>) {
       if (nthreads > 1) {
-        const std::size_t nm = s_.n_mobile();
 #pragma omp parallel num_threads(nthreads)
         {
 #ifdef RHEODEM_HAVE_OPENMP
