@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The paper's study at the quick scale in one command: builds the incline example and the fit
-# tool (installing missing packages), runs the 30-run quick grid on all cores (resumable: run it
+# tool (installing missing packages), runs the 35-run quick grid on all cores (resumable: run it
 # again after an interruption and it continues), collects the table and draws every figure.
 #   scripts/reproduce-quick.sh [DIR]     (default out/sweep_quick; about 35-50 min on 2 cores)
 # The results it produced here, and how they compare with the paper: docs/reproduction.md.

@@ -58,6 +58,47 @@ void BM_contact(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(gs.size()), benchmark::Counter::kIsIterationInvariantRate |
                                                              benchmark::Counter::kInvert);
 }
+// The same contacts through the batched (SIMD) kernels: blocks of ContactBatch::capacity lanes
+// filled once from the geometries, then normal + friction stages per block, as the pair loop runs
+// them (the gather from grain data and the scatter are not included; bench_step has them).
+template <class Law, class Friction>
+void BM_contact_batched(benchmark::State& state) {
+  using Batch = ContactBatch<Friction::history_size>;
+  const Material m{1e6, 0.3, 2500};
+  const PairProps pp{0.5, 0.5, 0.01, 0.3};
+  Law law;
+  Friction fr;
+  const auto lp = law.mix(m, m, pp);
+  const auto fp = fr.mix(m, m, pp);
+  const auto gs = geometries(4096);
+  std::vector<Batch> blocks(gs.size() / Batch::capacity);
+  for (std::size_t k = 0; k < gs.size(); ++k) {
+    Batch& b = blocks[k / Batch::capacity];
+    const std::size_t c = k % Batch::capacity;
+    const auto& g = gs[k];
+    b.size = Batch::capacity, b.dt = g.dt, b.update_history = true, b.tp[c] = 0;
+    b.nx[c] = g.n[0], b.ny[c] = g.n[1], b.nz[c] = g.n[2], b.overlap[c] = g.overlap, b.r_eff[c] = g.r_eff;
+    b.m_eff[c] = g.m_eff, b.c_i[c] = g.c_i, b.c_j[c] = g.c_j, b.v_n[c] = g.v_n;
+    b.vtx[c] = g.v_tr[0], b.vty[c] = g.v_tr[1], b.vtz[c] = g.v_tr[2];
+    b.wx[c] = g.omega_rel[0], b.wy[c] = g.omega_rel[1], b.wz[c] = g.omega_rel[2];
+    for (std::size_t q = 0; q < Friction::history_size; ++q) b.hist[q][c] = 0;
+  }
+  for (auto _ : state) {
+    for (Batch& b : blocks) {
+      for (std::size_t c = 0; c < Batch::capacity; ++c)
+        b.fx[c] = b.fy[c] = b.fz[c] = b.tix[c] = b.tiy[c] = b.tiz[c] = b.tjx[c] = b.tjy[c] = b.tjz[c] = 0;
+      law.normal_batch(UniformParams<typename Law::Params>{&lp}, b);
+      fr.apply_batch(UniformParams<typename Friction::Params>{&fp}, b, 0);
+      benchmark::DoNotOptimize(b.fx[0]);
+      benchmark::DoNotOptimize(b.fn[0]);
+    }
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * gs.size()));
+  state.counters["ns_per_contact"] =
+      benchmark::Counter(static_cast<double>(gs.size()), benchmark::Counter::kIsIterationInvariantRate |
+                                                             benchmark::Counter::kInvert);
+}
+
 using Sliding = friction::SlidingHistory;
 using SlideCdt = friction::Stack<friction::SlidingHistory, friction::RollingCdt>;
 using SlideEpsd = friction::Stack<friction::SlidingHistory, friction::RollingEpsd>;
@@ -69,4 +110,7 @@ BENCHMARK_TEMPLATE(BM_contact, Hertz, SlideCdt);
 BENCHMARK_TEMPLATE(BM_contact, Hertz, SlideEpsd);
 BENCHMARK_TEMPLATE(BM_contact, Hooke, friction::None);
 BENCHMARK_TEMPLATE(BM_contact, Hooke, SlideCdt);
+BENCHMARK_TEMPLATE(BM_contact_batched, Hertz, friction::None);
+BENCHMARK_TEMPLATE(BM_contact_batched, Hertz, Sliding);
+BENCHMARK_TEMPLATE(BM_contact_batched, Hertz, SlideCdt);
 BENCHMARK_MAIN();
