@@ -6,6 +6,7 @@ function(rheodem_add_bench src)
 endfunction()
 rheodem_add_bench(contact/bench_contact.cpp)
 rheodem_add_bench(step/bench_step.cpp)
+rheodem_add_bench(kernels/bench_kernels.cpp)
 
 # bench/vs_liggghts/vs_liggghts (script) builds and runs this program
 add_executable(vs_liggghts_run vs_liggghts/vs_liggghts.cpp)

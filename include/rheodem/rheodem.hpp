@@ -7,6 +7,7 @@
 #include "rheodem/particles/particle_store.hpp"
 #include "rheodem/neighbor/cell_grid.hpp"
 #include "rheodem/neighbor/verlet_list.hpp"
+#include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
 #include "rheodem/contact/geometry.hpp"
 #include "rheodem/boundary/concepts.hpp"
