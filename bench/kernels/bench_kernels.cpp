@@ -84,7 +84,7 @@ void BM_integrate(benchmark::State& state) {
 void BM_profile_sample(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   auto p = packing(n);
-  analysis::ProfileBinner bins({.z_lo = 0, .z_hi = p.lz, .lx = p.lx, .ly = p.lx, .d = kD});
+  analysis::ProfileBinner bins({.z_lo = 0, .z_hi = p.lz, .lx = p.lx, .ly = p.lx, .d = kD, .width = 0, .z_base = {}});
   for (auto _ : state) {
     bins.add_sample(p.s.x, p.s.v, p.s.radius, p.s.mass);
     benchmark::DoNotOptimize(bins.samples());
