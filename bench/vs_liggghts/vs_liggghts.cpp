@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
   write_liggghts(prep, g, dt, a.steps, dir, theta);
 
   // rheodem: a fresh simulator from the same positions, velocities and spins (zero history)
+  PhaseTimes phases1, phasesn;  // where rheodem's time went in the last round (time_phases: ~10 clock reads a step)
   auto rheodem_run = [&](int threads) {
     ParticleStore st;
     const auto& p = prep.particles();
@@ -172,7 +173,7 @@ int main(int argc, char** argv) {
       st.add({.x = p.x[i], .v = p.v[i], .omega = p.omega[i], .radius = p.radius[i], .density = g.density,
               .frozen = p.is_frozen(i)});
     }
-    Sim sim(std::move(st), mats, prep.boundary(), SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads});
+    Sim sim(std::move(st), mats, prep.boundary(), SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads, .time_phases = true});
     sim.setup();
     const auto t0 = std::chrono::steady_clock::now();
     sim.run(static_cast<std::size_t>(a.steps));
@@ -183,6 +184,7 @@ int main(int argc, char** argv) {
       vx.push_back(q.v[i][0]);
       ke.push_back(0.5 * q.mass[i] * q.v[i].squaredNorm() + 0.5 / q.inv_inertia[i] * q.omega[i].squaredNorm());
     }
+    (threads == 1 ? phases1 : phasesn) = sim.phase_times();
     return std::pair{secs, stats_of(vx, ke)};
   };
   const std::string env = "cd '" + dir.string() + "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
@@ -243,6 +245,17 @@ int main(int argc, char** argv) {
   std::printf("same-round parallel efficiency rheodem %d threads, median [min, max]: %.0f %% [%.0f, %.0f]\n", a.threads,
               median(eff), *std::min_element(eff.begin(), eff.end()), *std::max_element(eff.begin(), eff.end()));
   std::printf("parallel efficiency rheodem %d threads: %.0f %%\n", a.threads, 100.0 * r1 / rn / a.threads);
+  auto show_phases = [&](const PhaseTimes& p, int threads, double total) {
+    std::printf("rheodem %d thread(s), last round, share of %.2f s: integrate %.0f %%, rebuild check %.0f %%, rebuild %.0f %%, "
+                "forces %.0f %% (walls %.0f %%, body %.0f %%); pair passes per thread (gather / contacts, s):",
+                threads, total, 100 * p.integrate / total, 100 * p.rebuild_check / total, 100 * p.rebuild / total,
+                100 * p.forces / total, 100 * p.walls / total, 100 * p.body / total);
+    for (int t = 0; t < threads && t < static_cast<int>(PhaseTimes::kMaxThreads); ++t)
+      std::printf(" %.3f / %.3f", p.gather[static_cast<std::size_t>(t)], p.contacts[static_cast<std::size_t>(t)]);
+    std::printf("\n");
+  };
+  show_phases(phases1, 1, t_r1.back());
+  show_phases(phasesn, a.threads, t_rn.back());
   std::printf("same physics: mean v_x  rheodem %.5f (%d threads %.5f)  LIGGGHTS %.5f m/s  -> diff %.2f %%\n", rs1.mean_vx,
               a.threads, rsn.mean_vx, ls1.mean_vx, 100 * (rs1.mean_vx / ls1.mean_vx - 1));
   std::printf("              KE/grain rheodem %.4e  LIGGGHTS %.4e J  -> diff %.2f %%\n", rs1.ke, ls1.ke, 100 * (rs1.ke / ls1.ke - 1));
