@@ -35,8 +35,8 @@ REPO = HERE.parents[1]
 # mobile-grain time step, on one core; dt = 6.84e-6 s for the paper's grains. Used for `plan` and
 # for the ETA before the first run of a session finishes.
 DT_S = 6.84157448e-6
-RATE_FRICTIONAL = 6.6e6    # mobile particle-steps per CPU second (10 d x 10 d, H_i = 8 d, theta = 24 deg)
-RATE_FRICTIONLESS = 7.0e6  # no tangential history, no rolling resistance (theta = 10 deg)
+RATE_FRICTIONAL = 14.0e6   # mobile particle-steps per CPU second (10 d x 10 d quick sweep, median, 2 runs on 2 cores)
+RATE_FRICTIONLESS = 16.5e6  # no tangential history, no rolling resistance (same sweep, median)
 SETTLE_S = {"frictional": 0.15, "frictionless": 0.7}  # settling under gravity before the tilt (measured)
 TRANSIENT_S = {"frictional": 5.0, "frictionless": 3.2}  # tilt end -> measurement start, steady flows (measured)
 
