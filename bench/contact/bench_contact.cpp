@@ -34,15 +34,29 @@ std::vector<ContactGeometry> geometries(std::size_t n) {
   return gs;
 }
 
+// The paper's grains, one law and friction composition with their mixed parameters, and the
+// prepared geometries.
 template <class Law, class Friction>
-void BM_contact(benchmark::State& state) {
-  const Material m{1e6, 0.3, 2500};
-  const PairProps pp{0.5, 0.5, 0.01, 0.3};
+struct Setup {
+  Material m{1e6, 0.3, 2500};
+  PairProps pp{0.5, 0.5, 0.01, 0.3};
   Law law;
   Friction fr;
-  const auto lp = law.mix(m, m, pp);
-  const auto fp = fr.mix(m, m, pp);
-  const auto gs = geometries(4096);
+  typename Law::Params lp = law.mix(m, m, pp);
+  typename Friction::Params fp = fr.mix(m, m, pp);
+  std::vector<ContactGeometry> gs = geometries(4096);
+};
+
+void count_contacts(benchmark::State& state, std::size_t n) {
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * n));
+  state.counters["ns_per_contact"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+template <class Law, class Friction>
+void BM_contact(benchmark::State& state) {
+  const Setup<Law, Friction> st;
+  const auto& [m, pp, law, fr, lp, fp, gs] = st;
   std::vector<real> hist(gs.size() * std::max<std::size_t>(1, Friction::history_size), 0.0);
   for (auto _ : state) {
     for (std::size_t k = 0; k < gs.size(); ++k) {
@@ -53,10 +67,7 @@ void BM_contact(benchmark::State& state) {
       benchmark::DoNotOptimize(nf.fn);
     }
   }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * gs.size()));
-  state.counters["ns_per_contact"] =
-      benchmark::Counter(static_cast<double>(gs.size()), benchmark::Counter::kIsIterationInvariantRate |
-                                                             benchmark::Counter::kInvert);
+  count_contacts(state, gs.size());
 }
 // The same contacts through the batched (SIMD) kernels: blocks of ContactBatch::capacity lanes
 // filled once from the geometries, then normal + friction stages per block, as the pair loop runs
@@ -64,13 +75,8 @@ void BM_contact(benchmark::State& state) {
 template <class Law, class Friction>
 void BM_contact_batched(benchmark::State& state) {
   using Batch = ContactBatch<Friction::history_size>;
-  const Material m{1e6, 0.3, 2500};
-  const PairProps pp{0.5, 0.5, 0.01, 0.3};
-  Law law;
-  Friction fr;
-  const auto lp = law.mix(m, m, pp);
-  const auto fp = fr.mix(m, m, pp);
-  const auto gs = geometries(4096);
+  const Setup<Law, Friction> st;
+  const auto& [m, pp, law, fr, lp, fp, gs] = st;
   std::vector<Batch> blocks(gs.size() / Batch::capacity);
   for (std::size_t k = 0; k < gs.size(); ++k) {
     Batch& b = blocks[k / Batch::capacity];
@@ -93,10 +99,7 @@ void BM_contact_batched(benchmark::State& state) {
       benchmark::DoNotOptimize(b.fn[0]);
     }
   }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * gs.size()));
-  state.counters["ns_per_contact"] =
-      benchmark::Counter(static_cast<double>(gs.size()), benchmark::Counter::kIsIterationInvariantRate |
-                                                             benchmark::Counter::kInvert);
+  count_contacts(state, gs.size());
 }
 
 using Sliding = friction::SlidingHistory;

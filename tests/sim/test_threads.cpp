@@ -26,24 +26,47 @@ presets::FrictionalHertz make(int threads) {
 }
 }  // namespace
 
-TEST_CASE("pair loop: deterministic per thread count, and 2 threads agree with 1 to rounding") {
+namespace {
+// Runs make(1) and twice make(2) for `steps`; checks the two 2-thread runs are bit-identical
+// (positions, velocities, forces) and returns the largest 1-vs-2-thread differences of x, v and
+// force, with the largest |v| and |f| for scale.
+struct ThreadComparison {
+  double dx = 0, dv = 0, df = 0, vmax = 0, fmax = 0;
+  std::uint64_t rebuilds = 0;
+  std::size_t pairs = 0;
+};
+template <class Make>
+ThreadComparison compare_threads(Make make, std::size_t steps) {
   auto one = make(1);
   auto two_a = make(2);
   auto two_b = make(2);
-  one.run(300);
-  two_a.run(300);
-  two_b.run(300);
+  one.run(steps);
+  two_a.run(steps);
+  two_b.run(steps);
   const auto& a = two_a.particles();
   const auto& b = two_b.particles();
   CHECK(std::memcmp(a.x.data(), b.x.data(), a.size() * sizeof(Vec3)) == 0);
   CHECK(std::memcmp(a.v.data(), b.v.data(), a.size() * sizeof(Vec3)) == 0);
-  double dv = 0, vmax = 0;
+  CHECK(std::memcmp(a.force.data(), b.force.data(), a.size() * sizeof(Vec3)) == 0);  // glued grains' too
+  ThreadComparison c;
   for (std::uint32_t id = 0; id < a.size(); ++id) {
-    dv = std::max(dv, (one.particles().v[one.index_of(id)] - a.v[two_a.index_of(id)]).norm());
-    vmax = std::max(vmax, a.v[two_a.index_of(id)].norm());
+    const auto i1 = one.index_of(id), i2 = two_a.index_of(id);
+    c.dx = std::max(c.dx, (one.particles().x[i1] - a.x[i2]).norm());
+    c.dv = std::max(c.dv, (one.particles().v[i1] - a.v[i2]).norm());
+    c.df = std::max(c.df, (one.particles().force[i1] - a.force[i2]).norm());
+    c.vmax = std::max(c.vmax, a.v[i2].norm());
+    c.fmax = std::max(c.fmax, a.force[i2].norm());
   }
-  CHECK(one.pair_count() > 900);  // 343 grains, ~3 listed pairs each
-  CHECK(dv < 1e-9 * vmax);
+  c.rebuilds = one.rebuild_count();
+  c.pairs = one.pair_count();
+  return c;
+}
+}  // namespace
+
+TEST_CASE("pair loop: deterministic per thread count, and 2 threads agree with 1 to rounding") {
+  const auto c = compare_threads(make, 300);
+  CHECK(c.pairs > 900);  // 343 grains, ~3 listed pairs each
+  CHECK(c.dv < 1e-9 * c.vmax);
 }
 
 namespace {
@@ -70,25 +93,9 @@ presets::FrictionalHertz make_floor(int threads) {
 }  // namespace
 
 TEST_CASE("threads with glued grains, a wall and gravity: deterministic per thread count, 2 agree with 1") {
-  auto one = make_floor(1);
-  auto two_a = make_floor(2);
-  auto two_b = make_floor(2);
-  one.run(400);
-  two_a.run(400);
-  two_b.run(400);
-  const auto& a = two_a.particles();
-  const auto& b = two_b.particles();
-  CHECK(std::memcmp(a.x.data(), b.x.data(), a.size() * sizeof(Vec3)) == 0);
-  CHECK(std::memcmp(a.force.data(), b.force.data(), a.size() * sizeof(Vec3)) == 0);  // glued grains' too
-  double dx = 0, df = 0, fmax = 0;
-  for (std::uint32_t id = 0; id < a.size(); ++id) {
-    const auto i1 = one.index_of(id), i2 = two_a.index_of(id);
-    dx = std::max(dx, (one.particles().x[i1] - a.x[i2]).norm());
-    df = std::max(df, (one.particles().force[i1] - a.force[i2]).norm());
-    fmax = std::max(fmax, a.force[i2].norm());
-  }
-  CHECK(one.rebuild_count() >= 2);
-  CHECK(fmax > 0);
-  CHECK(dx < 1e-12);
-  CHECK(df < 1e-6 * fmax);
+  const auto c = compare_threads(make_floor, 400);
+  CHECK(c.rebuilds >= 2);
+  CHECK(c.fmax > 0);
+  CHECK(c.dx < 1e-12);
+  CHECK(c.df < 1e-6 * c.fmax);
 }
