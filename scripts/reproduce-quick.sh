@@ -11,7 +11,14 @@ scripts/install-deps.sh --plots
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)" --target incline paper_sweep_fit
 S=examples/paper_sweep/sweep.py
-nice /usr/bin/python3 $S run --quick --dir "$dir"
+# run: 0 all finished; 3 all ended, some with a simulation fault (a result, reported by collect);
+# anything else (130: interrupted) stops here, and running this script again continues.
+rc=0
+nice /usr/bin/python3 $S run --quick --dir "$dir" || rc=$?
+if [[ $rc -ne 0 && $rc -ne 3 ]]; then
+  echo "reproduce-quick: the sweep stopped (exit $rc); run $0 again to continue" >&2
+  exit "$rc"
+fi
 /usr/bin/python3 $S collect --quick --dir "$dir"
 /usr/bin/python3 $S figures --quick --dir "$dir"
 echo "reproduce-quick: table $dir/results.csv, figures and fits in $dir/figures/"

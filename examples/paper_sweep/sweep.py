@@ -423,7 +423,11 @@ def cmd_run(args):
     if stop["flag"]:
         print("sweep: stopped; `sweep.py run` again continues from the checkpoints", file=sys.stderr)
         return 130
-    return 1 if any("failed" in w for _, w in bad) else (130 if bad else 0)
+    # 3: every run ended, some with a simulation fault (a result: collect reports it as failed);
+    # 130: some were interrupted (run again to continue)
+    if any(not w.startswith("failed") for _, w in bad):
+        return 130
+    return 3 if bad else 0
 
 
 # ---------------------------------------------------------------------------------------------

@@ -97,6 +97,20 @@ def main():
         p = sweep("plan", "--tiny", "--dir", str(d), *tools)
         check(p.returncode == 0 and p.stdout.count(" missing") == 3, "plan lists the 3 tiny runs")
 
+        # 0. runs that end in a simulation fault: exit 3 (all ended), recorded as failed results
+        fake = work / "faulting_incline.sh"
+        fake.write_text("#!/bin/sh\necho 'incline: run stopped: overlap of grains 1 and 2 reached 31 % "
+                        "of the smaller radius' >&2\nexit 3\n")
+        fake.chmod(0o755)
+        df = work / "sweep_faults"
+        p = sweep("run", "--tiny", "--dir", str(df), "--incline", str(fake), "--fit-tool", a.fit_tool,
+                  expect=(3,))
+        check(p.returncode == 3, f"run whose runs all end in a fault: exit 3 (got {p.returncode})")
+        sweep("collect", "--dir", str(df))
+        rows = read_results(df)
+        check(len(rows) == 3 and all(r["status"] == "failed" and "overlap" in r["note"] for r in rows),
+              "collect reports the faulted runs as failed, with the reason")
+
         # 1. interrupted runs leave checkpoints
         p = sweep("run", "--tiny", "--dir", str(d), *tools, "--stop-at-step", "120000", expect=(130,))
         check(p.returncode == 130, "run --stop-at-step: exit 130 (interrupted)")
