@@ -123,8 +123,16 @@ Sim make_block(bool batch, int types) {
   return Sim(std::move(s), mats, box, SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .batch_kernels = batch});
 }
 
+// Largest differences between the batched and the scalar path: forces after setup (relative to
+// the largest force), positions and velocities after 300 steps (velocities relative to the
+// largest speed), and whether both rebuilt the same number of times.
+struct PathDifference {
+  double force = 0, x = 0, v = 0;
+  bool same_rebuilds = false;
+};
+
 template <class Sim>
-void compare_paths(int types) {
+PathDifference compare_paths(int types) {
   static_assert(Sim::batched);
   auto a = make_block<Sim>(true, types);
   auto b = make_block<Sim>(false, types);
@@ -135,28 +143,34 @@ void compare_paths(int types) {
     fscale = std::max(fscale, a.particles().force[i].norm());
     df = std::max(df, (a.particles().force[i] - b.particles().force[i]).norm());
   }
-  CHECK(fscale > 0);
-  CHECK(df < 1e-13 * fscale);
   a.run(300);
   b.run(300);
-  double dx = 0, dv = 0, vmax = 0;
+  PathDifference d;
+  double vmax = 0;
   for (std::size_t i = 0; i < a.particles().size(); ++i) {
-    dx = std::max(dx, (a.particles().x[i] - b.particles().x[i]).norm());
-    dv = std::max(dv, (a.particles().v[i] - b.particles().v[i]).norm());
+    d.x = std::max(d.x, (a.particles().x[i] - b.particles().x[i]).norm());
+    d.v = std::max(d.v, (a.particles().v[i] - b.particles().v[i]).norm());
     vmax = std::max(vmax, b.particles().v[i].norm());
   }
-  MESSAGE(types << " type(s): after 300 steps |dx| " << dx << " m, |dv| " << dv << " of " << vmax << " m/s");
-  CHECK(a.rebuild_count() == b.rebuild_count());
-  CHECK(dx < 1e-14);
-  CHECK(dv < 1e-9 * vmax);
+  d.force = fscale > 0 ? df / fscale : INFINITY;  // no force at all fails the check below
+  d.v = vmax > 0 ? d.v / vmax : INFINITY;
+  d.same_rebuilds = a.rebuild_count() == b.rebuild_count();
+  MESSAGE(types << " type(s): force " << d.force << " (relative), after 300 steps |dx| " << d.x << " m, |dv| " << d.v
+                << " (relative)");
+  return d;
 }
 }  // namespace
 
 TEST_CASE("whole runs on the batched and the scalar path agree to rounding") {
-  SUBCASE("frictional, one type") { compare_paths<presets::FrictionalHertz>(1); }
-  SUBCASE("frictional, two types (per-lane parameters)") { compare_paths<presets::FrictionalHertz>(2); }
-  SUBCASE("frictionless") { compare_paths<presets::FrictionlessHertz>(1); }
-  CHECK(presets::FrictionalHertz::batched);
+  const PathDifference runs[] = {compare_paths<presets::FrictionalHertz>(1),    // frictional, one type
+                                 compare_paths<presets::FrictionalHertz>(2),    // two types: per-lane parameters
+                                 compare_paths<presets::FrictionlessHertz>(1)};  // frictionless
+  for (const auto& d : runs) {
+    CHECK(d.force < 1e-13);
+    CHECK(d.x < 1e-14);
+    CHECK(d.v < 1e-9);
+    CHECK(d.same_rebuilds);
+  }
 }
 
 TEST_CASE("compositions without batch kernels keep the scalar path") {

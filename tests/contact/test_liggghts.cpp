@@ -115,6 +115,14 @@ int sliding_steps(const std::vector<TraceRow>& rows, double mu_s) {
   return count;
 }
 
+// The rows of grain `id`, in step order.
+std::vector<TraceRow> rows_of(const std::vector<TraceRow>& rows, int id) {
+  std::vector<TraceRow> out;
+  for (const auto& r : rows)
+    if (r.id == id) out.push_back(r);
+  return out;
+}
+
 struct Peak {
   double f = 0, t = 0, v = 0, w = 0;
 };
@@ -177,8 +185,16 @@ TEST_CASE("LIGGGHTS force for force: head-on impacts (hertz, hooke)") {
                          "comparison did NOT run. ***\n\n");
     std::exit(77);
   }
-  compare(head_on("hertz"));
-  compare(head_on("hooke"));
+  // Both codes must show the impact itself: grain 1 comes in at +0.5 m/s and leaves at -e 0.5 m/s
+  // (e = 0.5; Hertz's damping gives it to within a few per cent, Hooke's exactly).
+  for (const char* law : {"hertz", "hooke"}) {
+    const auto g1 = rows_of(compare(head_on(law)), 1);
+    CAPTURE(law);
+    REQUIRE(g1.size() > 2);
+    CHECK(g1.front().v[0] > 0.49);
+    CHECK(g1.back().v[0] < -0.23);
+    CHECK(g1.back().v[0] > -0.27);
+  }
 }
 
 TEST_CASE("LIGGGHTS force for force: oblique impacts with sliding and rolling friction") {
@@ -193,14 +209,29 @@ TEST_CASE("LIGGGHTS force for force: oblique impacts with sliding and rolling fr
 
 TEST_CASE("LIGGGHTS force for force: a grain against a glued grain (fix freeze)") {
   if (!liggghts_available()) std::exit(77);
-  compare(glued("hertz", "cdt"));
-  compare(glued("hooke", "cdt"));
-  compare(glued("hertz", "epsd"));
+  // The falling grain bounces off the glued one, which does not move.
+  for (const auto& sc : {glued("hertz", "cdt"), glued("hooke", "cdt"), glued("hertz", "epsd")}) {
+    const auto trace = compare(sc);
+    const auto g1 = rows_of(trace, 1), g2 = rows_of(trace, 2);
+    CAPTURE(sc.name);
+    REQUIRE(g1.size() > 2);
+    REQUIRE(g2.size() == g1.size());
+    CHECK(g1.front().v[2] < -0.49);
+    CHECK(g1.back().v[2] > 0.1);
+    for (int c = 0; c < 3; ++c) CHECK(g2.back().x[c] == g2.front().x[c]);
+  }
 }
 
 TEST_CASE("LIGGGHTS force for force: sliding and rolling on a flat wall (fix wall/gran)") {
   if (!liggghts_available()) std::exit(77);
-  compare(on_wall("hertz", "cdt"));
-  compare(on_wall("hooke", "cdt"));
-  compare(on_wall("hertz", "epsd"));
+  // The wall's friction acts: the sliding grain slows down and spins up towards rolling.
+  for (const auto& sc : {on_wall("hertz", "cdt"), on_wall("hooke", "cdt"), on_wall("hertz", "epsd")}) {
+    const auto g1 = rows_of(compare(sc), 1);
+    CAPTURE(sc.name);
+    REQUIRE(g1.size() > 2);
+    MESSAGE("v_x " << g1.front().v[0] << " -> " << g1.back().v[0] << ", w_y " << g1.front().omega[1] << " -> "
+                   << g1.back().omega[1]);
+    CHECK(g1.back().v[0] < g1.front().v[0] - 1e-3);
+    CHECK(g1.back().omega[1] > g1.front().omega[1]);
+  }
 }
