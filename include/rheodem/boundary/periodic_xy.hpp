@@ -1,10 +1,10 @@
 #pragma once
-#include <algorithm>
 // PeriodicXY: periodic in x and y with any box size (at least two interaction ranges, checked by
 // the neighbour list), open in z (or periodic in z for bulk tests), gravity of any direction.
 // The incline is modelled by tilting gravity, not the box: g = |g| (sin theta, 0, -cos theta).
 // Optional flat walls (z-planes) for tests; the rough base of the paper is made of frozen grains
 // instead, which need no boundary support.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>

@@ -32,7 +32,7 @@ class VerletList {
   std::vector<std::uint32_t> offset;   // size n+1
   std::vector<std::uint32_t> partner;  // size = pair count
   std::vector<real> hist;              // size = pair count * H
-  // Derived per pair (rebuilt by find_images): the owner, and the periodic image of the partner
+  // Derived per pair (filled by build, and by find_images after a restart): the owner, and the periodic image of the partner
   // that the pair uses, coded (n_x+1) + 3 (n_y+1) + 9 (n_z+1) for d = x_i - x_j - n L. Between
   // rebuilds grains move far less than L/2 - range, so a pair that can touch keeps its image:
   // the pair loop adds a tabulated shift instead of rounding (image_shifts()).

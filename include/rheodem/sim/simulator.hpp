@@ -578,14 +578,14 @@ class Simulator {
         const double t0 = timing ? now_s() : 0;
         const std::size_t m = gather_contacts(bounds_[t], bounds_[t + 1], compact_[t]);
         const double t1 = timing ? now_s() : 0;
-        thread_worst_[t] = contact_forces(compact_[t], 0, m, update_history,
-                                          Scatter{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &thread_foreign_[t]},
+        const Scatter out{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &thread_foreign_[t]};
+        thread_worst_[t] = contact_forces(compact_[t], 0, m, update_history, out,
                                           record_ ? &thread_contacts_[t] : nullptr, blocks_[t]);
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += now_s() - t1;
 #pragma omp barrier
         for (std::size_t u = 0; u < T; ++u)  // the others' records for my grains, in thread order
           for (const Foreign& r : thread_foreign_[u])
-            if ((r.g >= g0 && r.g < g1) || r.g >= frozen0) {
+            if (out.own(r.g)) {
               s_.force[r.g] += r.f;
               s_.torque[r.g] += r.tq;
             }
