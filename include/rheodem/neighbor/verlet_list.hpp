@@ -15,6 +15,7 @@
 #include <span>
 #include <vector>
 
+#include "rheodem/core/cache_line.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/neighbor/cell_grid.hpp"
 
@@ -53,16 +54,15 @@ class VerletList {
     offset.assign(n + 1, 0);
     const bool imaged = grid.distinct_images();
     const std::array<Vec3, 27> shift = image_shifts(len);
-    chunk_partner_.resize(T);
-    chunk_image_.resize(T);
+    chunks_.resize(T);
 #pragma omp parallel num_threads(static_cast<int>(T)) if (T > 1)
     {
       std::size_t t = 0;
 #ifdef RHEODEM_HAVE_OPENMP
       t = static_cast<std::size_t>(omp_get_thread_num());
 #endif
-      auto& P = chunk_partner_[t];
-      auto& I = chunk_image_[t];
+      auto& P = chunks_[t].partner;
+      auto& I = chunks_[t].image;
       P.clear();
       I.clear();
       for (std::size_t i = n_mobile * t / T; i < n_mobile * (t + 1) / T; ++i) {
@@ -107,8 +107,8 @@ class VerletList {
     owner.resize(offset[n]);
     for (std::size_t t = 0; t < T; ++t) {
       const std::size_t at = offset[n_mobile * t / T];
-      std::copy(chunk_partner_[t].begin(), chunk_partner_[t].end(), partner.begin() + static_cast<std::ptrdiff_t>(at));
-      std::copy(chunk_image_[t].begin(), chunk_image_[t].end(), image.begin() + static_cast<std::ptrdiff_t>(at));
+      std::copy(chunks_[t].partner.begin(), chunks_[t].partner.end(), partner.begin() + static_cast<std::ptrdiff_t>(at));
+      std::copy(chunks_[t].image.begin(), chunks_[t].image.end(), image.begin() + static_cast<std::ptrdiff_t>(at));
     }
     for (std::size_t i = 0; i < n; ++i)
       std::fill(owner.begin() + offset[i], owner.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
@@ -211,13 +211,18 @@ class VerletList {
   // Heap bytes of the list, its histories and the rebuild scratch.
   std::size_t memory_bytes() const {
     std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, saved_, sorted_, by_lo_, fill_);
-    for (std::size_t t = 0; t < chunk_partner_.size(); ++t) b += detail::capacity_bytes(chunk_partner_[t], chunk_image_[t]);
+    for (const Chunk& c : chunks_) b += detail::capacity_bytes(c.partner, c.image);
     return b;
   }
 
  private:
-  std::vector<std::vector<std::uint32_t>> chunk_partner_;  // build(): per-thread partners
-  std::vector<std::vector<std::uint8_t>> chunk_image_;
+  // build(): one thread's partners and images; each thread's vectors (their headers and their
+  // buffers) on cache lines of their own, since every push_back writes them
+  struct alignas(kFalseSharingSpan) Chunk {
+    std::vector<std::uint32_t, LineAllocator<std::uint32_t>> partner;
+    std::vector<std::uint8_t, LineAllocator<std::uint8_t>> image;
+  };
+  std::vector<Chunk> chunks_;
   struct Saved {
     std::uint32_t lo, hi;
     std::array<real, H == 0 ? 1 : H> h;

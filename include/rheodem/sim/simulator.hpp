@@ -19,6 +19,7 @@
 #include "rheodem/boundary/concepts.hpp"
 #include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
+#include "rheodem/core/cache_line.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/material.hpp"
 #include "rheodem/contact/friction/stack.hpp"
@@ -308,11 +309,9 @@ class Simulator {
   std::size_t memory_bytes() const {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, bounds_, thread_worst_);
-    for (const auto& c : compact_) b += c.memory_bytes();
-    b += blocks_.capacity() * sizeof(PairBlock);
-    for (const auto& v : thread_foreign_) b += detail::capacity_bytes(v);
-    for (const auto& v : thread_contacts_) b += detail::capacity_bytes(v);
+                                law_params_, fric_params_, bounds_);
+    b += scratch_.capacity() * sizeof(ThreadScratch);
+    for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.records);
     return b;
   }
 
@@ -532,22 +531,18 @@ class Simulator {
         s_.force[i].setZero();
         s_.torque[i].setZero();
       }
-      compact_.resize(1);
-      blocks_.resize(1);
+      scratch_.resize(1);
+      ThreadScratch& ts = scratch_[0];
       std::size_t m = 0;
-      timed(times_.gather[0], [&] { m = gather_contacts(0, nm, compact_[0]); });
+      timed(times_.gather[0], [&] { m = gather_contacts(0, nm, ts.cp); });
       timed(times_.contacts[0], [&] {
-        worst_ = contact_forces(compact_[0], 0, m, update_history, Scatter{s_.force.data(), s_.torque.data(), 0, n, n, nullptr},
-                                record_ ? &contacts_ : nullptr, blocks_[0]);
+        worst_ = contact_forces(ts.cp, 0, m, update_history, Scatter{s_.force.data(), s_.torque.data(), 0, n, n, nullptr},
+                                record_ ? &contacts_ : nullptr, ts.blk);
       });
     } else {
 #ifdef RHEODEM_HAVE_OPENMP
       const auto T = static_cast<std::size_t>(nthreads);
-      thread_foreign_.resize(T);
-      thread_contacts_.resize(T);
-      thread_worst_.assign(T, {});
-      compact_.resize(T);
-      blocks_.resize(T);
+      scratch_.resize(T);
       // owner ranges with about equal numbers of listed pairs
       bounds_.assign(T + 1, nm);
       bounds_[0] = 0;
@@ -572,19 +567,19 @@ class Simulator {
           s_.force[i].setZero();
           s_.torque[i].setZero();
         }
-        thread_foreign_[t].clear();
-        thread_contacts_[t].clear();
+        ThreadScratch& ts = scratch_[t];
+        ts.foreign.clear();
+        ts.records.clear();
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
-        const std::size_t m = gather_contacts(bounds_[t], bounds_[t + 1], compact_[t]);
+        const std::size_t m = gather_contacts(bounds_[t], bounds_[t + 1], ts.cp);
         const double t1 = timing ? now_s() : 0;
-        const Scatter out{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &thread_foreign_[t]};
-        thread_worst_[t] = contact_forces(compact_[t], 0, m, update_history, out,
-                                          record_ ? &thread_contacts_[t] : nullptr, blocks_[t]);
+        const Scatter out{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &ts.foreign};
+        ts.worst = contact_forces(ts.cp, 0, m, update_history, out, record_ ? &ts.records : nullptr, ts.blk);
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += now_s() - t1;
 #pragma omp barrier
         for (std::size_t u = 0; u < T; ++u)  // the others' records for my grains, in thread order
-          for (const Foreign& r : thread_foreign_[u])
+          for (const Foreign& r : scratch_[u].foreign)
             if (out.own(r.g)) {
               s_.force[r.g] += r.f;
               s_.torque[r.g] += r.tq;
@@ -595,9 +590,9 @@ class Simulator {
       }
       body_done = boundary::HasRangeBodyForces<Bnd>;
       if (record_)
-        for (const auto& c : thread_contacts_) contacts_.insert(contacts_.end(), c.begin(), c.end());
-      for (const auto& w : thread_worst_)
-        if (w.ratio > worst_.ratio) worst_ = w;
+        for (const auto& ts : scratch_) contacts_.insert(contacts_.end(), ts.records.begin(), ts.records.end());
+      for (const auto& ts : scratch_)
+        if (ts.worst.ratio > worst_.ratio) worst_ = ts.worst;
 #endif
     }
     if constexpr (boundary::HasWalls<Bnd>) timed(times_.walls, [&] { compute_wall_forces(update_history); });
@@ -623,7 +618,7 @@ class Simulator {
     Vec3* tq;
     std::size_t g0, g1;             // own mobile grains
     std::size_t frozen0;            // own frozen grains: [frozen0, n) (n: none)
-    std::vector<Foreign>* foreign;  // nullptr: every grain is own (one thread)
+    std::vector<Foreign, LineAllocator<Foreign>>* foreign;  // nullptr: every grain is own (one thread)
     bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
     void add(std::uint32_t g, const Vec3& df, const Vec3& dtq) const {
       if (!foreign || own(g)) {
@@ -638,9 +633,9 @@ class Simulator {
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
     std::uint32_t k0 = 0;                // list slot of the range's first pair
-    std::vector<Vec3> d;                 // per listed pair: x_i - x_j, minimum image
-    std::vector<std::uint8_t> touching;  // per listed pair: overlap flag
-    std::vector<std::uint32_t> l;        // contacts [0, m): local slot (list slot k = k0 + l)
+    std::vector<Vec3, LineAllocator<Vec3>> d;                   // per listed pair: x_i - x_j, minimum image
+    std::vector<std::uint8_t, LineAllocator<std::uint8_t>> touching;  // per listed pair: overlap flag
+    std::vector<std::uint32_t, LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
     std::size_t m = 0;
     std::size_t memory_bytes() const { return detail::capacity_bytes(d, touching, l); }
   };
@@ -653,6 +648,18 @@ class Simulator {
     alignas(64) real dx[cap], dy[cap], dz[cap], vx[cap], vy[cap], vz[cap];
     alignas(64) real wix[cap], wiy[cap], wiz[cap], wjx[cap], wjy[cap], wjz[cap];
     alignas(64) real ri[cap], rj[cap], mi[cap], mj[cap], mobile_mass[cap], ratio[cap];
+  };
+
+  // Everything one thread writes in the pair region, in one block that shares no cache line
+  // with another thread's (core/cache_line.hpp): when the threads' blocks were adjacent
+  // objects, the second thread's contact pass ran 30-60 % slower than alone.
+  struct alignas(kFalseSharingSpan) ThreadScratch {
+    CompactPairs cp;
+    std::vector<Foreign, LineAllocator<Foreign>> foreign;   // forces on other threads' grains
+    std::vector<ContactRecord> records;                     // record_contacts(true) only
+    WorstOverlap worst;
+    PairBlock blk;                                          // batched path
+    alignas(kFalseSharingSpan) char tail_pad[kFalseSharingSpan];  // blk's last lines stay ours
   };
 
   // Pass 1 of the pair loop over the pairs owned by grains [i0, i1): gathers the overlapping
@@ -922,16 +929,12 @@ class Simulator {
   std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
   neighbor::DisplacementCheck disp_check_;
   std::array<Vec3, 27> image_shift_{};  // per image code of the neighbour list
-  std::vector<CompactPairs> compact_;  // per thread
-  std::vector<PairBlock> blocks_;      // per thread (batched path)
+  std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
   std::vector<real> wall_hist_, wall_scratch_;
   std::vector<ContactRecord> contacts_;
-  std::vector<std::vector<Foreign>> thread_foreign_;  // per thread: forces on other threads' grains
-  std::vector<std::vector<ContactRecord>> thread_contacts_;
   std::vector<std::size_t> bounds_;
   WorstOverlap worst_;
-  std::vector<WorstOverlap> thread_worst_;
   PhaseTimes times_;
   real time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0;
