@@ -65,3 +65,43 @@ TEST_CASE("cdt rolling resistance stops a rolling sphere at s = 0.7 v0^2/(mu_r g
   CHECK(sim.time() == rel(t_stop, 1e-2));
   CHECK(travelled == rel(s_expected, 1e-2));
 }
+
+// Only grains within reach of a wall at the last rebuild are tested against it (the simulator
+// skips the others); these cases fail if that choice goes stale.
+TEST_CASE("a grain dropped from far above a wall (many rebuild intervals away) bounces off it") {
+  const Material glass{1e6, 0.3, 2500};
+  ParticleStore s;
+  const double skin = 0.1e-3, v0 = 1.0, z0 = 100 * skin;  // 100 skins up: 5 lab-frame rebuild reaches
+  s.add({.x = Vec3(0, 0, z0), .v = Vec3(0, 0, -v0), .radius = R});
+  boundary::PeriodicXY b(Vec3(-5e-3, -5e-3, 0), Vec3(5e-3, 5e-3, 0));
+  b.add_wall({0.0, +1, 0});
+  Simulator<contact::Hertz, contact::friction::SlidingHistory, boundary::PeriodicXY> sim(
+      std::move(s), MaterialTable(glass, PairProps{0.5, 0.5, 0, 0}), b, SimulatorOptions{.dt = 1e-6, .skin = skin});
+  const double t_fall = (z0 - R) / v0;
+  sim.run(static_cast<std::size_t>(1.3 * t_fall / 1e-6));  // the contact lasts ~0.1 t_fall
+  CHECK(sim.rebuild_count() >= 4);
+  // e = 0.5 from the damping (same restitution as the head-on case of test_impacts)
+  CHECK(sim.particles().v[0][2] > 0.4 * v0);
+  CHECK(sim.particles().v[0][2] < 0.6 * v0);
+  CHECK(sim.particles().x[0][2] > R);
+}
+
+TEST_CASE("a wall added while a sphere rolls keeps the rolling contact's spring (bit-identical)") {
+  // Rolling down a gentle slope (gravity tilted by 0.2 g, mu_s = 0.5): the contact point sticks
+  // and the tangential spring carries 2/7 of the slope force, so a lost spring changes the run.
+  const double dt = 1e-6;
+  auto plain = sphere_on_wall<contact::friction::SlidingHistory>(0.5, 0, Vec3::Zero(), Vec3::Zero(), dt);
+  auto lidded = sphere_on_wall<contact::friction::SlidingHistory>(0.5, 0, Vec3::Zero(), Vec3::Zero(), dt);
+  for (auto* sim : {&plain, &lidded}) {
+    sim->boundary().set_gravity(Vec3(0.2 * g, 0, -g));
+    sim->run(3000);
+  }
+  REQUIRE(plain.particles().x[0] == lidded.particles().x[0]);
+  lidded.boundary().add_wall({4e-3, -1, 0});  // a lid far above: never touched
+  plain.run(20000);
+  lidded.run(20000);
+  CHECK(plain.particles().v[0][0] > 0.01);  // it rolls
+  CHECK(plain.particles().x[0] == lidded.particles().x[0]);
+  CHECK(plain.particles().v[0] == lidded.particles().v[0]);
+  CHECK(plain.particles().omega[0] == lidded.particles().omega[0]);
+}

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <tuple>
 #include <vector>
 
 #include "rheodem/boundary/concepts.hpp"
@@ -258,6 +259,7 @@ class Simulator {
     set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
     boundary_.set_gravity(r.get<Vec3>());
     disp_check_.reset(x_ref_, range());  // derived from the reference positions only
+    wall_cand_nw_ = SIZE_MAX;
     // Validate values and indices so a corrupted file cannot cause UB or out-of-bounds access later.
     const boundary::Box box = boundary_.domain();
     auto finite = [](const Vec3& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); };
@@ -469,6 +471,7 @@ class Simulator {
       index_of_id_[s_.id[i]] = static_cast<std::uint32_t>(i);
     }
     disp_check_.reset(x_ref_, range);
+    wall_cand_nw_ = SIZE_MAX;
     force_rebuild_ = false;
     ++rebuilds_;
   }
@@ -525,7 +528,7 @@ class Simulator {
     const int nthreads = thread_count();
     if (record_) contacts_.clear();
     worst_ = {};
-    bool body_done = false;
+    bool body_done = false, walls_done = false;
     if (nthreads <= 1) {
       for (std::size_t i = 0; i < n; ++i) {
         s_.force[i].setZero();
@@ -543,6 +546,11 @@ class Simulator {
 #ifdef RHEODEM_HAVE_OPENMP
       const auto T = static_cast<std::size_t>(nthreads);
       scratch_.resize(T);
+      bool walls_here = false;
+      if constexpr (boundary::HasWalls<Bnd>) {
+        walls_here = !record_ && !boundary_.walls().empty();
+        if (walls_here && wall_cand_nw_ != boundary_.walls().size()) choose_wall_candidates();
+      }
       // owner ranges with about equal numbers of listed pairs
       bounds_.assign(T + 1, nm);
       bounds_[0] = 0;
@@ -587,15 +595,23 @@ class Simulator {
         // gravity on my mobile grains here, not in a serial loop that would pull every thread's
         // force lines into one cache
         if constexpr (boundary::HasRangeBodyForces<Bnd>) boundary_.add_body_forces(s_, time_, bounds_[t], bounds_[t + 1]);
+        // my grains' walls here too (one parallel region less per step); with records, later in order
+        if constexpr (boundary::HasWalls<Bnd>)
+          if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = walls_of(g0, g1, update_history, ts.worst);
       }
       body_done = boundary::HasRangeBodyForces<Bnd>;
+      walls_done = walls_here;
       if (record_)
         for (const auto& ts : scratch_) contacts_.insert(contacts_.end(), ts.records.begin(), ts.records.end());
       for (const auto& ts : scratch_)
         if (ts.worst.ratio > worst_.ratio) worst_ = ts.worst;
+      if (walls_here)
+        for (const auto& ts : scratch_)  // the lowest such grain: the one threads are ordered by
+          if (ts.beyond_wall != SIZE_MAX) fault_through_wall(ts.beyond_wall, ts.which_wall);
 #endif
     }
-    if constexpr (boundary::HasWalls<Bnd>) timed(times_.walls, [&] { compute_wall_forces(update_history); });
+    if constexpr (boundary::HasWalls<Bnd>)
+      if (!walls_done) timed(times_.walls, [&] { compute_wall_forces(update_history); });
     if (!body_done) timed(times_.body, [&] { boundary_.add_body_forces(s_, time_); });
     check_overlaps();
   }
@@ -658,6 +674,7 @@ class Simulator {
     std::vector<Foreign, LineAllocator<Foreign>> foreign;   // forces on other threads' grains
     std::vector<ContactRecord> records;                     // record_contacts(true) only
     WorstOverlap worst;
+    std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
     PairBlock blk;                                          // batched path
     alignas(kFalseSharingSpan) char tail_pad[kFalseSharingSpan];  // blk's last lines stay ours
   };
@@ -844,34 +861,77 @@ class Simulator {
     return worst;
   }
 
-  // Wall contacts of every mobile grain; grains are independent, so threads split them.
-  void compute_wall_forces(bool update_history) {
+  // The grains that can touch a wall before the next rebuild. Since the last rebuild every
+  // grain has moved less than kMaxLabSkins skins in the lab frame (needs_rebuild forces a
+  // rebuild there), so a grain whose reference position is farther than that from every wall
+  // cannot reach one: it is skipped, and its wall history stays zero. Chosen from the reference
+  // positions, so any moment between rebuilds is fine (after a restart, after add_wall).
+  void choose_wall_candidates() {
     const auto& walls = boundary_.walls();
     const std::size_t nw = walls.size(), nm = s_.n_mobile();
+    if constexpr (H > 0) {  // walls added since the last call: move the histories to the new layout
+      const std::size_t old_nw = nm > 0 ? wall_hist_.size() / (nm * H) : 0;
+      if (old_nw != nw || wall_hist_.size() != nm * old_nw * H) {
+        wall_scratch_.assign(nm * nw * H, 0.0);
+        if (wall_hist_.size() == nm * old_nw * H)
+          for (std::size_t i = 0; i < nm; ++i)
+            for (std::size_t k = 0; k < std::min(nw, old_nw); ++k)
+              std::copy_n(wall_hist_.begin() + (i * old_nw + k) * H, H, wall_scratch_.begin() + (i * nw + k) * H);
+        wall_hist_.swap(wall_scratch_);
+      }
+    }
+    const real reach = (kMaxLabSkins + 1) * opt_.skin;
+    wall_cand_.clear();
+    for (std::size_t i = 0; i < nm; ++i)
+      for (const auto& w : walls)
+        if (w.normal_sign * (x_ref_[i][2] - w.z0) < s_.radius[i] + reach) {
+          wall_cand_.push_back(static_cast<std::uint32_t>(i));
+          break;
+        }
+    wall_cand_nw_ = nw;
+  }
+
+  // Wall contacts of the candidate grains in [i0, i1), worst overlap into w; returns the first
+  // grain found beyond a wall and the wall (SIZE_MAX: none).
+  std::pair<std::size_t, std::size_t> walls_of(std::size_t i0, std::size_t i1, bool update_history, WorstOverlap& w) {
+    const std::size_t nw = boundary_.walls().size();
+    std::size_t bad = SIZE_MAX, bad_wall = 0;
+    const auto a = std::lower_bound(wall_cand_.begin(), wall_cand_.end(), i0);
+    const auto b = std::lower_bound(a, wall_cand_.end(), i1);
+    for (auto it = a; it != b; ++it)
+      for (std::size_t k = 0; k < nw; ++k)
+        if (!wall_contact(*it, k, update_history, w) && *it < bad) bad = *it, bad_wall = k;
+    return {bad, bad_wall};
+  }
+
+  [[noreturn]] void fault_through_wall(std::size_t i, std::size_t wall) const {
+    throw SimulationFault("grain " + std::to_string(s_.id[i]) + " passed through the wall z = " +
+                              detail::format_real(boundary_.walls()[wall].z0) + " m at step " + std::to_string(steps_) +
+                              ": reduce dt (now " + detail::format_real(opt_.dt) + " s)",
+                          steps_, time_, s_.id[i]);
+  }
+
+  // Wall contacts of the candidate grains; grains are independent, so threads split them (the
+  // threaded pair region does its own grains' walls itself, see compute_forces).
+  void compute_wall_forces(bool update_history) {
+    const std::size_t nw = boundary_.walls().size();
     if (nw == 0) return;
-    wall_hist_.resize(nm * nw * H);
+    if (wall_cand_nw_ != nw) choose_wall_candidates();
     [[maybe_unused]] const int nthreads = record_ ? 1 : thread_count();  // records are appended in order
     std::size_t through = SIZE_MAX;  // first grain found beyond a wall
     std::size_t through_wall = 0;
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
     {
       WorstOverlap w = worst_;
-      std::size_t bad = SIZE_MAX, bad_wall = 0;
       const auto [i0, i1] = grain_range(nthreads);
-      for (std::size_t i = i0; i < i1; ++i)
-        for (std::size_t k = 0; k < nw; ++k)
-          if (!wall_contact(i, k, update_history, w) && i < bad) bad = i, bad_wall = k;
+      const auto [bad, bad_wall] = walls_of(i0, i1, update_history, w);
 #pragma omp critical(rheodem_walls)
       {
         if (w.ratio > worst_.ratio || (w.ratio == worst_.ratio && w.i < worst_.i)) worst_ = w;
         if (bad < through) through = bad, through_wall = bad_wall;
       }
     }
-    if (through != SIZE_MAX)
-      throw SimulationFault("grain " + std::to_string(s_.id[through]) + " passed through the wall z = " +
-                                detail::format_real(walls[through_wall].z0) + " m at step " + std::to_string(steps_) +
-                                ": reduce dt (now " + detail::format_real(opt_.dt) + " s)",
-                            steps_, time_, s_.id[through]);
+    if (through != SIZE_MAX) fault_through_wall(through, through_wall);
   }
 
   // Contact of grain i with wall w; false when the grain is beyond the wall (a fault).
@@ -932,6 +992,8 @@ class Simulator {
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
   std::vector<real> wall_hist_, wall_scratch_;
+  std::vector<std::uint32_t> wall_cand_;  // mobile grains that can reach a wall before the next rebuild
+  std::size_t wall_cand_nw_ = SIZE_MAX;   // wall count wall_cand_ was chosen for (SIZE_MAX: choose again)
   std::vector<ContactRecord> contacts_;
   std::vector<std::size_t> bounds_;
   WorstOverlap worst_;
