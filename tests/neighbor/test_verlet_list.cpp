@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <map>
+#include <numeric>
 #include <random>
 #include <set>
 
@@ -78,6 +79,21 @@ TEST_CASE("Verlet half list equals brute force on random periodic configurations
       CHECK_FALSE(dup);
       CHECK(got == brute_force(s, b, skin));
       CHECK(got.size() > 100);
+      // The same grains in cell order (mobile, then frozen, as the simulator sorts them): the
+      // build then skips the lower cells' mobile grains unseen, and must still find every pair.
+      CHECK_FALSE(grid.cell_sorted());
+      std::vector<std::uint32_t> perm(s.size());
+      std::iota(perm.begin(), perm.end(), 0u);
+      std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t c) {
+        return std::pair(s.is_frozen(a), grid.cell_of(a)) < std::pair(s.is_frozen(c), grid.cell_of(c));
+      });
+      s.permute(perm);
+      grid.build(s, b.domain(), 2 * s.max_radius() + skin);
+      CHECK(grid.cell_sorted());  // (used where distinct_images(): not in the 1-2 cell boxes)
+      list.build(s, b, grid, skin);
+      const PairSet sorted_got = listed(s, list, dup);
+      CHECK_FALSE(dup);
+      CHECK(sorted_got == got);
     }
   }
 }

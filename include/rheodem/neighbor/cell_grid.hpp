@@ -60,6 +60,17 @@ class CellGrid {
     items_.resize(n);
     fill_ = std::vector<std::uint32_t>(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+    // members are in store order, mobile ones first: where each cell's frozen members begin
+    const std::size_t nm = s.n_mobile();
+    frozen_from_.resize(total);
+    for (std::size_t c = 0; c < total; ++c) {
+      std::uint32_t q = start_[c];
+      while (q < start_[c + 1] && items_[q] < nm) ++q;
+      frozen_from_[c] = q;
+    }
+    cell_sorted_ = true;
+    for (std::size_t i = 1; i < n; ++i)
+      if (i != nm && cell_of_[i] < cell_of_[i - 1]) cell_sorted_ = false;
   }
 
   std::uint32_t cell_index(const Vec3& x) const {
@@ -75,10 +86,19 @@ class CellGrid {
   std::size_t cell_count() const { return start_.size() - 1; }
   const std::array<int, 3>& dims() const { return nc_; }
 
-  // Grains of cell c, as indices into the store.
+  // Grains of cell c, as indices into the store (ascending: mobile grains first).
   std::span<const std::uint32_t> members(std::uint32_t c) const {
     return {items_.data() + start_[c], items_.data() + start_[c + 1]};
   }
+  // The frozen grains of cell c (the tail of members(c)).
+  std::span<const std::uint32_t> frozen_members(std::uint32_t c) const {
+    return {items_.data() + frozen_from_[c], items_.data() + start_[c + 1]};
+  }
+  // Whether the store is in cell order, the mobile and the frozen grains each (as the simulator
+  // sorts it): then every mobile member of a cell with a lower index than c has a lower store
+  // index than every mobile member of c, which lets a half-list build skip those cells' mobile
+  // members without looking at them.
+  bool cell_sorted() const { return cell_sorted_; }
 
   // Calls fn(c2) once for each distinct cell in the 3x3x3 block around cell c (wrapping periodic
   // axes; with fewer than 3 cells along an axis the wrapped offsets coincide and are visited once).
@@ -146,14 +166,15 @@ class CellGrid {
              static_cast<std::uint8_t>((img[0][d] + 1) + 3 * (img[1][b] + 1) + 9 * (img[2][a] + 1)));
   }
 
-  std::size_t memory_bytes() const { return detail::capacity_bytes(cell_of_, start_, items_, fill_); }
+  std::size_t memory_bytes() const { return detail::capacity_bytes(cell_of_, start_, items_, fill_, frozen_from_); }
 
  private:
   Vec3 lo_ = Vec3::Zero();
   Vec3 inv_size_ = Vec3::Zero();
   std::array<int, 3> nc_{1, 1, 1};
   std::array<bool, 3> periodic_{};
-  std::vector<std::uint32_t> cell_of_, start_, items_, fill_;
+  std::vector<std::uint32_t> cell_of_, start_, items_, fill_, frozen_from_;
+  bool cell_sorted_ = false;
 };
 
 }  // namespace rheodem::neighbor
