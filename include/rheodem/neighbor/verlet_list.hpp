@@ -3,10 +3,11 @@
 // i as owner: partner[offset[i] .. offset[i+1])), built from a CellGrid with a skin, and the
 // per-contact history (H reals per pair) stored beside it: hist[k*H .. k*H+H) belongs to pair k.
 //
-// History survives rebuilds and re-sorts: before a rebuild, save_history() records every pair
-// with non-zero history by the grains' ids (orientation normalised so the lower id comes first,
-// using the stage's swap parity); after the rebuild, restore_history() looks each new pair up.
-// The lookup is a CSR table over ids, so a rebuild costs O(N), with no hash maps and no N^2 springs.
+// History survives rebuilds and re-sorts: before a rebuild, save_history() keeps the old list
+// aside with each grain's old index by id; after the rebuild, restore_history() finds each new
+// pair in the old list's row of its lower old index (orientation flipped with the stage's swap
+// parity where the order of the two grains changed). A rebuild costs O(N): no hash maps, no
+// N^2 springs, no copy of the histories.
 // Pairs of two frozen grains are never listed (they cannot interact).
 #include <algorithm>
 #include <array>
@@ -184,60 +185,59 @@ class VerletList {
     return t;
   }
 
-  // Records the non-zero histories by id pair. Call with the store *before* any re-sort.
-  void save_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity) {
+  // Keeps the current list and its histories aside, with each grain's current index by id.
+  // Call with the store *before* any re-sort; the list is then rebuilt by build().
+  void save_history(const ParticleStore& s, [[maybe_unused]] const std::array<std::int8_t, H>& parity) {
     if constexpr (H == 0) return;
-    saved_.clear();
-    const std::size_t n = offset.empty() ? 0 : offset.size() - 1;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
-        const real* h = hist.data() + std::size_t{k} * H;
-        bool any = false;
-        for (std::size_t q = 0; q < H; ++q) any |= h[q] != 0.0;
-        if (!any) continue;
-        const std::uint32_t a = s.id[i], b = s.id[partner[k]];
-        Saved rec{std::min(a, b), std::max(a, b), {}};
-        for (std::size_t q = 0; q < H; ++q) rec.h[q] = a < b ? h[q] : parity[q] * h[q];
-        saved_.push_back(rec);
-      }
-    // CSR by lower id (ids are dense: 0 .. max id)
+    old_offset_.swap(offset);  // swaps, no copies: the buffers are reused at every rebuild
+    old_partner_.swap(partner);
+    old_hist_.swap(hist);
     std::uint32_t max_id = 0;
     for (auto id : s.id) max_id = std::max(max_id, id);
-    by_lo_.assign(std::size_t{max_id} + 2, 0);
-    for (const auto& r : saved_) ++by_lo_[r.lo + 1];
-    for (std::size_t q = 1; q < by_lo_.size(); ++q) by_lo_[q] += by_lo_[q - 1];
-    sorted_.resize(saved_.size());
-    fill_ = std::vector<std::uint32_t>(by_lo_.begin(), by_lo_.end() - 1);
-    for (const auto& r : saved_) sorted_[fill_[r.lo]++] = r;
+    old_index_of_id_.assign(std::size_t{max_id} + 1, UINT32_MAX);
+    for (std::size_t i = 0; i < s.size(); ++i) old_index_of_id_[s.id[i]] = static_cast<std::uint32_t>(i);
+    saved_count_ = 0;
+    for (std::size_t k = 0; k < old_partner_.size(); ++k) saved_count_ += nonzero(old_hist_.data() + k * H) ? 1 : 0;
   }
 
-  // Puts the saved histories back on the freshly built list (store may have been re-sorted).
+  // Puts the kept histories on the freshly built list (the store may have been re-sorted): the
+  // pair (i, j) was (a, b) = the old indices of their ids, listed under min(a, b); its history
+  // is oriented from the old owner to the old partner, so it flips (by the stage's swap parity)
+  // when a > b. Old rows are short (a few pairs) and, since grains barely move between sorts,
+  // read nearly in order.
   void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity) {
     if constexpr (H == 0) return;
-    if (sorted_.empty()) return;
-    const std::size_t n = offset.size() - 1;
+    if (saved_count_ == 0 || old_offset_.empty()) return;
+    const std::size_t n = offset.size() - 1, old_n = old_offset_.size() - 1;
     std::size_t restored = 0;
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t a = s.id[i] < old_index_of_id_.size() ? old_index_of_id_[s.id[i]] : UINT32_MAX;
       for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
-        const std::uint32_t a = s.id[i], b = s.id[partner[k]];
+        const std::uint32_t j = partner[k];
+        const std::uint32_t b = s.id[j] < old_index_of_id_.size() ? old_index_of_id_[s.id[j]] : UINT32_MAX;
         const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
-        if (std::size_t{lo} + 1 >= by_lo_.size()) continue;
-        for (std::uint32_t q = by_lo_[lo]; q < by_lo_[lo + 1]; ++q) {
-          if (sorted_[q].hi != hi) continue;
-          real* h = hist.data() + std::size_t{k} * H;
-          for (std::size_t c = 0; c < H; ++c) h[c] = a < b ? sorted_[q].h[c] : parity[c] * sorted_[q].h[c];
-          ++restored;
+        if (hi == UINT32_MAX || lo >= old_n) continue;  // a grain the old list did not have
+        for (std::uint32_t q = old_offset_[lo]; q < old_offset_[lo + 1]; ++q) {
+          if (old_partner_[q] != hi) continue;
+          const real* src = old_hist_.data() + std::size_t{q} * H;
+          if (nonzero(src)) {
+            real* h = hist.data() + std::size_t{k} * H;
+            for (std::size_t c = 0; c < H; ++c) h[c] = a < b ? src[c] : parity[c] * src[c];
+            ++restored;
+          }
           break;
         }
       }
+    }
     // A contact with history is always within the interaction range, so it must be re-listed.
-    RHEODEM_ASSERT(restored == sorted_.size(), "contact history lost at neighbour rebuild");
-    sorted_.clear();
+    RHEODEM_ASSERT(restored == saved_count_, "contact history lost at neighbour rebuild");
+    saved_count_ = 0;
   }
 
   // Heap bytes of the list, its histories and the rebuild scratch.
   std::size_t memory_bytes() const {
-    std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, saved_, sorted_, by_lo_, fill_);
+    std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, old_offset_, old_partner_, old_hist_,
+                                           old_index_of_id_);
     for (const Chunk& c : chunks_) b += detail::capacity_bytes(c.partner, c.image);
     return b;
   }
@@ -250,12 +250,15 @@ class VerletList {
     std::vector<std::uint8_t, LineAllocator<std::uint8_t>> image;
   };
   std::vector<Chunk> chunks_;
-  struct Saved {
-    std::uint32_t lo, hi;
-    std::array<real, H == 0 ? 1 : H> h;
-  };
-  std::vector<Saved> saved_, sorted_;
-  std::vector<std::uint32_t> by_lo_, fill_;
+  static bool nonzero(const real* h) {
+    bool any = false;
+    for (std::size_t q = 0; q < H; ++q) any |= h[q] != 0.0;
+    return any;
+  }
+  // save_history(): the previous list, its histories, and each grain's index in it by id
+  std::vector<std::uint32_t> old_offset_, old_partner_, old_index_of_id_;
+  std::vector<real> old_hist_;
+  std::size_t saved_count_ = 0;  // pairs with a non-zero history in the previous list
 };
 
 }  // namespace rheodem::neighbor
