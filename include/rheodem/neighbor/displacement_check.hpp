@@ -81,10 +81,19 @@ class DisplacementCheck {
 
   // The displacements d[i] (minimum image) since the build, one per grain of the reset; returns
   // the rebuild test's left side minus its right side: > 0 means rebuild. range = 2 R_max + skin.
-  real margin(const std::vector<Vec3>& d, real skin, real range, [[maybe_unused]] int threads = 1) {
+  real margin(const std::vector<Vec3>& d, real skin, real range, int threads = 1) {
     const std::size_t nn = node_z_.size();
     u_.assign(nn, Vec3::Zero());
     for (std::size_t i = 0; i < d.size(); ++i) u_[home_[i]] += d[i];
+    return margin_from_sums(d, skin, range, threads);
+  }
+  // The same, with the per-node sums of d already in node_sums() (filled by the caller, e.g.
+  // while it computed d: sum d[i] into node_sums()[home(i)]), which saves a pass over d.
+  std::vector<Vec3>& node_sums() { return u_; }
+  std::size_t node_count() const { return node_z_.size(); }
+  std::uint32_t home(std::size_t i) const { return home_[i]; }
+  real margin_from_sums(const std::vector<Vec3>& d, real skin, real range, [[maybe_unused]] int threads = 1) {
+    const std::size_t nn = node_z_.size();
     for (std::size_t a = 0; a < nn; ++a) u_[a] /= static_cast<real>(node_count_[a]);
     real slope = 0;
     for (std::size_t a = 0; a + 1 < nn; ++a)

@@ -310,6 +310,7 @@ class Simulator {
   // scratch and per-thread buffer (what a bytes-per-grain budget must count).
   std::size_t memory_bytes() const {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
+    for (const auto& p : disp_sums_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
                                 law_params_, fric_params_, bounds_);
     b += scratch_.capacity() * sizeof(ThreadScratch);
@@ -338,17 +339,28 @@ class Simulator {
     std::size_t worst_i = 0;
     disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
     [[maybe_unused]] const int nthreads = thread_count();
+    const std::size_t nodes = disp_check_.node_count();
+    disp_sums_.resize(static_cast<std::size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
     {
       bool rb = false, nf = false;
       real w = 0;
       std::size_t wi = 0;
       const auto [i0, i1] = grain_range(nthreads);
+      std::size_t t = 0;
+#ifdef RHEODEM_HAVE_OPENMP
+      t = static_cast<std::size_t>(omp_get_thread_num());
+#endif
+      // this thread's share of the per-node sums of d that the relative rule needs (one pass
+      // over the grains less when it is applied)
+      auto& sums = disp_sums_[t].v;
+      sums.assign(nodes, Vec3::Zero());
       for (std::size_t i = i0; i < i1; ++i) {
         // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
         const Vec3 d = s_.x[i] - x_ref_[i];
         const real raw2 = d.squaredNorm();
         disp_[i] = d;
+        sums[disp_check_.home(i)] += d;
         rb |= raw2 > lim2;
         nf |= !std::isfinite(raw2);
         if (raw2 > w) w = raw2, wi = i;
@@ -375,7 +387,11 @@ class Simulator {
     if (!opt_.relative_rebuild) return rebuild;
     if (!rebuild) return false;  // nobody moved skin/2 even in the lab frame
     if (worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin) return true;
-    return disp_check_.margin(disp_, opt_.skin, range(), thread_count()) > 0;
+    auto& u = disp_check_.node_sums();  // the threads' shares added in thread order
+    u.assign(nodes, Vec3::Zero());
+    for (const auto& part : disp_sums_)
+      for (std::size_t a = 0; a < nodes; ++a) u[a] += part.v[a];
+    return disp_check_.margin_from_sums(disp_, opt_.skin, range(), thread_count()) > 0;
   }
   static constexpr real kMaxLabSkins = 20;
 
@@ -987,6 +1003,10 @@ class Simulator {
   neighbor::CellGrid grid_;
   neighbor::VerletList<H> list_;
   std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
+  struct alignas(kFalseSharingSpan) NodeSums {
+    std::vector<Vec3, LineAllocator<Vec3>> v;
+  };
+  std::vector<NodeSums> disp_sums_;  // per thread: sums of disp_ per node of disp_check_
   neighbor::DisplacementCheck disp_check_;
   std::array<Vec3, 27> image_shift_{};  // per image code of the neighbour list
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
