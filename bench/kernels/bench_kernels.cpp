@@ -5,6 +5,9 @@
 //   build/bench/bench_kernels [--benchmark_filter=...]   (argument: grains)
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <numeric>
+
 #include <cmath>
 #include <random>
 
@@ -52,11 +55,21 @@ void per_grain(benchmark::State& state, std::size_t n) {
 // history carry-over).
 void BM_neighbor_build(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
+  const bool cell_order = state.range(1) != 0;
   auto p = packing(n);
   const auto box = p.box();
   neighbor::CellGrid grid;
   neighbor::VerletList<3> list;
   const double range = kD + 0.1 * kD;
+  if (cell_order) {  // as the simulator keeps its grains: the build then skips lower cells' grains unseen
+    grid.build(p.s, box.domain(), range);
+    std::vector<std::uint32_t> perm(n);
+    std::iota(perm.begin(), perm.end(), 0u);
+    std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return std::pair(p.s.is_frozen(a), grid.cell_of(a)) < std::pair(p.s.is_frozen(b), grid.cell_of(b));
+    });
+    p.s.permute(perm);
+  }
   for (auto _ : state) {
     grid.build(p.s, box.domain(), range);
     list.build(p.s, box, grid, 0.1 * kD);
@@ -64,6 +77,7 @@ void BM_neighbor_build(benchmark::State& state) {
   }
   per_grain(state, n);
   state.counters["pairs_per_grain"] = static_cast<double>(list.pair_count()) / static_cast<double>(n);
+  state.counters["cell_sorted"] = grid.cell_sorted() ? 1 : 0;
 }
 
 // One velocity-Verlet step's two half kicks and the drift.
@@ -120,7 +134,10 @@ void BM_msd_sample(benchmark::State& state) {
 }
 }  // namespace
 
-BENCHMARK(BM_neighbor_build)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_neighbor_build)
+    ->ArgsProduct({{10000, 100000}, {0, 1}})
+    ->ArgNames({"n", "cell_order"})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_integrate)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_profile_sample)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_vacf_sample)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);

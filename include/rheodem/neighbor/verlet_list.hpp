@@ -64,70 +64,54 @@ class VerletList {
 #endif
       auto& P = chunks_[t].partner;
       auto& I = chunks_[t].image;
-      // P and I are sized ahead of the candidates, so that a candidate is stored unconditionally
-      // and kept by advancing pos: no branch on the distance test (true for ~1 in 5 candidates,
-      // so a branch there mispredicts constantly)
-      std::size_t pos = 0;
-      auto room = [&](std::size_t k) {
-        if (pos + k > P.size()) {
-          P.resize(std::max(2 * P.size(), pos + k + 1024));
-          I.resize(P.size());
-        }
-      };
-      const Vec3* const x = s.x.data();
-      const real* const rad = s.radius.data();
-      // the candidates j of a member list, all with j > i, seen in the image `sh` coded `code`
-      auto scan = [&](std::span<const std::uint32_t> m, const Vec3& xi, real ri, const Vec3& sh, std::uint8_t code) {
-        room(m.size());
-        std::uint32_t* const pp = P.data();
-        std::uint8_t* const ip = I.data();
-        for (const std::uint32_t j : m) {
-          Vec3 d = xi - x[j];
-          d += sh;
-          const real cut = ri + rad[j] + skin;
-          pp[pos] = j;
-          ip[pos] = code;
-          pos += d.squaredNorm() < cut * cut ? 1 : 0;
-        }
-      };
-      const bool cell_ordered = imaged && grid.cell_sorted();
+      P.clear();
+      I.clear();
+      const bool cell_ordered = grid.cell_sorted();
       for (std::size_t i = n_mobile * t / T; i < n_mobile * (t + 1) / T; ++i) {
-        const std::size_t before = pos;
-        const Vec3 xi = x[i];
-        const real ri = rad[i];
+        const std::size_t before = P.size();
+        const Vec3 xi = s.x[i];
+        const real ri = s.radius[i];
         const std::uint32_t ci = grid.cell_of(i);
-        if (cell_ordered) {  // the usual case: cells below ci hold only lower mobile grains
-          const std::uint32_t first = grid.members(ci)[0];  // the cell's mobile grains: first, first+1, ...
+        const std::uint32_t first = grid.members(ci)[0];  // cell-ordered: ci's mobile grains are first, first+1, ...
+        // The members j > i of cell c. In a cell-ordered store the cells below ci hold only lower
+        // mobile grains, so only their frozen grains are looked at.
+        auto candidates = [&](std::uint32_t c) {
+          if (!cell_ordered) return grid.members(c);
+          if (c < ci) return grid.frozen_members(c);
+          if (c == ci) return grid.members(c).subspan(i - first + 1);
+          return grid.members(c);
+        };
+        if (imaged) {  // the usual case: each neighbour cell's image is known, no rounding
           grid.for_each_neighbor_cell_imaged(ci, [&](std::uint32_t c, std::uint8_t code) {
-            std::span<const std::uint32_t> m = c < ci ? grid.frozen_members(c) : grid.members(c);
-            if (c == ci) m = m.subspan(i - first + 1);
-            scan(m, xi, ri, shift[code], code);
-          });
-        } else if (imaged) {  // each neighbour cell's image is known, no rounding
-          grid.for_each_neighbor_cell_imaged(ci, [&](std::uint32_t c, std::uint8_t code) {
-            for (std::uint32_t j : grid.members(c))
-              if (j > i) scan({&j, 1}, xi, ri, shift[code], code);
+            const Vec3& sh = shift[code];
+            for (std::uint32_t j : candidates(c)) {
+              if (j <= i) continue;
+              Vec3 d = xi - s.x[j];
+              d += sh;
+              const real cut = ri + s.radius[j] + skin;
+              if (d.squaredNorm() < cut * cut) {
+                P.push_back(j);
+                I.push_back(code);
+              }
+            }
           });
         } else {  // fewer than 3 cells along a periodic axis: images by rounding
           grid.for_each_neighbor_cell(ci, [&](std::uint32_t c) {
             for (std::uint32_t j : grid.members(c)) {
               if (j <= i) continue;
-              const Vec3 raw = xi - x[j];
+              const Vec3 raw = xi - s.x[j];
               Vec3 d = raw;
               boundary.min_image(d);
-              const real cut = ri + rad[j] + skin;
+              const real cut = ri + s.radius[j] + skin;
               if (d.squaredNorm() < cut * cut) {
-                room(1);
-                P[pos] = j;
-                I[pos++] = image_code(raw, d, len);
+                P.push_back(j);
+                I.push_back(image_code(raw, d, len));
               }
             }
           });
         }
-        offset[i + 1] = static_cast<std::uint32_t>(pos - before);  // a count until the prefix sum
+        offset[i + 1] = static_cast<std::uint32_t>(P.size() - before);  // a count until the prefix sum
       }
-      P.resize(pos);
-      I.resize(pos);
     }
     for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
     partner.resize(offset[n]);
