@@ -112,19 +112,23 @@ class VerletList {
         }
         offset[i + 1] = static_cast<std::uint32_t>(P.size() - before);  // a count until the prefix sum
       }
+#pragma omp barrier
+#pragma omp single
+      {
+        for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
+        partner.resize(offset[n]);
+        image.resize(offset[n]);
+        owner.resize(offset[n]);
+        hist.resize(std::size_t{offset[n]} * H);
+      }  // (implicit barrier) each thread then fills in its own owners' rows
+      const std::size_t i0 = n_mobile * t / T, i1 = n_mobile * (t + 1) / T;
+      const auto at = static_cast<std::ptrdiff_t>(offset[i0]);
+      std::copy(P.begin(), P.end(), partner.begin() + at);
+      std::copy(I.begin(), I.end(), image.begin() + at);
+      for (std::size_t i = i0; i < i1; ++i)
+        std::fill(owner.begin() + offset[i], owner.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
+      std::fill(hist.begin() + at * static_cast<std::ptrdiff_t>(H), hist.begin() + static_cast<std::ptrdiff_t>(offset[i1] * H), 0.0);
     }
-    for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
-    partner.resize(offset[n]);
-    image.resize(offset[n]);
-    owner.resize(offset[n]);
-    for (std::size_t t = 0; t < T; ++t) {
-      const std::size_t at = offset[n_mobile * t / T];
-      std::copy(chunks_[t].partner.begin(), chunks_[t].partner.end(), partner.begin() + static_cast<std::ptrdiff_t>(at));
-      std::copy(chunks_[t].image.begin(), chunks_[t].image.end(), image.begin() + static_cast<std::ptrdiff_t>(at));
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      std::fill(owner.begin() + offset[i], owner.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
-    hist.assign(partner.size() * H, 0.0);
   }
 
   // Owner and image code of every pair, from the current positions (after a build or a restart).
@@ -171,7 +175,8 @@ class VerletList {
 
   // Keeps the current list and its histories aside, with each grain's current index by id.
   // Call with the store *before* any re-sort; the list is then rebuilt by build().
-  void save_history(const ParticleStore& s, [[maybe_unused]] const std::array<std::int8_t, H>& parity) {
+  void save_history(const ParticleStore& s, [[maybe_unused]] const std::array<std::int8_t, H>& parity,
+                    [[maybe_unused]] int threads = 1) {
     if constexpr (H == 0) return;
     old_offset_.swap(offset);  // swaps, no copies: the buffers are reused at every rebuild
     old_partner_.swap(partner);
@@ -180,8 +185,11 @@ class VerletList {
     for (auto id : s.id) max_id = std::max(max_id, id);
     old_index_of_id_.assign(std::size_t{max_id} + 1, UINT32_MAX);
     for (std::size_t i = 0; i < s.size(); ++i) old_index_of_id_[s.id[i]] = static_cast<std::uint32_t>(i);
-    saved_count_ = 0;
-    for (std::size_t k = 0; k < old_partner_.size(); ++k) saved_count_ += nonzero(old_hist_.data() + k * H) ? 1 : 0;
+    std::size_t count = 0;
+    const auto pairs = static_cast<std::ptrdiff_t>(old_partner_.size());
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(+ : count)
+    for (std::ptrdiff_t k = 0; k < pairs; ++k) count += nonzero(old_hist_.data() + k * static_cast<std::ptrdiff_t>(H)) ? 1 : 0;
+    saved_count_ = count;
   }
 
   // Puts the kept histories on the freshly built list (the store may have been re-sorted): the
@@ -189,11 +197,13 @@ class VerletList {
   // is oriented from the old owner to the old partner, so it flips (by the stage's swap parity)
   // when a > b. Old rows are short (a few pairs) and, since grains barely move between sorts,
   // read nearly in order.
-  void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity) {
+  void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity, [[maybe_unused]] int threads = 1) {
     if constexpr (H == 0) return;
     if (saved_count_ == 0 || old_offset_.empty()) return;
     const std::size_t n = offset.size() - 1, old_n = old_offset_.size() - 1;
     std::size_t restored = 0;
+    // rows are independent (each writes only its own pairs' histories): any split gives the same bits
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(+ : restored)
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t a = s.id[i] < old_index_of_id_.size() ? old_index_of_id_[s.id[i]] : UINT32_MAX;
       for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {

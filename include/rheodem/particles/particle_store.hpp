@@ -69,9 +69,11 @@ class ParticleStore {
   }
 
   // Applies `perm` (new index k takes old index perm[k]) to every field. The permutation must
-  // keep the mobile/frozen partition (callers sort the two ranges separately).
-  void permute(const std::vector<std::uint32_t>& perm) {
+  // keep the mobile/frozen partition (callers sort the two ranges separately). With threads > 1
+  // the gathers are split over OpenMP threads in equal index ranges (same result).
+  void permute(const std::vector<std::uint32_t>& perm, int threads = 1) {
     RHEODEM_ASSERT(perm.size() == size(), "permutation size");
+    threads_ = threads;
     apply(x, perm); apply(v, perm); apply(omega, perm); apply(force, perm); apply(torque, perm);
     apply(radius, perm); apply(mass, perm); apply(inv_mass, perm); apply(inv_inertia, perm);
     apply(id, perm); apply(type, perm); apply(image, perm);
@@ -101,9 +103,12 @@ class ParticleStore {
   // Gather into a scratch vector, then swap: the scratch keeps the old capacity, so after the
   // first permute no allocation happens.
   template <class T>
-  static void apply_with(std::vector<T>& f, std::vector<T>& scratch, const std::vector<std::uint32_t>& perm) {
+  void apply_with(std::vector<T>& f, std::vector<T>& scratch, const std::vector<std::uint32_t>& perm) const {
     scratch.resize(f.size());
-    for (std::size_t k = 0; k < f.size(); ++k) scratch[k] = f[perm[k]];
+    const std::size_t n = f.size();
+    [[maybe_unused]] const int threads = threads_;
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+    for (std::size_t k = 0; k < n; ++k) scratch[k] = f[perm[k]];
     f.swap(scratch);
   }
   void apply(std::vector<Vec3>& f, const std::vector<std::uint32_t>& p) { apply_with(f, s_vec_, p); }
@@ -112,6 +117,7 @@ class ParticleStore {
   void apply(std::vector<Vec3i>& f, const std::vector<std::uint32_t>& p) { apply_with(f, s_veci_, p); }
 
   std::size_t n_mobile_ = 0;
+  int threads_ = 1;  // of the permute in progress
   std::vector<Vec3> s_vec_;
   std::vector<real> s_real_;
   std::vector<std::uint32_t> s_u32_;

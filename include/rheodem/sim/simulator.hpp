@@ -472,15 +472,21 @@ class Simulator {
   void rebuild() {
     boundary_.wrap(s_);
     const real range = 2.0 * s_.max_radius() + opt_.skin;
-    list_.save_history(s_, Friction::history_parity);
+    list_.save_history(s_, Friction::history_parity, thread_count());
     grid_.build(s_, boundary_.domain(), range);
     if (opt_.sort_on_rebuild) {
       sort_by_cell();
       grid_.build(s_, boundary_.domain(), range);
     }
     list_.build(s_, boundary_, grid_, opt_.skin, thread_count());
-    list_.restore_history(s_, Friction::history_parity);
-    x_ref_ = s_.x;
+    list_.restore_history(s_, Friction::history_parity, thread_count());
+    x_ref_.resize(s_.size());
+    {
+      [[maybe_unused]] const int nthreads = thread_count();
+      const std::size_t n = s_.size();
+#pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static)
+      for (std::size_t i = 0; i < n; ++i) x_ref_[i] = s_.x[i];
+    }
     index_of_id_.assign(s_.size(), 0);
     for (std::size_t i = 0; i < s_.size(); ++i) {
       if (s_.id[i] >= index_of_id_.size()) index_of_id_.resize(s_.id[i] + 1);
@@ -504,7 +510,7 @@ class Simulator {
     };
     sort_range(0, nm);
     sort_range(nm, n);
-    s_.permute(perm_);
+    s_.permute(perm_, thread_count());
     if constexpr (boundary::HasWalls<Bnd>) {
       const std::size_t nw = boundary_.walls().size();
       if (nw > 0 && H > 0) {
