@@ -671,11 +671,10 @@ class Simulator {
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
     std::uint32_t k0 = 0;                // list slot of the range's first pair
-    std::vector<Vec3, LineAllocator<Vec3>> d;                   // per listed pair: x_i - x_j, minimum image
     std::vector<std::uint8_t, LineAllocator<std::uint8_t>> touching;  // per listed pair: overlap flag
     std::vector<std::uint32_t, LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
     std::size_t m = 0;
-    std::size_t memory_bytes() const { return detail::capacity_bytes(d, touching, l); }
+    std::size_t memory_bytes() const { return detail::capacity_bytes(touching, l); }
   };
 
   // Scratch of the batched pass 2, per thread: the policies' block plus the gathered grain data.
@@ -709,11 +708,9 @@ class Simulator {
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
     cp.k0 = list_.offset[i0];
     cp.l.resize(listed);
-    cp.d.resize(listed);
     cp.touching.resize(listed);
     // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
     std::uint32_t* const cl = cp.l.data();
-    Vec3* const cd = cp.d.data();
     std::uint8_t* const ct = cp.touching.data();
     const Vec3* const x = s_.x.data();
     const real* const rad = s_.radius.data();
@@ -730,7 +727,6 @@ class Simulator {
       Vec3 d = x[i] - x[j];
       d += shift[image[k]];  // = the boundary's min_image, without rounding
       const real radsum = rad[i] + rad[j];
-      cd[l] = d;
       ct[l] = d.squaredNorm() < radsum * radsum ? 1 : 0;
     }
     // (b) compaction: only the running count links iterations (not the flag's arithmetic)
@@ -748,6 +744,15 @@ class Simulator {
     return m;
   }
 
+  // x_i - x_j of listed pair k in the pair's periodic image: the same operations as in pass 1, so
+  // the same bits (recomputed rather than stored: the grains' positions are in cache in pass 2,
+  // and a stored copy would cost 24 bytes per listed pair written and read each step)
+  Vec3 separation(std::uint32_t k) const {
+    Vec3 d = s_.x[list_.owner[k]] - s_.x[list_.partner[k]];
+    d += image_shift_[list_.image[k]];
+    return d;
+  }
+
   // Pass 2: forces of the contacts [c0, c1) of cp, accumulated into f_out and tq_out; returns
   // the largest relative overlap seen.
   WorstOverlap contact_forces(const CompactPairs& cp, std::size_t c0, std::size_t c1, bool update_history,
@@ -760,7 +765,7 @@ class Simulator {
     WorstOverlap worst;
     for (std::size_t c = c0; c < c1; ++c) {
       const std::uint32_t l = cp.l[c], k = cp.k0 + l, i = list_.owner[k], j = partner[k];
-      const Vec3 d = cp.d[l];
+      const Vec3 d = separation(k);
       const real ri = s_.radius[i], rj = s_.radius[j], mi = s_.mass[i], mj = s_.mass[j];
       const real radsum = ri + rj;
       const real r = std::sqrt(d.squaredNorm());
@@ -813,7 +818,7 @@ class Simulator {
       b.size = nb;
       for (std::size_t c = 0; c < nb; ++c) {  // gather
         const std::uint32_t l = cp.l[c0 + c], k = cp.k0 + l, i = owner[k], j = partner[k];
-        const Vec3& d = cp.d[l];
+        const Vec3 d = separation(k);
         const Vec3 &vi = s_.v[i], &vj = s_.v[j], &wi = s_.omega[i], &wj = s_.omega[j];
         blk.dx[c] = d[0], blk.dy[c] = d[1], blk.dz[c] = d[2];
         blk.vx[c] = vi[0] - vj[0], blk.vy[c] = vi[1] - vj[1], blk.vz[c] = vi[2] - vj[2];
