@@ -10,16 +10,23 @@
 // Each code runs --repeat times, interleaved (rheodem 1 thread, rheodem N threads, LIGGGHTS 1 rank,
 // LIGGGHTS N ranks, again...); the ratios are of the medians and the spread is printed, since a
 // shared or virtual machine can change speed by tens of percent from one minute to the next.
+// The single-thread runs of round k are both pinned to core k mod (cores), so the two codes meet
+// on the same core, and the ratio is also printed per core (the cores of a virtual machine can
+// differ in speed; --no-pin leaves the placement to the system).
 //
-// usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR]
+// usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR] [--no-pin]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+
+#include <sched.h>
+#include <unistd.h>
 
 #include "rheodem/setup/protocol.hpp"
 
@@ -32,6 +39,7 @@ struct Args {
   double l = 20, h = 20;
   long steps = 2000;
   int threads = 2, mpi = 2, repeat = 3;
+  bool pin = true;
   std::string workdir = "build/vs_liggghts";
 };
 
@@ -134,8 +142,9 @@ int main(int argc, char** argv) {
     else if (s == "--mpi") a.mpi = std::stoi(next());
     else if (s == "--repeat") a.repeat = std::stoi(next());
     else if (s == "--workdir") a.workdir = next();
+    else if (s == "--no-pin") a.pin = false;
     else {
-      std::fprintf(stderr, "usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR]\n");
+      std::fprintf(stderr, "usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR] [--no-pin]\n");
       return 2;
     }
   }
@@ -190,12 +199,31 @@ int main(int argc, char** argv) {
   const std::string env = "cd '" + dir.string() + "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
   const bool have_mpirun = sh("command -v mpirun > /dev/null 2>&1") == 0;
   std::vector<double> t_r1, t_rn, t_l1, t_ln;
+  std::vector<int> core_of_round;  // -1: not pinned
   Stats rs1, rsn, ls1;
+  cpu_set_t all_cpus;
+  const bool can_pin = a.pin && sched_getaffinity(0, sizeof all_cpus, &all_cpus) == 0 &&
+                       sh("command -v taskset > /dev/null 2>&1") == 0;
+  if (a.pin && !can_pin) std::fprintf(stderr, "vs_liggghts: cannot pin (no affinity or no taskset): single-thread runs unpinned\n");
+  std::vector<int> cores;
+  if (can_pin)
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &all_cpus)) cores.push_back(c);
   for (int rep = 0; rep < a.repeat; ++rep) {
+    const int core = cores.empty() ? -1 : cores[static_cast<std::size_t>(rep) % cores.size()];
+    core_of_round.push_back(core);
+    if (core >= 0) {  // rheodem's 1-thread run on this core only, then all cores again
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(core, &one);
+      sched_setaffinity(0, sizeof one, &one);
+    }
     const auto [r1, s1] = rheodem_run(1);
+    if (core >= 0) sched_setaffinity(0, sizeof all_cpus, &all_cpus);
     const auto [rn, sn] = rheodem_run(a.threads);
     t_r1.push_back(r1), t_rn.push_back(rn), rs1 = s1, rsn = sn;
-    if (sh(env + "liggghts -in in.flow -log log.serial -screen none -nocite > /dev/null 2>&1") != 0) {
+    const std::string pin_cmd = core >= 0 ? "taskset -c " + std::to_string(core) + " " : "";
+    if (sh(env + pin_cmd + "liggghts -in in.flow -log log.serial -screen none -nocite > /dev/null 2>&1") != 0) {
       std::fprintf(stderr, "LIGGGHTS failed: see %s/log.serial\n", dir.c_str());
       return 1;
     }
@@ -205,7 +233,8 @@ int main(int argc, char** argv) {
         sh(env + "mpirun --oversubscribe -np " + std::to_string(a.mpi) +
            " liggghts -in in.flow -log log.mpi -screen none -nocite > /dev/null 2>&1") == 0)
       t_ln.push_back(liggghts_seconds(dir / "log.mpi"));
-    std::fprintf(stderr, "round %d/%d: rheodem %.2f s (%d threads %.2f s), LIGGGHTS %.2f s%s\n", rep + 1, a.repeat, r1,
+    std::fprintf(stderr, "round %d/%d%s: rheodem %.2f s (%d threads %.2f s), LIGGGHTS %.2f s%s\n", rep + 1, a.repeat,
+                 core >= 0 ? (", 1-thread runs on core " + std::to_string(core)).c_str() : "", r1,
                  a.threads, rn, t_l1.back(), t_ln.empty() ? "" : (" (" + std::to_string(a.mpi) + " ranks " +
                                                                  std::to_string(t_ln.back()).substr(0, 5) + " s)").c_str());
   }
@@ -234,6 +263,22 @@ int main(int argc, char** argv) {
                 ps / rn, ps / ln, ln / rn);
   else
     std::printf("%-28s %14.3e %14s\n", ("rheodem " + std::to_string(a.threads) + " threads").c_str(), ps / rn, "(no mpirun)");
+  {  // per core: where the two codes ran their single-thread rounds on the same core
+    std::map<int, std::vector<double>> by_core;
+    for (std::size_t k = 0; k < round_ratio1.size(); ++k)
+      if (core_of_round[k] >= 0) by_core[core_of_round[k]].push_back(k);
+    for (const auto& [core, rounds] : by_core) {
+      std::vector<double> ratio, rate;
+      for (double k : rounds) {
+        const auto q = static_cast<std::size_t>(k);
+        ratio.push_back(round_ratio1[q]);
+        rate.push_back(ps / t_r1[q]);
+      }
+      std::printf("1 thread on core %d (%zu rounds): rheodem %.3e p-steps/s, ratio median %.2f [%.2f, %.2f]\n", core,
+                  rounds.size(), median(rate), median(ratio), *std::min_element(ratio.begin(), ratio.end()),
+                  *std::max_element(ratio.begin(), ratio.end()));
+    }
+  }
   std::printf("same-round ratios, median [min, max]: 1 thread %.2f [%.2f, %.2f]", median(round_ratio1),
               *std::min_element(round_ratio1.begin(), round_ratio1.end()), *std::max_element(round_ratio1.begin(), round_ratio1.end()));
   if (!round_ration.empty())
