@@ -119,6 +119,7 @@ class VerletList {
         partner.resize(offset[n]);
         image.resize(offset[n]);
         owner.resize(offset[n]);
+        hist.reserve(std::size_t{offset[n]} * H);  // exactly: resize alone grows geometrically
         hist.resize(std::size_t{offset[n]} * H);
       }  // (implicit barrier) each thread then fills in its own owners' rows
       const std::size_t i0 = n_mobile * t / T, i1 = n_mobile * (t + 1) / T;
