@@ -724,8 +724,7 @@ class Simulator {
     // (a) separations and overlap flags, flat over the pairs: iterations are independent
     for (std::size_t l = 0; l < listed; ++l) {
       const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = owner[k], j = partner[k];
-      Vec3 d = x[i] - x[j];
-      d += shift[image[k]];  // = the boundary's min_image, without rounding
+      const Vec3 d = separation(x[i], x[j], shift[image[k]]);
       const real radsum = rad[i] + rad[j];
       ct[l] = d.squaredNorm() < radsum * radsum ? 1 : 0;
     }
@@ -744,13 +743,17 @@ class Simulator {
     return m;
   }
 
-  // x_i - x_j of listed pair k in the pair's periodic image: the same operations as in pass 1, so
-  // the same bits (recomputed rather than stored: the grains' positions are in cache in pass 2,
-  // and a stored copy would cost 24 bytes per listed pair written and read each step)
-  Vec3 separation(std::uint32_t k) const {
-    Vec3 d = s_.x[list_.owner[k]] - s_.x[list_.partner[k]];
-    d += image_shift_[list_.image[k]];
+  // x_i - x_j in the pair's periodic image (= the boundary's min_image, without rounding). Pass 1
+  // and pass 2 both compute it here, so they get the same bits; pass 2 recomputes it rather than
+  // reading a stored copy (the grains' positions are in cache then, and a copy would cost 24
+  // bytes per listed pair written and read each step).
+  static Vec3 separation(const Vec3& xi, const Vec3& xj, const Vec3& image_shift) {
+    Vec3 d = xi - xj;
+    d += image_shift;
     return d;
+  }
+  Vec3 separation(std::uint32_t k) const {
+    return separation(s_.x[list_.owner[k]], s_.x[list_.partner[k]], image_shift_[list_.image[k]]);
   }
 
   // Pass 2: forces of the contacts [c0, c1) of cp, accumulated into f_out and tq_out; returns
