@@ -118,3 +118,29 @@ TEST_CASE("on a sheared layer no contact is missed, with far fewer rebuilds and 
   // same physics: only the summation order of the forces differs
   CHECK(dx < 1e-9);
 }
+
+TEST_CASE("the per-node sums are integers: any split of the grains gives the same bits") {
+  neighbor::DisplacementCheck c;
+  const auto x = column(60, 0.2e-3);
+  c.reset(x, kRange);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Vec3> d(x.size());
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = Vec3(0.3 * kSkin * u(rng) + 0.1 * x[i][2], 0.3 * kSkin * u(rng), 0.2 * kSkin * u(rng));
+  const double whole = c.margin(d, kSkin, kRange);
+  for (std::size_t cut : {std::size_t{1}, std::size_t{17}, std::size_t{31}, std::size_t{59}}) {
+    // two "threads": [cut, n) summed first, then [0, cut), each into its own partial sums
+    std::vector<neighbor::DisplacementCheck::FixedSum> low(c.node_count()), high(c.node_count());
+    for (std::size_t i = cut; i < d.size(); ++i) c.accumulate(high[c.home(i)], d[i]);
+    for (std::size_t i = 0; i < cut; ++i) c.accumulate(low[c.home(i)], d[i]);
+    auto& sums = c.node_sums();
+    for (std::size_t a = 0; a < sums.size(); ++a)
+      for (int k = 0; k < 3; ++k) sums[a][k] = high[a][k] + low[a][k];
+    CHECK(c.margin_from_sums(d, kSkin, kRange) == whole);
+  }
+  // the fixed point resolves the mean flow: a uniform shift of 0.3 skin gives e within one unit
+  // (kRange / 2^32 = 2.6e-13 m, 2.6e-9 skin)
+  std::fill(d.begin(), d.end(), Vec3(0.3 * kSkin, -0.1 * kSkin, 0.05 * kSkin));
+  c.margin(d, kSkin, kRange);
+  CHECK(c.last_deviation() < 1.5 * kRange / neighbor::DisplacementCheck::kUnitsPerWidth);
+}

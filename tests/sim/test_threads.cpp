@@ -1,6 +1,6 @@
-// Threaded pair loop: two runs with the same thread count are bit-identical; 2 threads agree
-// with 1 thread to rounding over a short run (contact dynamics amplify rounding differences
-// only slowly over a few hundred steps).
+// Threaded pair loop: every grain's forces are summed in the order one thread sums them,
+// whatever the thread count and the split (which follows the threads' measured speed), so runs
+// with 1, 2, 3 and 4 threads, with and without that balancing, are bit-identical.
 #include <doctest/doctest.h>
 
 #include <cstring>
@@ -11,7 +11,7 @@
 using namespace rheodem;
 
 namespace {
-presets::FrictionalHertz make(int threads) {
+presets::FrictionalHertz make(int threads, bool balance) {
   ParticleStore s;
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -22,57 +22,62 @@ presets::FrictionalHertz make(int threads) {
                .omega = Vec3(u(rng), u(rng), u(rng)) * 100});
   return presets::FrictionalHertz(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}),
                                   boundary::PeriodicXY(Vec3::Zero(), Vec3(7e-3, 7e-3, 7e-3), true),
-                                  SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads});
+                                  SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads, .balance_threads = balance});
 }
-}  // namespace
 
-namespace {
-// Runs make(1) and twice make(2) for `steps`; checks the two 2-thread runs are bit-identical
-// (positions, velocities, forces) and returns the largest 1-vs-2-thread differences of x, v and
-// force, with the largest |v| and |f| for scale.
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+// Runs make(1, true) and make(T, balance) for T = 2, 3, 4 with and without balancing, `steps`
+// steps each; checks every run is bit-identical to the 1-thread run (positions, velocities,
+// spins, forces and torques, glued grains' included, and the contact histories).
 struct ThreadComparison {
-  double dx = 0, dv = 0, df = 0, vmax = 0, fmax = 0;
   std::uint64_t rebuilds = 0;
   std::size_t pairs = 0;
+  double fmax = 0;
 };
 template <class Make>
 ThreadComparison compare_threads(Make make, std::size_t steps) {
-  auto one = make(1);
-  auto two_a = make(2);
-  auto two_b = make(2);
+  auto one = make(1, true);
   one.run(steps);
-  two_a.run(steps);
-  two_b.run(steps);
-  const auto& a = two_a.particles();
-  const auto& b = two_b.particles();
-  CHECK(std::memcmp(a.x.data(), b.x.data(), a.size() * sizeof(Vec3)) == 0);
-  CHECK(std::memcmp(a.v.data(), b.v.data(), a.size() * sizeof(Vec3)) == 0);
-  CHECK(std::memcmp(a.force.data(), b.force.data(), a.size() * sizeof(Vec3)) == 0);  // glued grains' too
+  const auto& a = one.particles();
+  for (int threads : {2, 3, 4})
+    for (bool balance : {true, false}) {
+      CAPTURE(threads);
+      CAPTURE(balance);
+      auto many = make(threads, balance);
+      many.run(steps);
+      const auto& b = many.particles();
+      CHECK(same_bits(a.id, b.id));  // the same storage order
+      CHECK(same_bits(a.x, b.x));
+      CHECK(same_bits(a.v, b.v));
+      CHECK(same_bits(a.omega, b.omega));
+      CHECK(same_bits(a.force, b.force));
+      CHECK(same_bits(a.torque, b.torque));
+      CHECK(same_bits(one.neighbor_list().hist, many.neighbor_list().hist));
+      CHECK(many.rebuild_count() == one.rebuild_count());
+    }
   ThreadComparison c;
-  for (std::uint32_t id = 0; id < a.size(); ++id) {
-    const auto i1 = one.index_of(id), i2 = two_a.index_of(id);
-    c.dx = std::max(c.dx, (one.particles().x[i1] - a.x[i2]).norm());
-    c.dv = std::max(c.dv, (one.particles().v[i1] - a.v[i2]).norm());
-    c.df = std::max(c.df, (one.particles().force[i1] - a.force[i2]).norm());
-    c.vmax = std::max(c.vmax, a.v[i2].norm());
-    c.fmax = std::max(c.fmax, a.force[i2].norm());
-  }
   c.rebuilds = one.rebuild_count();
   c.pairs = one.pair_count();
+  for (const auto& f : a.force) c.fmax = std::max(c.fmax, f.norm());
   return c;
 }
 }  // namespace
 
-TEST_CASE("pair loop: deterministic per thread count, and 2 threads agree with 1 to rounding") {
+TEST_CASE("pair loop: 2, 3 and 4 threads are bit-identical with 1") {
   const auto c = compare_threads(make, 300);
   CHECK(c.pairs > 900);  // 343 grains, ~3 listed pairs each
-  CHECK(c.dv < 1e-9 * c.vmax);
+  CHECK(c.rebuilds >= 2);
 }
 
 namespace {
-// A sheared block under gravity on a floor of glued grains above a flat wall: threads hand forces
-// on each other's grains and on the glued ones over as records, and split walls and integration.
-presets::FrictionalHertz make_floor(int threads) {
+// A sheared block under gravity on a floor of glued grains above a flat wall, under a lid: threads
+// hand forces on each other's grains and on the glued ones over as records, and split walls and
+// integration.
+presets::FrictionalHertz make_floor(int threads, bool balance) {
   ParticleStore s;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -87,15 +92,14 @@ presets::FrictionalHertz make_floor(int threads) {
   boundary::PeriodicXY box(Vec3::Zero(), Vec3(8e-3, 8e-3, 0));
   box.set_incline(9.81, 0.5);
   box.add_wall({0.0, +1, 0});
+  box.add_wall({6.9e-3, -1, 0});  // a lid pressing on the top layer: wall contacts on mobile grains
   return presets::FrictionalHertz(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}), box,
-                                  SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads});
+                                  SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads, .balance_threads = balance});
 }
 }  // namespace
 
-TEST_CASE("threads with glued grains, a wall and gravity: deterministic per thread count, 2 agree with 1") {
+TEST_CASE("threads with glued grains, a wall and gravity: bit-identical with 1 thread") {
   const auto c = compare_threads(make_floor, 400);
   CHECK(c.rebuilds >= 2);
   CHECK(c.fmax > 0);
-  CHECK(c.dx < 1e-12);
-  CHECK(c.df < 1e-6 * c.fmax);
 }

@@ -14,6 +14,7 @@
 // The list is rebuilt as soon as that fails: no contact is ever missed, exactly as with the
 // classic rule (which is the special case u = 0). Frozen grains take part with d = 0.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -36,6 +37,8 @@ class DisplacementCheck {
     // the bound more conservative
     const real max_bins = static_cast<real>(std::max<std::size_t>(1, n));
     if (!((z1 - z0) / width < max_bins)) width = (z1 - z0) / max_bins * (1.0 + 1e-12) + 1e-300;
+    quantum_ = width / kUnitsPerWidth;
+    inv_quantum_ = kUnitsPerWidth / width;
     const std::size_t nbins =
         std::min<std::size_t>(std::max<std::size_t>(1, n), static_cast<std::size_t>((z1 - z0) / width) + 1);
     // scratch kept as members: a rebuild allocates nothing once the sizes have settled
@@ -79,22 +82,42 @@ class DisplacementCheck {
     }
   }
 
+  // Sums of displacements per node are kept in fixed point, in units of width / 2^32 (width:
+  // the slab width of reset(), at least the skin): integer sums do not depend on the order of
+  // the additions, so the rebuild decision, and with it the trajectory, is the same whatever
+  // the number of threads and however the grains are split between them. The rounding (1e-10
+  // of a slab) only shifts the reference flow u(z), and the bound holds for any u.
+  using FixedSum = std::array<std::int64_t, 3>;
+  static constexpr real kUnitsPerWidth = 4294967296.0;  // 2^32
+  // Adds d to a node sum. A component beyond 256 slab widths (more than kMaxLabSkins skins: the
+  // caller rebuilds then without looking at the sums, or reports a diverged run) counts as 0, so
+  // that 8 million grains per node cannot overflow.
+  void accumulate(FixedSum& sum, const Vec3& d) const {
+    constexpr real lim = 256.0 * kUnitsPerWidth;
+    for (int k = 0; k < 3; ++k) {
+      const real q = d[k] * inv_quantum_;
+      sum[k] += static_cast<std::int64_t>(q > -lim && q < lim ? q : 0.0);  // NaN: 0
+    }
+  }
+
   // The displacements d[i] (minimum image) since the build, one per grain of the reset; returns
   // the rebuild test's left side minus its right side: > 0 means rebuild. range = 2 R_max + skin.
   real margin(const std::vector<Vec3>& d, real skin, real range, int threads = 1) {
-    const std::size_t nn = node_z_.size();
-    u_.assign(nn, Vec3::Zero());
-    for (std::size_t i = 0; i < d.size(); ++i) u_[home_[i]] += d[i];
+    sums_.assign(node_z_.size(), FixedSum{});
+    for (std::size_t i = 0; i < d.size(); ++i) accumulate(sums_[home_[i]], d[i]);
     return margin_from_sums(d, skin, range, threads);
   }
   // The same, with the per-node sums of d already in node_sums() (filled by the caller, e.g.
-  // while it computed d: sum d[i] into node_sums()[home(i)]), which saves a pass over d.
-  std::vector<Vec3>& node_sums() { return u_; }
+  // while it computed d: accumulate(node_sums()[home(i)], d[i])), which saves a pass over d.
+  std::vector<FixedSum>& node_sums() { return sums_; }
   std::size_t node_count() const { return node_z_.size(); }
   std::uint32_t home(std::size_t i) const { return home_[i]; }
   real margin_from_sums(const std::vector<Vec3>& d, real skin, real range, [[maybe_unused]] int threads = 1) {
     const std::size_t nn = node_z_.size();
-    for (std::size_t a = 0; a < nn; ++a) u_[a] /= static_cast<real>(node_count_[a]);
+    u_.resize(nn);
+    for (std::size_t a = 0; a < nn; ++a)
+      for (int k = 0; k < 3; ++k)
+        u_[a][k] = static_cast<real>(sums_[a][k]) * quantum_ / static_cast<real>(node_count_[a]);
     real slope = 0;
     for (std::size_t a = 0; a + 1 < nn; ++a)
       slope = std::max(slope, (u_[a + 1] - u_[a]).norm() / (node_z_[a + 1] - node_z_[a]));
@@ -113,16 +136,19 @@ class DisplacementCheck {
   real last_slope() const { return last_slope_; }  // G of the last check (strain since the build)
   real last_deviation() const { return last_e_; }  // e of the last check, m
   std::size_t memory_bytes() const {
-    return detail::capacity_bytes(home_, lower_, frac_, node_z_, node_count_, u_, zsum_, bin_count_, node_of_bin_);
+    return detail::capacity_bytes(home_, lower_, frac_, node_z_, node_count_, u_, sums_, zsum_, bin_count_,
+                                  node_of_bin_);
   }
 
  private:
   real last_slope_ = 0, last_e_ = 0;
+  real quantum_ = 1, inv_quantum_ = 1;       // fixed-point unit of the node sums, m; its inverse
   std::vector<std::uint32_t> home_, lower_;  // node of the grain's slab; lower node of its interval
   std::vector<real> frac_;                   // position in that interval, 0 .. 1
   std::vector<real> node_z_;                 // mean reference height of each non-empty slab
   std::vector<std::uint32_t> node_count_;
   std::vector<Vec3> u_;                      // mean displacement at each node
+  std::vector<FixedSum> sums_;               // summed displacement at each node, in quantum_
   std::vector<real> zsum_;                   // reset() scratch, per slab
   std::vector<std::uint32_t> bin_count_, node_of_bin_;
 };

@@ -70,6 +70,9 @@ struct SimulatorOptions {
   bool batch_kernels = true;                   // SIMD contact kernels over blocks of contacts where the
                                                // law and friction provide them (contact/batch.hpp);
                                                // false: the scalar kernels (the reference path)
+  bool balance_threads = true;                 // split the grains between threads by their measured speed
+                                               // (false: equal listed pairs); the results are the
+                                               // same either way, bit for bit
   bool time_phases = false;                    // accumulate wall-clock seconds per phase (phase_times())
   real max_overlap_fraction = 0.3;             // fault when an overlap exceeds this fraction of the smaller radius
                                                // (E = 1 MPa grains meeting at 1 m/s reach 0.17)
@@ -260,6 +263,8 @@ class Simulator {
     boundary_.set_gravity(r.get<Vec3>());
     disp_check_.reset(x_ref_, range());  // derived from the reference positions only
     wall_cand_nw_ = SIZE_MAX;
+    bounds_stale_ = true;
+    ++pair_epoch_;
     // Validate values and indices so a corrupted file cannot cause UB or out-of-bounds access later.
     const boundary::Box box = boundary_.domain();
     auto finite = [](const Vec3& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); };
@@ -312,9 +317,9 @@ class Simulator {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
     for (const auto& p : disp_sums_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, bounds_);
+                                law_params_, fric_params_, bounds_, share_, receives_);
     b += scratch_.capacity() * sizeof(ThreadScratch);
-    for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.records);
+    for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records);
     return b;
   }
 
@@ -354,13 +359,13 @@ class Simulator {
       // this thread's share of the per-node sums of d that the relative rule needs (one pass
       // over the grains less when it is applied)
       auto& sums = disp_sums_[t].v;
-      sums.assign(nodes, Vec3::Zero());
+      sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
       for (std::size_t i = i0; i < i1; ++i) {
         // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
         const Vec3 d = s_.x[i] - x_ref_[i];
         const real raw2 = d.squaredNorm();
         disp_[i] = d;
-        sums[disp_check_.home(i)] += d;
+        disp_check_.accumulate(sums[disp_check_.home(i)], d);
         rb |= raw2 > lim2;
         nf |= !std::isfinite(raw2);
         if (raw2 > w) w = raw2, wi = i;
@@ -387,10 +392,11 @@ class Simulator {
     if (!opt_.relative_rebuild) return rebuild;
     if (!rebuild) return false;  // nobody moved skin/2 even in the lab frame
     if (worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin) return true;
-    auto& u = disp_check_.node_sums();  // the threads' shares added in thread order
-    u.assign(nodes, Vec3::Zero());
+    auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
+    u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
     for (const auto& part : disp_sums_)
-      for (std::size_t a = 0; a < nodes; ++a) u[a] += part.v[a];
+      for (std::size_t a = 0; a < nodes; ++a)
+        for (int k = 0; k < 3; ++k) u[a][k] += part.v[a][k];
     return disp_check_.margin_from_sums(disp_, opt_.skin, range(), thread_count()) > 0;
   }
   static constexpr real kMaxLabSkins = 20;
@@ -495,6 +501,8 @@ class Simulator {
     disp_check_.reset(x_ref_, range);
     wall_cand_nw_ = SIZE_MAX;
     force_rebuild_ = false;
+    bounds_stale_ = true;
+    ++pair_epoch_;
     ++rebuilds_;
   }
 
@@ -542,9 +550,12 @@ class Simulator {
   }
 
   // Pair forces with one thread writing straight into the store, or with T threads over owner
-  // ranges of equal pair counts, each writing straight into the store for its own grains and
-  // handing the few forces on other threads' grains over as records, applied after a barrier in
-  // thread order (Scatter): race-free, and bit-identical for a given thread count.
+  // ranges of the grains (choose_bounds), each writing straight into the store for its own
+  // grains and handing the forces on other threads' grains over as records. Every grain's
+  // contributions are added in the order one thread would add them (list order: the rows of
+  // lower grains first), then its walls, then gravity, so that the forces, and the whole run, are
+  // bit-identical for any thread count and any split: a grain that gets records from a lower
+  // thread keeps its own thread's contributions aside (deferred) and adds them after those.
   void compute_forces(bool update_history) {
     const std::size_t n = s_.size(), nm = s_.n_mobile();
     const int nthreads = thread_count();
@@ -567,22 +578,17 @@ class Simulator {
     } else {
 #ifdef RHEODEM_HAVE_OPENMP
       const auto T = static_cast<std::size_t>(nthreads);
-      scratch_.resize(T);
-      bool walls_here = false;
+      bool walls_here = false, walls_later = false;
       if constexpr (boundary::HasWalls<Bnd>) {
         walls_here = !record_ && !boundary_.walls().empty();
+        walls_later = record_ && !boundary_.walls().empty();
         if (walls_here && wall_cand_nw_ != boundary_.walls().size()) choose_wall_candidates();
       }
-      // owner ranges with about equal numbers of listed pairs
-      bounds_.assign(T + 1, nm);
-      bounds_[0] = 0;
-      const std::size_t pairs = list_.offset[nm];
-      for (std::size_t t = 1; t < T; ++t) {
-        const auto target = static_cast<std::uint32_t>(pairs * t / T);
-        bounds_[t] = static_cast<std::size_t>(
-            std::lower_bound(list_.offset.begin(), list_.offset.begin() + static_cast<std::ptrdiff_t>(nm), target) -
-            list_.offset.begin());
-      }
+      // gravity after the walls, as with one thread
+      const bool body_here = boundary::HasRangeBodyForces<Bnd> && !walls_later;
+      if (bounds_stale_ || bounds_.size() != T + 1 || steps_since_split_ >= kResplitSteps) choose_bounds(T);
+      ++steps_since_split_;
+      const double fork_time = now_s();
 #pragma omp parallel num_threads(nthreads)
       {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -599,29 +605,37 @@ class Simulator {
         }
         ThreadScratch& ts = scratch_[t];
         ts.foreign.clear();
+        ts.deferred.clear();
         ts.records.clear();
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
-        const std::size_t m = gather_contacts(bounds_[t], bounds_[t + 1], ts.cp);
+        const std::size_t m = gather_contacts(g0, g1, ts.cp);
         const double t1 = timing ? now_s() : 0;
-        const Scatter out{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &ts.foreign};
+        const Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
+                          t > 0 ? receives_.data() : nullptr, &ts.deferred};
         ts.worst = contact_forces(ts.cp, 0, m, update_history, out, record_ ? &ts.records : nullptr, ts.blk);
-        if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += now_s() - t1;
+        const double t2 = now_s();
+        if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
 #pragma omp barrier
-        for (std::size_t u = 0; u < T; ++u)  // the others' records for my grains, in thread order
-          for (const Foreign& r : scratch_[u].foreign)
-            if (out.own(r.g)) {
+        const double t3 = now_s();
+        // my grains' records in list order: the lower threads' rows, mine, the higher threads'
+        for (std::size_t u = 0; u < T; ++u)
+          for (const Foreign& r : u == t ? ts.deferred : scratch_[u].foreign)
+            if (u == t || out.own(r.g)) {
               s_.force[r.g] += r.f;
               s_.torque[r.g] += r.tq;
             }
-        // gravity on my mobile grains here, not in a serial loop that would pull every thread's
-        // force lines into one cache
-        if constexpr (boundary::HasRangeBodyForces<Bnd>) boundary_.add_body_forces(s_, time_, bounds_[t], bounds_[t + 1]);
         // my grains' walls here too (one parallel region less per step); with records, later in order
         if constexpr (boundary::HasWalls<Bnd>)
           if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = walls_of(g0, g1, update_history, ts.worst);
+        // gravity on my mobile grains here, not in a serial loop that would pull every thread's
+        // force lines into one cache
+        if constexpr (boundary::HasRangeBodyForces<Bnd>)
+          if (body_here) boundary_.add_body_forces(s_, time_, g0, g1);
+        ts.busy += (t2 - fork_time) + (now_s() - t3);
+        ts.work += ts.cp.touching.size();
       }
-      body_done = boundary::HasRangeBodyForces<Bnd>;
+      body_done = body_here;
       walls_done = walls_here;
       if (record_)
         for (const auto& ts : scratch_) contacts_.insert(contacts_.end(), ts.records.begin(), ts.records.end());
@@ -637,6 +651,63 @@ class Simulator {
     if (!body_done) timed(times_.body, [&] { boundary_.add_body_forces(s_, time_); });
     check_overlaps();
   }
+
+  // The owner ranges of T threads: contiguous ranges of mobile grains whose listed pairs are in
+  // proportion to each thread's speed, measured as listed pairs per second of its work in the
+  // pair region since the last split (equal pair counts at first, or without balance_threads).
+  // The two cores of a small machine can differ by tens of percent, and differently from minute
+  // to minute; the forces do not depend on the split (compute_forces), so the split may follow
+  // the clock. Also marks the grains that get records from a lower thread (receives_).
+  void choose_bounds(std::size_t T) {
+    const std::size_t nm = s_.n_mobile();
+    scratch_.resize(T);
+    if (share_.size() != T) share_.assign(T, 1.0 / static_cast<real>(T));
+    if (opt_.balance_threads) {
+      real total = 0;
+      std::vector<real> speed(T, 0);
+      bool measured = true;
+      for (std::size_t t = 0; t < T; ++t) {
+        measured = measured && scratch_[t].busy > 0 && scratch_[t].work > 0;
+        if (measured) speed[t] = static_cast<real>(scratch_[t].work) / scratch_[t].busy, total += speed[t];
+      }
+      if (measured && total > 0) {
+        real sum = 0;
+        for (std::size_t t = 0; t < T; ++t) {  // halfway to the measured optimum: timings are noisy
+          share_[t] = std::max(0.5 * share_[t] + 0.5 * speed[t] / total, 0.25 / static_cast<real>(T));
+          sum += share_[t];
+        }
+        for (auto& sh : share_) sh /= sum;
+      }
+    } else {
+      std::fill(share_.begin(), share_.end(), 1.0 / static_cast<real>(T));
+    }
+    for (auto& ts : scratch_) ts.busy = 0, ts.work = 0;
+    bounds_.assign(T + 1, nm);
+    bounds_[0] = 0;
+    const std::size_t pairs = list_.offset[nm];
+    real cum = 0;
+    for (std::size_t t = 1; t < T; ++t) {
+      cum += share_[t - 1];
+      const auto target = static_cast<std::uint32_t>(std::min<real>(static_cast<real>(pairs) * cum, static_cast<real>(pairs)));
+      bounds_[t] = std::max(bounds_[t - 1],
+                            static_cast<std::size_t>(std::lower_bound(list_.offset.begin(),
+                                                                      list_.offset.begin() + static_cast<std::ptrdiff_t>(nm),
+                                                                      target) -
+                                                     list_.offset.begin()));
+    }
+    // a mobile grain listed in a lower thread's row gets records from it
+    receives_.assign(nm, 0);
+    const std::uint32_t* const partner = list_.partner.data();
+    for (std::size_t u = 0; u + 1 < T; ++u) {
+      const std::size_t end = bounds_[u + 1];
+      for (std::uint32_t k = list_.offset[bounds_[u]]; k < list_.offset[end]; ++k)
+        if (partner[k] >= end && partner[k] < nm) receives_[partner[k]] = 1;
+    }
+    bounds_stale_ = false;
+    steps_since_split_ = 0;
+    ++pair_epoch_;
+  }
+  static constexpr std::uint64_t kResplitSteps = 64;  // between rebuilds too: a static packing rarely rebuilds
 
   struct WorstOverlap {
     real ratio = 0;  // overlap / smaller radius
@@ -657,13 +728,15 @@ class Simulator {
     std::size_t g0, g1;             // own mobile grains
     std::size_t frozen0;            // own frozen grains: [frozen0, n) (n: none)
     std::vector<Foreign, LineAllocator<Foreign>>* foreign;  // nullptr: every grain is own (one thread)
+    const std::uint8_t* defer = nullptr;  // per mobile grain: 1 = own, but gets records from lower threads
+    std::vector<Foreign, LineAllocator<Foreign>>* deferred = nullptr;  // my contributions to those
     bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
     void add(std::uint32_t g, const Vec3& df, const Vec3& dtq) const {
-      if (!foreign || own(g)) {
+      if (!foreign || (own(g) && !(defer && defer[g]))) {
         f[g] += df;
         tq[g] += dtq;
       } else {
-        foreign->push_back({g, df, dtq});
+        (own(g) ? deferred : foreign)->push_back({g, df, dtq});
       }
     }
   };
@@ -671,10 +744,11 @@ class Simulator {
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
     std::uint32_t k0 = 0;                // list slot of the range's first pair
-    std::vector<std::uint8_t, LineAllocator<std::uint8_t>> touching;  // per listed pair: overlap flag
+    std::uint64_t epoch = UINT64_MAX;    // pair_epoch_ of the flags
+    std::vector<std::uint8_t, LineAllocator<std::uint8_t>> touching, prev;  // per listed pair: overlap flag, now and at the last step
     std::vector<std::uint32_t, LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
     std::size_t m = 0;
-    std::size_t memory_bytes() const { return detail::capacity_bytes(touching, l); }
+    std::size_t memory_bytes() const { return detail::capacity_bytes(touching, prev, l); }
   };
 
   // Scratch of the batched pass 2, per thread: the policies' block plus the gathered grain data.
@@ -693,6 +767,9 @@ class Simulator {
   struct alignas(kFalseSharingSpan) ThreadScratch {
     CompactPairs cp;
     std::vector<Foreign, LineAllocator<Foreign>> foreign;   // forces on other threads' grains
+    std::vector<Foreign, LineAllocator<Foreign>> deferred;  // forces on my grains that get records
+    double busy = 0;                                        // seconds of pair-region work since the split
+    std::size_t work = 0;                                   // listed pairs done in that time
     std::vector<ContactRecord> records;                     // record_contacts(true) only
     WorstOverlap worst;
     std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
@@ -703,15 +780,22 @@ class Simulator {
   // Pass 1 of the pair loop over the pairs owned by grains [i0, i1): gathers the overlapping
   // pairs into cp without branching on the overlap (a listed pair overlaps about half the time:
   // a branch there is mispredicted constantly) and clears the history of the others. Returns
-  // the number of contacts (cp.m).
+  // the number of contacts (cp.m). Only a listed pair that touched at the last step can hold a
+  // history, so when cp still holds the last step's flags for the same pairs (same list, same
+  // split: pair_epoch_) only the contacts that just ended are cleared (a rare, well predicted
+  // branch), and the histories of the others are not even read.
   std::size_t gather_contacts(std::size_t i0, std::size_t i1, CompactPairs& cp) {
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
+    const bool have_prev = cp.epoch == pair_epoch_ && cp.k0 == list_.offset[i0] && cp.touching.size() == listed;
+    cp.touching.swap(cp.prev);  // the last step's flags
     cp.k0 = list_.offset[i0];
+    cp.epoch = pair_epoch_;
     cp.l.resize(listed);
     cp.touching.resize(listed);
     // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
     std::uint32_t* const cl = cp.l.data();
     std::uint8_t* const ct = cp.touching.data();
+    const std::uint8_t* const prev = cp.prev.data();
     const Vec3* const x = s_.x.data();
     const real* const rad = s_.radius.data();
     const std::uint32_t* const off = list_.offset.data();
@@ -730,13 +814,23 @@ class Simulator {
     }
     // (b) compaction: only the running count links iterations (not the flag's arithmetic)
     std::size_t m = 0;
-    for (std::size_t l = 0; l < listed; ++l) {
-      const bool touching = ct[l] != 0;
-      cl[m] = static_cast<std::uint32_t>(l);
-      m += touching ? 1 : 0;
-      if constexpr (H > 0) {
-        real* h = hist + (std::size_t{k0} + l) * H;
-        for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
+    if (H == 0 || have_prev) {
+      for (std::size_t l = 0; l < listed; ++l) {
+        const bool touching = ct[l] != 0;
+        cl[m] = static_cast<std::uint32_t>(l);
+        m += touching ? 1 : 0;
+        if constexpr (H > 0)
+          if (prev[l] > ct[l]) std::fill_n(hist + (std::size_t{k0} + l) * H, H, 0.0);  // contact just ended
+      }
+    } else {  // new list or split: clear every history of a pair that does not touch
+      for (std::size_t l = 0; l < listed; ++l) {
+        const bool touching = ct[l] != 0;
+        cl[m] = static_cast<std::uint32_t>(l);
+        m += touching ? 1 : 0;
+        if constexpr (H > 0) {
+          real* h = hist + (std::size_t{k0} + l) * H;
+          for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
+        }
       }
     }
     cp.m = m;
@@ -1018,7 +1112,7 @@ class Simulator {
   neighbor::VerletList<H> list_;
   std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
   struct alignas(kFalseSharingSpan) NodeSums {
-    std::vector<Vec3, LineAllocator<Vec3>> v;
+    std::vector<neighbor::DisplacementCheck::FixedSum, LineAllocator<neighbor::DisplacementCheck::FixedSum>> v;
   };
   std::vector<NodeSums> disp_sums_;  // per thread: sums of disp_ per node of disp_check_
   neighbor::DisplacementCheck disp_check_;
@@ -1029,7 +1123,12 @@ class Simulator {
   std::vector<std::uint32_t> wall_cand_;  // mobile grains that can reach a wall before the next rebuild
   std::size_t wall_cand_nw_ = SIZE_MAX;   // wall count wall_cand_ was chosen for (SIZE_MAX: choose again)
   std::vector<ContactRecord> contacts_;
-  std::vector<std::size_t> bounds_;
+  std::vector<std::size_t> bounds_;     // owner ranges of the threads (choose_bounds)
+  std::vector<real> share_;             // each thread's share of the listed pairs
+  std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread
+  bool bounds_stale_ = true;            // the list changed since the split
+  std::uint64_t pair_epoch_ = 0;        // changes with the list and with the split (CompactPairs::epoch)
+  std::uint64_t steps_since_split_ = 0;
   WorstOverlap worst_;
   PhaseTimes times_;
   real time_ = 0;
