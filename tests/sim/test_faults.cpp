@@ -60,3 +60,31 @@ TEST_CASE("a grain shot through a flat wall is a fault") {
   const std::string msg = fault_of([&] { sim.run(10); });
   CHECK(msg.find("passed through the wall") != std::string::npos);
 }
+
+TEST_CASE("with 2 threads a fault stops at the same step, with the same message and the same state, as with 1") {
+  // overlap fault and wall fault; with several threads the last half kick runs in the force
+  // region and must not be applied once a fault is found
+  for (bool wall : {false, true}) {
+    CAPTURE(wall);
+    std::string msg[2];
+    std::vector<Vec3> v[2], x[2];
+    for (int threads : {1, 2}) {
+      ParticleStore s;
+      for (int k = 0; k < 8; ++k) s.add({.x = Vec3(-4e-3 + 1.05e-3 * k, 0, 1e-3), .v = Vec3(0, 0, 0)});
+      s.add({.x = Vec3(-0.6e-3, 0, 2.05e-3), .v = wall ? Vec3(0, 0, 0) : Vec3(5, 0, 0)});
+      s.add({.x = Vec3(0.6e-3, 0, 2.05e-3), .v = wall ? Vec3(0, 0, -200.0) : Vec3(-5, 0, 0)});
+      auto b = box();
+      if (wall) b.add_wall({0.0, +1, 0});
+      presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), b,
+                                   SimulatorOptions{.dt = 2e-5, .skin = 0.2e-3, .threads = threads,
+                                                    .max_overlap_fraction = wall ? 1e9 : 0.3});
+      msg[threads - 1] = fault_of([&] { sim.run(100); });
+      v[threads - 1] = sim.particles().v;
+      x[threads - 1] = sim.particles().x;
+    }
+    CHECK(msg[0] != "no fault");
+    CHECK(msg[0] == msg[1]);
+    CHECK(v[0] == v[1]);
+    CHECK(x[0] == x[1]);
+  }
+}

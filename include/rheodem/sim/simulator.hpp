@@ -162,14 +162,19 @@ class Simulator {
     set_up_ = true;
   }
 
+  // With several threads the first half step runs in the rebuild check's parallel region and
+  // the last one in the force region (each thread on its own grains, while they are in its
+  // cache): two parallel regions per step instead of four, the same bits.
   void step() {
     if (!set_up_) setup();
-    timed(times_.integrate, [&] { integrate(true); });
+    const bool fuse = fused_integration();
+    if (!fuse) timed(times_.integrate, [&] { integrate(true); });
     bool rb = false;
-    timed(times_.rebuild_check, [&] { rb = needs_rebuild(); });
+    timed(times_.rebuild_check, [&] { rb = needs_rebuild(fuse); });
     if (rb) timed(times_.rebuild, [&] { rebuild(); });
-    timed(times_.forces, [&] { compute_forces(true); });
-    timed(times_.integrate, [&] { integrate(false); });
+    bool kicked = false;
+    timed(times_.forces, [&] { kicked = compute_forces(true, fuse); });
+    if (!kicked) timed(times_.integrate, [&] { integrate(false); });
     time_ += opt_.dt;
     ++steps_;
   }
@@ -336,7 +341,11 @@ class Simulator {
   }
 
  private:
-  bool needs_rebuild() {
+  // Whether the half steps run inside the parallel regions of the check and the forces.
+  bool fused_integration() const { return integrate::RangeIntegrator<Integ> && thread_count() > 1; }
+
+  // drift: the threads first do the integrator's first half step on their grains (kick + drift).
+  bool needs_rebuild(bool drift = false) {
     const real lim2 = 0.25 * opt_.skin * opt_.skin;
     const std::size_t nm = s_.n_mobile();
     bool rebuild = false, non_finite = false;
@@ -344,6 +353,7 @@ class Simulator {
     std::size_t worst_i = 0;
     disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
     [[maybe_unused]] const int nthreads = thread_count();
+    double drift_time = 0;
     const std::size_t nodes = disp_check_.node_count();
     disp_sums_.resize(static_cast<std::size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
@@ -358,6 +368,12 @@ class Simulator {
 #endif
       // this thread's share of the per-node sums of d that the relative rule needs (one pass
       // over the grains less when it is applied)
+      if constexpr (integrate::RangeIntegrator<Integ>)
+        if (drift) {
+          const double a = opt_.time_phases && t == 0 ? now_s() : 0;
+          integrator_.kick_drift(s_, opt_.dt, i0, i1);
+          if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
+        }
       auto& sums = disp_sums_[t].v;
       sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
       for (std::size_t i = i0; i < i1; ++i) {
@@ -377,6 +393,8 @@ class Simulator {
         if (w > worst || (w == worst && wi < worst_i)) worst = w, worst_i = wi;  // thread-order independent
       }
     }
+    times_.integrate += drift_time;
+    times_.rebuild_check -= drift_time;
     if (non_finite)
       for (std::size_t i = 0; i < nm; ++i)
         if (!std::isfinite((s_.x[i] - x_ref_[i]).squaredNorm())) fault_nan(i);
@@ -556,12 +574,14 @@ class Simulator {
   // lower grains first), then its walls, then gravity, so that the forces, and the whole run, are
   // bit-identical for any thread count and any split: a grain that gets records from a lower
   // thread keeps its own thread's contributions aside (deferred) and adds them after those.
-  void compute_forces(bool update_history) {
+  // kick: with several threads, each one then does the integrator's last half step on its grains,
+  // unless a fault is found (the run stops with the state before the kick); returns whether it did.
+  bool compute_forces(bool update_history, [[maybe_unused]] bool kick = false) {
     const std::size_t n = s_.size(), nm = s_.n_mobile();
     const int nthreads = thread_count();
     if (record_) contacts_.clear();
     worst_ = {};
-    bool body_done = false, walls_done = false;
+    bool body_done = false, walls_done = false, kicked = false;
     if (nthreads <= 1) {
       for (std::size_t i = 0; i < n; ++i) {
         s_.force[i].setZero();
@@ -586,6 +606,8 @@ class Simulator {
       }
       // gravity after the walls, as with one thread
       const bool body_here = boundary::HasRangeBodyForces<Bnd> && !walls_later;
+      kicked = kick && integrate::RangeIntegrator<Integ> && body_here;  // after the walls and gravity
+      double kick_time = 0;
       if (bounds_stale_ || bounds_.size() != T + 1 || steps_since_split_ >= kResplitSteps) choose_bounds(T);
       ++steps_since_split_;
       const double fork_time = now_s();
@@ -632,9 +654,23 @@ class Simulator {
         // force lines into one cache
         if constexpr (boundary::HasRangeBodyForces<Bnd>)
           if (body_here) boundary_.add_body_forces(s_, time_, g0, g1);
-        ts.busy += (t2 - fork_time) + (now_s() - t3);
+        const double t4 = now_s();
+        ts.busy += (t2 - fork_time) + (t4 - t3);
         ts.work += ts.cp.touching.size();
+        if constexpr (integrate::RangeIntegrator<Integ>)
+          if (kicked) {  // my grains' forces are complete: the last half step, unless a thread saw a fault
+#pragma omp barrier
+            if (!pair_region_fault()) {
+              const double t5 = now_s();
+              integrator_.kick(s_, opt_.dt, g0, g1);
+              const double t6 = now_s();
+              ts.busy += t6 - t5;
+              if (t == 0) kick_time = t6 - t5;
+            }
+          }
       }
+      if (opt_.time_phases) times_.integrate += kick_time, times_.forces -= kick_time;
+      kicked = kicked && !pair_region_fault();
       body_done = body_here;
       walls_done = walls_here;
       if (record_)
@@ -650,6 +686,15 @@ class Simulator {
       if (!walls_done) timed(times_.walls, [&] { compute_wall_forces(update_history); });
     if (!body_done) timed(times_.body, [&] { boundary_.add_body_forces(s_, time_); });
     check_overlaps();
+    return kicked;
+  }
+
+  // Whether a thread of the pair region found an overlap beyond the limit or a grain beyond a
+  // wall (the faults thrown after it).
+  bool pair_region_fault() const {
+    for (const auto& o : scratch_)
+      if (!(o.worst.ratio <= opt_.max_overlap_fraction) || o.beyond_wall != SIZE_MAX) return true;
+    return false;
   }
 
   // The owner ranges of T threads: contiguous ranges of mobile grains whose listed pairs are in
