@@ -263,6 +263,8 @@ int main(int argc, char** argv) {
                 ps / rn, ps / ln, ln / rn);
   else
     std::printf("%-28s %14.3e %14s\n", ("rheodem " + std::to_string(a.threads) + " threads").c_str(), ps / rn, "(no mpirun)");
+  double core_rate_sum = 0;  // sum over the cores of rheodem's median single-thread rate there
+  std::size_t cores_seen = 0;
   {  // per core: where the two codes ran their single-thread rounds on the same core
     std::map<int, std::vector<double>> by_core;
     for (std::size_t k = 0; k < round_ratio1.size(); ++k)
@@ -274,6 +276,8 @@ int main(int argc, char** argv) {
         ratio.push_back(round_ratio1[q]);
         rate.push_back(ps / t_r1[q]);
       }
+      core_rate_sum += median(rate);
+      ++cores_seen;
       std::printf("1 thread on core %d (%zu rounds): rheodem %.3e p-steps/s, ratio median %.2f [%.2f, %.2f]\n", core,
                   rounds.size(), median(rate), median(ratio), *std::min_element(ratio.begin(), ratio.end()),
                   *std::max_element(ratio.begin(), ratio.end()));
@@ -290,6 +294,10 @@ int main(int argc, char** argv) {
   std::printf("same-round parallel efficiency rheodem %d threads, median [min, max]: %.0f %% [%.0f, %.0f]\n", a.threads,
               median(eff), *std::min_element(eff.begin(), eff.end()), *std::max_element(eff.begin(), eff.end()));
   std::printf("parallel efficiency rheodem %d threads: %.0f %%\n", a.threads, 100.0 * r1 / rn / a.threads);
+  // the cores of a virtual machine need not be equally fast: against what the cores make alone
+  if (cores_seen == static_cast<std::size_t>(a.threads) && cores_seen > 1)
+    std::printf("rheodem %d threads against the sum of the cores' single-thread medians: %.0f %%\n", a.threads,
+                100.0 * (ps / rn) / core_rate_sum);
   auto show_phases = [&](const PhaseTimes& p, int threads, double total) {
     std::printf("rheodem %d thread(s), last round, share of %.2f s: integrate %.0f %%, rebuild check %.0f %%, rebuild %.0f %%, "
                 "forces %.0f %% (walls %.0f %%, body %.0f %%); pair passes per thread (gather / contacts, s):",
