@@ -8,6 +8,7 @@
 #include <random>
 
 #include "rheodem/rheodem.hpp"
+#include "support/same_state.hpp"
 
 using namespace rheodem;
 namespace fs = std::filesystem;
@@ -45,10 +46,6 @@ const MaterialTable mats(Material{1e6, 0.3, 2500}, PairProps{0.5, 0.5, 0.01, 0})
 // test is about the state, not the physics.
 const SimulatorOptions opts{.dt = 5e-6, .skin = 0.1e-3, .max_overlap_fraction = INFINITY};
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
 
 std::string error_of(auto&& f) {
   try {
@@ -75,15 +72,7 @@ TEST_CASE("restart from a checkpoint continues bit-identically") {
   second.run(2000);
 
   CHECK(straight.rebuild_count() > 20);  // the interval saw rebuilds (and re-sorts) after the restart
-  const auto& a = straight.particles();
-  const auto& b = second.particles();
-  CHECK(same_bits(a.x, b.x));
-  CHECK(same_bits(a.v, b.v));
-  CHECK(same_bits(a.omega, b.omega));
-  CHECK(same_bits(a.force, b.force));
-  CHECK(same_bits(a.torque, b.torque));
-  CHECK(same_bits(a.id, b.id));
-  CHECK(same_bits(straight.neighbor_list().hist, second.neighbor_list().hist));
+  rheodem_test::check_same_state(straight, second);
   CHECK(straight.time() == second.time());
   CHECK(straight.step_count() == second.step_count());
 }

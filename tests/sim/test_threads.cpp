@@ -7,6 +7,7 @@
 #include <random>
 
 #include "rheodem/rheodem.hpp"
+#include "support/same_state.hpp"
 
 using namespace rheodem;
 
@@ -23,11 +24,6 @@ presets::FrictionalHertz make(int threads, bool balance) {
   return presets::FrictionalHertz(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}),
                                   boundary::PeriodicXY(Vec3::Zero(), Vec3(7e-3, 7e-3, 7e-3), true),
                                   SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads, .balance_threads = balance});
-}
-
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
 // Runs make(1, true) and make(T, balance) for T = 2, 3, 4 with and without balancing, `steps`
@@ -49,15 +45,7 @@ ThreadComparison compare_threads(Make make, std::size_t steps) {
       CAPTURE(balance);
       auto many = make(threads, balance);
       many.run(steps);
-      const auto& b = many.particles();
-      CHECK(same_bits(a.id, b.id));  // the same storage order
-      CHECK(same_bits(a.x, b.x));
-      CHECK(same_bits(a.v, b.v));
-      CHECK(same_bits(a.omega, b.omega));
-      CHECK(same_bits(a.force, b.force));
-      CHECK(same_bits(a.torque, b.torque));
-      CHECK(same_bits(one.neighbor_list().hist, many.neighbor_list().hist));
-      CHECK(many.rebuild_count() == one.rebuild_count());
+      rheodem_test::check_same_state(one, many);
     }
   ThreadComparison c;
   c.rebuilds = one.rebuild_count();
