@@ -708,17 +708,17 @@ class Simulator {
     scratch_.resize(T);
     if (share_.size() != T) share_.assign(T, 1.0 / static_cast<real>(T));
     if (opt_.balance_threads) {
+      auto speed = [&](std::size_t t) { return static_cast<real>(scratch_[t].work) / scratch_[t].busy; };
       real total = 0;
-      std::vector<real> speed(T, 0);
       bool measured = true;
       for (std::size_t t = 0; t < T; ++t) {
         measured = measured && scratch_[t].busy > 0 && scratch_[t].work > 0;
-        if (measured) speed[t] = static_cast<real>(scratch_[t].work) / scratch_[t].busy, total += speed[t];
+        if (measured) total += speed(t);
       }
       if (measured && total > 0) {
         real sum = 0;
         for (std::size_t t = 0; t < T; ++t) {  // halfway to the measured optimum: timings are noisy
-          share_[t] = std::max(0.5 * share_[t] + 0.5 * speed[t] / total, 0.25 / static_cast<real>(T));
+          share_[t] = std::max(0.5 * share_[t] + 0.5 * speed(t) / total, 0.25 / static_cast<real>(T));
           sum += share_[t];
         }
         for (auto& sh : share_) sh /= sum;
