@@ -76,6 +76,7 @@ numerics and output
   --out DIR            output directory                                     (default out/incline)
   --overwrite          allow writing into a DIR that already holds results
   --threads N          pair-loop threads (OpenMP), >= 1                      (default 1)
+                       (the results are bit-identical for any N)
   --checkpoint-every S write DIR/checkpoint.ckpt every S s of wall time, and on SIGINT/SIGTERM
                        (0: only on a signal)                                (default 300)
   --restart FILE       continue the run saved in FILE, bit-identically; only --quiet, --no-plots,
