@@ -96,7 +96,7 @@ TEST_CASE("--help lists the flags with units") {
   CHECK(r.output.find("--restitution") != std::string::npos);
 }
 
-TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint gives identical outputs") {
+TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint, on 2 threads, gives identical outputs") {
   const std::string common =
       " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 --dump-every 0.02 --no-plots --quiet";
   const std::string a = workdir() + "/straight", b = workdir() + "/restarted";
@@ -112,7 +112,8 @@ TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint gives
   const auto refused = run_command(exe + " --restart " + b + "/checkpoint.ckpt --theta 30");
   CHECK(refused.exit_code == 2);
   CHECK(refused.output.find("--theta") != std::string::npos);
-  const auto resumed = run_command(exe + " --restart " + b + "/checkpoint.ckpt --quiet --no-plots");
+  // resumed on 2 threads: the forces are summed in the same order for any thread count
+  const auto resumed = run_command(exe + " --restart " + b + "/checkpoint.ckpt --threads 2 --quiet --no-plots");
   INFO(resumed.output);
   REQUIRE(resumed.exit_code == 0);
   CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
