@@ -629,6 +629,7 @@ class Simulator {
         ts.foreign.clear();
         ts.deferred.clear();
         ts.records.clear();
+        ts.beyond_wall = SIZE_MAX;  // set by walls_of below, if the walls are done here
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
         const std::size_t m = gather_contacts(g0, g1, ts.cp);
