@@ -858,7 +858,9 @@ class Simulator {
       const real radsum = rad[i] + rad[j];
       ct[l] = d.squaredNorm() < radsum * radsum ? 1 : 0;
     }
-    // (b) compaction: only the running count links iterations (not the flag's arithmetic)
+    // (b) compaction: only the running count links iterations (not the flag's arithmetic). Two
+    // loops, not one testing have_prev inside: merged, pass 1 took 10 % longer (0.27-0.29 against
+    // 0.25 s in the development harness; g++ 12 did not split it).
     std::size_t m = 0;
     if (H == 0 || have_prev) {
       for (std::size_t l = 0; l < listed; ++l) {
