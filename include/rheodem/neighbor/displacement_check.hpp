@@ -113,6 +113,17 @@ class DisplacementCheck {
   std::size_t node_count() const { return node_z_.size(); }
   std::uint32_t home(std::size_t i) const { return home_[i]; }
   real margin_from_sums(const std::vector<Vec3>& d, real skin, real range, [[maybe_unused]] int threads = 1) {
+    nodes_from_sums();
+    real e2 = 0;
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(max : e2)
+    for (std::size_t i = 0; i < d.size(); ++i) e2 = std::max(e2, deviation2(d, i));
+    return margin_from_deviation(e2, skin, range);
+  }
+  // margin_from_sums in three steps, for a caller that already runs threads over its own grain
+  // ranges (no parallel region of its own, no grain read by another thread): the node means from
+  // node_sums(), then the largest squared deviation of each range, then the margin from the
+  // largest of those (a maximum: any split gives the same bits).
+  void nodes_from_sums() {
     const std::size_t nn = node_z_.size();
     u_.resize(nn);
     for (std::size_t a = 0; a < nn; ++a)
@@ -121,16 +132,23 @@ class DisplacementCheck {
     real slope = 0;
     for (std::size_t a = 0; a + 1 < nn; ++a)
       slope = std::max(slope, (u_[a + 1] - u_[a]).norm() / (node_z_[a + 1] - node_z_[a]));
-    real e2 = 0;
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(max : e2)
-    for (std::size_t i = 0; i < d.size(); ++i) {
-      const std::size_t a = lower_[i];
-      const Vec3 u = a + 1 < nn ? ((1.0 - frac_[i]) * u_[a] + frac_[i] * u_[a + 1]).eval() : u_[a];
-      e2 = std::max(e2, (d[i] - u).squaredNorm());
-    }
     last_slope_ = slope;
+  }
+  // |d_i - u(z_i)|^2, after nodes_from_sums()
+  real deviation2(const std::vector<Vec3>& d, std::size_t i) const {
+    const std::size_t nn = u_.size(), a = lower_[i];
+    const Vec3 u = a + 1 < nn ? ((1.0 - frac_[i]) * u_[a] + frac_[i] * u_[a + 1]).eval() : u_[a];
+    return (d[i] - u).squaredNorm();
+  }
+  real max_deviation2(const std::vector<Vec3>& d, std::size_t i0, std::size_t i1) const {
+    real e2 = 0;
+    for (std::size_t i = i0; i < i1; ++i) e2 = std::max(e2, deviation2(d, i));
+    return e2;
+  }
+  // e2: the largest deviation2 over all grains of the reset
+  real margin_from_deviation(real e2, real skin, real range) {
     last_e_ = std::sqrt(e2);
-    return 2.0 * last_e_ + slope * range - skin;
+    return 2.0 * last_e_ + last_slope_ * range - skin;
   }
 
   real last_slope() const { return last_slope_; }  // G of the last check (strain since the build)

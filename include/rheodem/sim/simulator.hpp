@@ -345,13 +345,17 @@ class Simulator {
   bool fused_integration() const { return integrate::RangeIntegrator<Integ> && thread_count() > 1; }
 
   // drift: the threads first do the integrator's first half step on their grains (kick + drift).
+  // One parallel region: each thread takes its own grains (the pair loop's owner ranges) through
+  // the half step, the displacements and, when the relative rule is needed, their deviation from
+  // the mean flow, so no grain's data moves to the other core and the split follows the cores'
+  // speeds (choose_bounds).
   bool needs_rebuild(bool drift = false) {
     const real lim2 = 0.25 * opt_.skin * opt_.skin;
-    const std::size_t nm = s_.n_mobile();
-    bool rebuild = false, non_finite = false;
-    real worst = 0;
+    const std::size_t n = s_.size(), nm = s_.n_mobile();
+    bool rebuild = false, non_finite = false, relative = false;
+    real worst = 0, e2 = 0;
     std::size_t worst_i = 0;
-    disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
+    disp_.resize(n, Vec3::Zero());  // frozen grains keep d = 0
     [[maybe_unused]] const int nthreads = thread_count();
     double drift_time = 0;
     const std::size_t nodes = disp_check_.node_count();
@@ -366,14 +370,15 @@ class Simulator {
 #ifdef RHEODEM_HAVE_OPENMP
       t = static_cast<std::size_t>(omp_get_thread_num());
 #endif
-      // this thread's share of the per-node sums of d that the relative rule needs (one pass
-      // over the grains less when it is applied)
+      const bool timing = nthreads > 1 && t < scratch_.size();  // for the split's speed measure
+      const double a = timing ? now_s() : 0;
       if constexpr (integrate::RangeIntegrator<Integ>)
         if (drift) {
-          const double a = opt_.time_phases && t == 0 ? now_s() : 0;
           integrator_.kick_drift(s_, opt_.dt, i0, i1);
           if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
         }
+      // this thread's share of the per-node sums of d that the relative rule needs (one pass
+      // over the grains less when it is applied)
       auto& sums = disp_sums_[t].v;
       sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
       for (std::size_t i = i0; i < i1; ++i) {
@@ -392,6 +397,29 @@ class Simulator {
         non_finite |= nf;
         if (w > worst || (w == worst && wi < worst_i)) worst = w, worst_i = wi;  // thread-order independent
       }
+      double busy = timing ? now_s() - a : 0;
+#pragma omp barrier
+#pragma omp single
+      {
+        relative = relative_check_needed(rebuild, non_finite, worst, lim2);
+        if (relative) {
+          auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
+          u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
+          for (const auto& part : disp_sums_)
+            for (std::size_t q = 0; q < nodes; ++q)
+              for (int k = 0; k < 3; ++k) u[q][k] += part.v[q][k];
+          disp_check_.nodes_from_sums();
+        }
+      }
+      if (relative) {
+        const double c = timing ? now_s() : 0;
+        real e = disp_check_.max_deviation2(disp_, i0, i1);
+        if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
+#pragma omp critical(rheodem_needs_rebuild)
+        e2 = std::max(e2, e);
+        if (timing) busy += now_s() - c;
+      }
+      if (timing) scratch_[t].busy += busy;
     }
     times_.integrate += drift_time;
     times_.rebuild_check -= drift_time;
@@ -410,12 +438,12 @@ class Simulator {
     if (!opt_.relative_rebuild) return rebuild;
     if (!rebuild) return false;  // nobody moved skin/2 even in the lab frame
     if (worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin) return true;
-    auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
-    u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
-    for (const auto& part : disp_sums_)
-      for (std::size_t a = 0; a < nodes; ++a)
-        for (int k = 0; k < 3; ++k) u[a][k] += part.v[a][k];
-    return disp_check_.margin_from_sums(disp_, opt_.skin, range(), thread_count()) > 0;
+    return disp_check_.margin_from_deviation(e2, opt_.skin, range()) > 0;
+  }
+  // Whether needs_rebuild gets to the relative rule (the same tests as after its parallel region).
+  bool relative_check_needed(bool lab_rebuild, bool non_finite, real worst, real lim2) const {
+    if (non_finite || force_rebuild_ || worst > 1e4 * lim2 + 1e-30) return false;
+    return opt_.relative_rebuild && lab_rebuild && !(worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin);
   }
   static constexpr real kMaxLabSkins = 20;
 
@@ -629,7 +657,7 @@ class Simulator {
         ts.foreign.clear();
         ts.deferred.clear();
         ts.records.clear();
-        ts.beyond_wall = SIZE_MAX;  // set by walls_of below, if the walls are done here
+        ts.beyond_wall = SIZE_MAX;  // set by wall_faults_of below, if the walls are done here
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
         const std::size_t m = gather_contacts(g0, g1, ts.cp);
@@ -637,9 +665,15 @@ class Simulator {
         const Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
                           t > 0 ? receives_.data() : nullptr, &ts.deferred};
         ts.worst = contact_forces(ts.cp, 0, m, update_history, out, record_ ? &ts.records : nullptr, ts.blk);
+        // my grains' wall faults and overlaps now, so that after the barrier every thread knows
+        // whether any found a fault (the kick below needs no second barrier); the wall forces
+        // come after the records, in one thread's order
+        if constexpr (boundary::HasWalls<Bnd>)
+          if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = wall_faults_of(g0, g1, ts.worst);
         const double t2 = now_s();
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
 #pragma omp barrier
+        const bool fault = pair_region_fault();  // (read only from here to the region's end)
         const double t3 = now_s();
         // my grains' records in list order: the lower threads' rows, mine, the higher threads'
         for (std::size_t u = 0; u < T; ++u)
@@ -648,9 +682,13 @@ class Simulator {
               s_.force[r.g] += r.f;
               s_.torque[r.g] += r.tq;
             }
-        // my grains' walls here too (one parallel region less per step); with records, later in order
+        // my grains' walls here too (one parallel region less per step); with records, later in
+        // order. Their faults and overlaps are in ts already (wall_faults_of).
         if constexpr (boundary::HasWalls<Bnd>)
-          if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = walls_of(g0, g1, update_history, ts.worst);
+          if (walls_here) {
+            WorstOverlap seen = ts.worst;
+            walls_of(g0, g1, update_history, seen);
+          }
         // gravity on my mobile grains here, not in a serial loop that would pull every thread's
         // force lines into one cache
         if constexpr (boundary::HasRangeBodyForces<Bnd>)
@@ -660,8 +698,7 @@ class Simulator {
         ts.work += ts.cp.touching.size();
         if constexpr (integrate::RangeIntegrator<Integ>)
           if (kicked) {  // my grains' forces are complete: the last half step, unless a thread saw a fault
-#pragma omp barrier
-            if (!pair_region_fault()) {
+            if (!fault) {
               const double t5 = now_s();
               integrator_.kick(s_, opt_.dt, g0, g1);
               const double t6 = now_s();
@@ -1073,6 +1110,28 @@ class Simulator {
     for (auto it = a; it != b; ++it)
       for (std::size_t k = 0; k < nw; ++k)
         if (!wall_contact(*it, k, update_history, w) && *it < bad) bad = *it, bad_wall = k;
+    return {bad, bad_wall};
+  }
+
+  // What walls_of finds for [i0, i1) as faults, without the forces: the first grain beyond a
+  // wall and the wall (SIZE_MAX: none), and the largest wall overlap into w, with the same tests
+  // in the same order as wall_contact.
+  std::pair<std::size_t, std::size_t> wall_faults_of(std::size_t i0, std::size_t i1, WorstOverlap& w) const {
+    const auto& walls = boundary_.walls();
+    std::size_t bad = SIZE_MAX, bad_wall = 0;
+    const auto a = std::lower_bound(wall_cand_.begin(), wall_cand_.end(), i0);
+    const auto b = std::lower_bound(a, wall_cand_.end(), i1);
+    for (auto it = a; it != b; ++it)
+      for (std::size_t k = 0; k < walls.size(); ++k) {
+        const std::size_t i = *it;
+        const real dist = walls[k].normal_sign * (s_.x[i][2] - walls[k].z0);
+        const real overlap = s_.radius[i] - dist;
+        if (dist < 0) {
+          if (i < bad) bad = i, bad_wall = k;
+        } else if (overlap > 0 && overlap / s_.radius[i] > w.ratio) {
+          w = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
+        }
+      }
     return {bad, bad_wall};
   }
 
