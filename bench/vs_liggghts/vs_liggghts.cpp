@@ -82,6 +82,10 @@ void write_liggghts(const Sim& sim, const setup::GrainParams& g, double dt, long
   std::ofstream in(dir / "in.flow");
   in.precision(17);
   in << "atom_style granular\natom_modify map array\nboundary p p f\nnewton off\ncommunicate single vel yes\nunits si\n";
+  // A layer is split across the plane, never along z: LIGGGHTS's default grid for this box (z is
+  // its longest side, with room above the free surface) is 1 x 1 x 2, which leaves nearly every
+  // grain to one rank (measured: 5.41 s on 2 ranks against 2.37 s with this line, 4.40 s on 1).
+  in << "processors * * 1\n";
   in << "read_data data.flow\n";
   in << "neighbor " << 0.1 * g.diameter << " bin\nneigh_modify delay 0\nsoft_particles yes\n";
   in << "fix m1 all property/global youngsModulus peratomtype " << g.youngs_modulus << "\n";
@@ -294,6 +298,13 @@ int main(int argc, char** argv) {
   std::printf("same-round parallel efficiency rheodem %d threads, median [min, max]: %.0f %% [%.0f, %.0f]\n", a.threads,
               median(eff), *std::min_element(eff.begin(), eff.end()), *std::max_element(eff.begin(), eff.end()));
   std::printf("parallel efficiency rheodem %d threads: %.0f %%\n", a.threads, 100.0 * r1 / rn / a.threads);
+  if (!t_ln.empty()) {  // the peer's, measured the same way: what this machine allows
+    std::vector<double> eff_l;
+    for (std::size_t k = 0; k < t_ln.size(); ++k) eff_l.push_back(100.0 * t_l1[k] / t_ln[k] / a.mpi);
+    std::printf("parallel efficiency LIGGGHTS %d ranks: %.0f %% (same-round median %.0f %% [%.0f, %.0f])\n", a.mpi,
+                100.0 * l1 / ln / a.mpi, median(eff_l), *std::min_element(eff_l.begin(), eff_l.end()),
+                *std::max_element(eff_l.begin(), eff_l.end()));
+  }
   // the cores of a virtual machine need not be equally fast: against what the cores make alone
   if (cores_seen == static_cast<std::size_t>(a.threads) && cores_seen > 1)
     std::printf("rheodem %d threads against the sum of the cores' single-thread medians: %.0f %%\n", a.threads,
