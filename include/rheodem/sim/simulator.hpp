@@ -434,16 +434,16 @@ class Simulator {
                                 " m in one step at step " + std::to_string(steps_) +
                                 ": the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) + " s)",
                             steps_, time_, s_.id[worst_i]);
-    if (force_rebuild_) return true;
-    if (!opt_.relative_rebuild) return rebuild;
-    if (!rebuild) return false;  // nobody moved skin/2 even in the lab frame
-    if (worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin) return true;
+    if (!relative) return force_rebuild_ || rebuild;
     return disp_check_.margin_from_deviation(e2, opt_.skin, range()) > 0;
   }
-  // Whether needs_rebuild gets to the relative rule (the same tests as after its parallel region).
+  // Whether needs_rebuild decides by the relative rule; otherwise (unless it reports a fault) it
+  // rebuilds when asked to (invalidate()) or when the lab-frame rule says so.
   bool relative_check_needed(bool lab_rebuild, bool non_finite, real worst, real lim2) const {
-    if (non_finite || force_rebuild_ || worst > 1e4 * lim2 + 1e-30) return false;
-    return opt_.relative_rebuild && lab_rebuild && !(worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin);
+    if (non_finite || force_rebuild_ || worst > 1e4 * lim2 + 1e-30) return false;  // a fault, or asked to
+    if (!opt_.relative_rebuild || !lab_rebuild) return false;  // lab rule only; nobody moved skin/2 in the lab frame
+    // far beyond the skin in the lab frame: rebuild (keeps the periodic wrap regular)
+    return !(worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin);
   }
   static constexpr real kMaxLabSkins = 20;
 
