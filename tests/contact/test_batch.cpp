@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "rheodem/rheodem.hpp"
 
@@ -101,9 +102,10 @@ TEST_CASE("batched Hertz + history + cdt reproduce the scalar kernels lane by la
 }
 
 namespace {
-// A sheared periodic block of grains of two sizes and two materials over a glued floor.
+// A sheared periodic block of grains of two sizes and two materials over a glued floor; with
+// mono, every grain has the floor's radius and mass (the simulator's uniform-grain path).
 template <class Sim>
-Sim make_block(bool batch, int types) {
+Sim make_block(bool batch, int types, bool mono = false) {
   ParticleStore s;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -113,7 +115,7 @@ Sim make_block(bool batch, int types) {
       for (int c = 1; c < 6; ++c) {
         const std::uint32_t t = types > 1 ? static_cast<std::uint32_t>((a + b + c) % 2) : 0;
         s.add({.x = Vec3(a + 0.5, b + 0.5, c + 0.5) * 0.99e-3, .v = Vec3(0.3 * c + u(rng) * 0.1, u(rng) * 0.1, u(rng) * 0.1),
-               .omega = Vec3(u(rng), u(rng), u(rng)) * 100, .radius = 0.5e-3 * (1 + 0.04 * u(rng)), .type = t});
+               .omega = Vec3(u(rng), u(rng), u(rng)) * 100, .radius = mono ? 0.5e-3 : 0.5e-3 * (1 + 0.04 * u(rng)), .type = t});
       }
     }
   MaterialTable mats(Material{}, PairProps{0.5, 0.5, 0.01, 0});
@@ -132,10 +134,10 @@ struct PathDifference {
 };
 
 template <class Sim>
-PathDifference compare_paths(int types) {
+PathDifference compare_paths(int types, bool mono = false) {
   static_assert(Sim::batched);
-  auto a = make_block<Sim>(true, types);
-  auto b = make_block<Sim>(false, types);
+  auto a = make_block<Sim>(true, types, mono);
+  auto b = make_block<Sim>(false, types, mono);
   a.setup();
   b.setup();
   double fscale = 0, df = 0;
@@ -155,7 +157,7 @@ PathDifference compare_paths(int types) {
   d.force = fscale > 0 ? df / fscale : INFINITY;  // no force at all fails the check below
   d.v = vmax > 0 ? d.v / vmax : INFINITY;
   d.same_rebuilds = a.rebuild_count() == b.rebuild_count();
-  MESSAGE(types << " type(s): force " << d.force << " (relative), after 300 steps |dx| " << d.x << " m, |dv| " << d.v
+  MESSAGE(types << " type(s)" << std::string(mono ? ", one size" : "") << ": force " << d.force << " (relative), after 300 steps |dx| " << d.x << " m, |dv| " << d.v
                 << " (relative)");
   return d;
 }
@@ -164,7 +166,9 @@ PathDifference compare_paths(int types) {
 TEST_CASE("whole runs on the batched and the scalar path agree to rounding") {
   const PathDifference runs[] = {compare_paths<presets::FrictionalHertz>(1),    // frictional, one type
                                  compare_paths<presets::FrictionalHertz>(2),    // two types: per-lane parameters
-                                 compare_paths<presets::FrictionlessHertz>(1)};  // frictionless
+                                 compare_paths<presets::FrictionlessHertz>(1),  // frictionless
+                                 compare_paths<presets::FrictionalHertz>(1, true),     // one size: uniform constants
+                                 compare_paths<presets::FrictionlessHertz>(1, true)};
   for (const auto& d : runs) {
     CHECK(d.force < 1e-13);
     CHECK(d.x < 1e-14);

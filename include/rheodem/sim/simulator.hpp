@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <span>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "rheodem/boundary/concepts.hpp"
@@ -196,7 +197,7 @@ class Simulator {
 
   // --- state -------------------------------------------------------------------------------
   const ParticleStore& particles() const { return s_; }
-  ParticleStore& particles() { return s_; }  // changing positions between steps: call invalidate()
+  ParticleStore& particles() { return s_; }  // changing positions, radii or masses between steps: call invalidate()
   const Bnd& boundary() const { return boundary_; }
   Bnd& boundary() { return boundary_; }      // e.g. tilt gravity during a run
   const MaterialTable& materials() const { return materials_; }
@@ -533,6 +534,7 @@ class Simulator {
     list_.build(s_, boundary_, grid_, opt_.skin, thread_count());
     list_.restore_history(s_, Friction::history_parity, thread_count());
     x_ref_.resize(s_.size());
+    find_uniform();
     {
       [[maybe_unused]] const int nthreads = thread_count();
       const std::size_t n = s_.size();
@@ -551,6 +553,23 @@ class Simulator {
     ++pair_epoch_;
     ++rebuilds_;
   }
+
+  // Whether every grain, glued ones included, has the same radius and mass (monodisperse
+  // layers: the paper's case); the pair passes then use constants instead of loading them per
+  // pair. Decided at each rebuild: radii and masses change only with one (particles()).
+  void find_uniform() {
+    const std::size_t n = s_.size();
+    uniform_ = {};
+    if (n == 0) return;
+    const real r = s_.radius[0], m = s_.mass[0];
+    bool same = std::isfinite(r) && std::isfinite(m) && r > 0 && m > 0;
+    for (std::size_t i = 1; i < n && same; ++i) same = s_.radius[i] == r && s_.mass[i] == m;
+    if (same) uniform_ = {true, r, m, r * r / (r + r), m * m / (m + m)};  // as ri rj / (ri + rj) and mi mj / (mi + mj)
+  }
+  struct UniformGrains {
+    bool on = false;
+    real r = 0, m = 0, r_eff = 0, m_eff = 0;
+  };
 
   // Counting sort by cell, separately over the mobile and frozen ranges (keeps the partition).
   void sort_by_cell() {
@@ -889,12 +908,20 @@ class Simulator {
     real* const hist = list_.hist.data();
     const std::uint32_t k0 = off[i0];
     // (a) separations and overlap flags, flat over the pairs: iterations are independent
-    for (std::size_t l = 0; l < listed; ++l) {
-      const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = owner[k], j = partner[k];
-      const Vec3 d = separation(x[i], x[j], shift[image[k]]);
-      const real radsum = rad[i] + rad[j];
-      ct[l] = d.squaredNorm() < radsum * radsum ? 1 : 0;
-    }
+    // (uniform grains: one contact distance, and no loads of the radii)
+    auto flags = [&](auto uniform) {
+      const real radsum0 = uniform_.r + uniform_.r;
+      for (std::size_t l = 0; l < listed; ++l) {
+        const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = owner[k], j = partner[k];
+        const Vec3 d = separation(x[i], x[j], shift[image[k]]);
+        const real radsum = uniform ? radsum0 : rad[i] + rad[j];
+        ct[l] = d.squaredNorm() < radsum * radsum ? 1 : 0;
+      }
+    };
+    if (uniform_.on)
+      flags(std::true_type{});
+    else
+      flags(std::false_type{});
     // (b) compaction: only the running count links iterations (not the flag's arithmetic). Two
     // loops, not one testing have_prev inside: merged, pass 1 took 10 % longer (0.27-0.29 against
     // 0.25 s in the development harness; g++ 12 did not split it).
@@ -1006,47 +1033,26 @@ class Simulator {
         blk.vx[c] = vi[0] - vj[0], blk.vy[c] = vi[1] - vj[1], blk.vz[c] = vi[2] - vj[2];
         blk.wix[c] = wi[0], blk.wiy[c] = wi[1], blk.wiz[c] = wi[2];
         blk.wjx[c] = wj[0], blk.wjy[c] = wj[1], blk.wjz[c] = wj[2];
-        blk.ri[c] = s_.radius[i], blk.rj[c] = s_.radius[j];
-        blk.mi[c] = s_.mass[i], blk.mj[c] = s_.mass[j];
+        if (!uniform_.on) {  // (uniform: the geometry loop below takes the constants)
+          blk.ri[c] = s_.radius[i], blk.rj[c] = s_.radius[j];
+          blk.mi[c] = s_.mass[i], blk.mj[c] = s_.mass[j];
+        }
         blk.mobile_mass[c] = (j >= nm && !two_body) ? 1.0 : 0.0;
         b.tp[c] = nt == 1 ? 0u : static_cast<std::uint32_t>(s_.type[i] * nt + s_.type[j]);
         for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = hist[std::size_t{k} * H + q];
       }
       for (std::size_t c = nb; c < cap; ++c) {  // lanes past nb: a benign dummy contact (zero overlap)
-        blk.dx[c] = blk.dy[c] = 0, blk.dz[c] = 1.0;
+        blk.dx[c] = blk.dy[c] = 0, blk.dz[c] = uniform_.on ? 2.0 * uniform_.r : 1.0;
         blk.vx[c] = blk.vy[c] = blk.vz[c] = 0;
         blk.wix[c] = blk.wiy[c] = blk.wiz[c] = blk.wjx[c] = blk.wjy[c] = blk.wjz[c] = 0;
         blk.ri[c] = blk.rj[c] = 0.5, blk.mi[c] = blk.mj[c] = 1.0, blk.mobile_mass[c] = 0;
         b.tp[c] = 0;
         for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = 0;
       }
-#pragma omp simd
-      for (std::size_t c = 0; c < cap; ++c) {  // geometry, as ContactGeometry in the scalar path
-        const real dx = blk.dx[c], dy = blk.dy[c], dz = blk.dz[c];
-        const real ri = blk.ri[c], rj = blk.rj[c], radsum = ri + rj;
-        const real r = std::sqrt(dx * dx + dy * dy + dz * dz);
-        const real nx = dx / r, ny = dy / r, nz = dz / r;
-        const real overlap = radsum - r;
-        b.nx[c] = nx, b.ny[c] = ny, b.nz[c] = nz;
-        b.overlap[c] = overlap;
-        b.r_eff[c] = ri * rj / radsum;
-        const real mi = blk.mi[c], mj = blk.mj[c];
-        b.m_eff[c] = blk.mobile_mass[c] > 0 ? mi : mi * mj / (mi + mj);
-        const real ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
-        b.c_i[c] = ci, b.c_j[c] = cj;
-        blk.ratio[c] = overlap / std::min(ri, rj);
-        const real vn = blk.vx[c] * nx + blk.vy[c] * ny + blk.vz[c] * nz;
-        b.v_n[c] = vn;
-        // v_tr = (v_r - v_n n) - (c_i w_i + c_j w_j) x n
-        const real sx = ci * blk.wix[c] + cj * blk.wjx[c], sy = ci * blk.wiy[c] + cj * blk.wjy[c],
-                   sz = ci * blk.wiz[c] + cj * blk.wjz[c];
-        b.vtx[c] = (blk.vx[c] - vn * nx) - (sy * nz - sz * ny);
-        b.vty[c] = (blk.vy[c] - vn * ny) - (sz * nx - sx * nz);
-        b.vtz[c] = (blk.vz[c] - vn * nz) - (sx * ny - sy * nx);
-        b.wx[c] = blk.wix[c] - blk.wjx[c], b.wy[c] = blk.wiy[c] - blk.wjy[c], b.wz[c] = blk.wiz[c] - blk.wjz[c];
-        b.fx[c] = b.fy[c] = b.fz[c] = 0;
-        b.tix[c] = b.tiy[c] = b.tiz[c] = b.tjx[c] = b.tjy[c] = b.tjz[c] = 0;
-      }
+      if (uniform_.on)
+        block_geometry<true>(blk);
+      else
+        block_geometry<false>(blk);
       if (nt == 1) {
         law_.normal_batch(contact::UniformParams<typename Law::Params>{law_params_.data()}, b);
         friction_.apply_batch(contact::UniformParams<typename Friction::Params>{fric_params_.data()}, b, 0);
@@ -1068,6 +1074,49 @@ class Simulator {
       }
     }
     return worst;
+  }
+
+  // The geometry of one block, as ContactGeometry in the scalar path. Uniform: every grain has
+  // the radius and mass of uniform_, so the loads of pass 2's gather and two divisions per
+  // contact are saved; the constants are computed with the same operations as here, so the
+  // forces keep their bits.
+  template <bool Uniform>
+  void block_geometry(PairBlock& blk) const {
+    constexpr std::size_t cap = PairBlock::cap;
+    auto& b = blk.b;
+    [[maybe_unused]] const real r0 = uniform_.r, reff0 = uniform_.r_eff, m0 = uniform_.m, meff0 = uniform_.m_eff;
+#pragma omp simd
+    for (std::size_t c = 0; c < cap; ++c) {
+      const real dx = blk.dx[c], dy = blk.dy[c], dz = blk.dz[c];
+      const real ri = Uniform ? r0 : blk.ri[c], rj = Uniform ? r0 : blk.rj[c], radsum = ri + rj;
+      const real r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const real nx = dx / r, ny = dy / r, nz = dz / r;
+      const real overlap = radsum - r;
+      b.nx[c] = nx, b.ny[c] = ny, b.nz[c] = nz;
+      b.overlap[c] = overlap;
+      if constexpr (Uniform) {
+        b.r_eff[c] = reff0;
+        b.m_eff[c] = blk.mobile_mass[c] > 0 ? m0 : meff0;
+      } else {
+        b.r_eff[c] = ri * rj / radsum;
+        const real mi = blk.mi[c], mj = blk.mj[c];
+        b.m_eff[c] = blk.mobile_mass[c] > 0 ? mi : mi * mj / (mi + mj);
+      }
+      const real ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+      b.c_i[c] = ci, b.c_j[c] = cj;
+      blk.ratio[c] = overlap / std::min(ri, rj);
+      const real vn = blk.vx[c] * nx + blk.vy[c] * ny + blk.vz[c] * nz;
+      b.v_n[c] = vn;
+      // v_tr = (v_r - v_n n) - (c_i w_i + c_j w_j) x n
+      const real sx = ci * blk.wix[c] + cj * blk.wjx[c], sy = ci * blk.wiy[c] + cj * blk.wjy[c],
+                 sz = ci * blk.wiz[c] + cj * blk.wjz[c];
+      b.vtx[c] = (blk.vx[c] - vn * nx) - (sy * nz - sz * ny);
+      b.vty[c] = (blk.vy[c] - vn * ny) - (sz * nx - sx * nz);
+      b.vtz[c] = (blk.vz[c] - vn * nz) - (sx * ny - sy * nx);
+      b.wx[c] = blk.wix[c] - blk.wjx[c], b.wy[c] = blk.wiy[c] - blk.wjy[c], b.wz[c] = blk.wiz[c] - blk.wjz[c];
+      b.fx[c] = b.fy[c] = b.fz[c] = 0;
+      b.tix[c] = b.tiy[c] = b.tiz[c] = b.tjx[c] = b.tjy[c] = b.tjz[c] = 0;
+    }
   }
 
   // The grains that can touch a wall before the next rebuild. Since the last rebuild every
@@ -1232,6 +1281,7 @@ class Simulator {
   std::vector<ContactRecord> contacts_;
   std::vector<std::size_t> bounds_;     // owner ranges of the threads (choose_bounds)
   std::vector<real> share_;             // each thread's share of the listed pairs
+  UniformGrains uniform_;             // set at each rebuild (find_uniform)
   std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread
   bool bounds_stale_ = true;            // the list changed since the split
   std::uint64_t pair_epoch_ = 0;        // changes with the list and with the split (CompactPairs::epoch)
