@@ -5,6 +5,11 @@
 
 #include <cstring>
 #include <random>
+#include <string>
+#include <vector>
+#ifdef RHEODEM_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 #include "rheodem/rheodem.hpp"
 #include "support/same_state.hpp"
@@ -91,3 +96,37 @@ TEST_CASE("threads with glued grains, a wall and gravity: bit-identical with 1 t
   CHECK(c.rebuilds >= 2);
   CHECK(c.fmax > 0);
 }
+
+#ifdef RHEODEM_HAVE_OPENMP
+TEST_CASE("inside a caller's parallel region the simulator runs on one thread, with the same bits") {
+  // A parameter sweep that runs one simulator per thread of its own region: OpenMP gives a
+  // nested region one thread unless nesting is enabled, and the simulator follows instead of
+  // splitting its grains over threads that do not exist.
+  auto ref = make(1, true);
+  ref.run(100);
+  std::vector<presets::FrictionalHertz> sims;
+  for (int k = 0; k < 2; ++k) sims.push_back(make(2, true));
+#pragma omp parallel for num_threads(2)
+  for (int k = 0; k < 2; ++k) sims[static_cast<std::size_t>(k)].run(100);
+  for (auto& s : sims) rheodem_test::check_same_state(ref, s);
+}
+
+TEST_CASE("OMP_DYNAMIC with several threads is refused with a clear error") {
+  const int before = omp_get_dynamic();
+  omp_set_dynamic(1);
+  auto sim = make(2, true);
+  std::string what;
+  try {
+    sim.step();
+  } catch (const ParameterError& e) {
+    what = e.what();
+  }
+  omp_set_dynamic(before);
+  CHECK(what.find("OMP_DYNAMIC") != std::string::npos);
+  CHECK(what.find("threads = 1") != std::string::npos);
+  auto one = make(1, true);
+  omp_set_dynamic(1);
+  CHECK_NOTHROW(one.run(5));  // one thread needs no promise from OpenMP
+  omp_set_dynamic(before);
+}
+#endif

@@ -605,10 +605,21 @@ class Simulator {
     return g;
   }
 
-  // Number of threads of the pair loop (1 without OpenMP).
+  // The threads of each parallel region (1 without OpenMP): the requested number, at most OpenMP's thread limit,
+  // and 1 inside a caller's parallel region that may not nest another (OpenMP would run ours on
+  // one thread). The regions split the grains by thread number, so each must get exactly this
+  // many threads, which OMP_DYNAMIC does not promise.
   int thread_count() const {
 #ifdef RHEODEM_HAVE_OPENMP
-    return opt_.threads > 0 ? opt_.threads : omp_get_max_threads();
+    int T = opt_.threads > 0 ? opt_.threads : omp_get_max_threads();
+    if (omp_get_active_level() >= omp_get_max_active_levels()) T = 1;
+    T = std::max(1, std::min(T, omp_get_thread_limit()));
+    if (T > 1 && omp_get_dynamic())
+      throw ParameterError("OMP_DYNAMIC (omp_get_dynamic())", "true",
+                           "false with threads = " + std::to_string(T) +
+                               ": OpenMP could then run a region on fewer threads than the simulator splits the grains "
+                               "into; unset OMP_DYNAMIC, call omp_set_dynamic(0), or use threads = 1");
+    return T;
 #else
     return 1;
 #endif
