@@ -24,8 +24,8 @@ std::string workdir() {
 }
 
 // A small flowing system: grains falling on a glued layer under tilted gravity, so contacts,
-// histories, rebuilds and re-sorts all happen.
-ParticleStore grains() {
+// histories, rebuilds and re-sorts all happen. one_size: every grain of the glued grains' size.
+ParticleStore grains(bool one_size = false) {
   ParticleStore s;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0, 1);
@@ -33,7 +33,7 @@ ParticleStore grains() {
     for (int b = 0; b < 6; ++b) s.add({.x = Vec3((a + 0.5) * 1e-3, (b + 0.5) * 1e-3, 0.5e-3), .frozen = true});
   for (int k = 0; k < 120; ++k)
     s.add({.x = Vec3(u(rng) * 6e-3, u(rng) * 6e-3, 1.2e-3 + k * 0.05e-3), .v = Vec3(0.1, 0, -0.2),
-           .radius = 0.45e-3 + 0.1e-3 * u(rng)});
+           .radius = one_size ? 0.5e-3 : 0.45e-3 + 0.1e-3 * u(rng)});
   return s;
 }
 boundary::PeriodicXY tilted() {
@@ -75,6 +75,22 @@ TEST_CASE("restart from a checkpoint continues bit-identically") {
   rheodem_test::check_same_state(straight, second);
   CHECK(straight.time() == second.time());
   CHECK(straight.step_count() == second.step_count());
+}
+
+TEST_CASE("a simulator of one-size grains that loads a checkpoint of mixed sizes uses the loaded sizes") {
+  // The pair passes take one-size grains' radius and mass from constants (find_uniform); they
+  // must follow the loaded grains, not the ones the simulator held before.
+  const std::string path = workdir() + "/mixed.ckpt";
+  Frictional straight(grains(), mats, tilted(), opts);
+  straight.run(600);
+  Frictional first(grains(), mats, tilted(), opts);
+  first.run(300);
+  first.save_checkpoint(path);
+  Frictional other(grains(true), mats, tilted(), opts);
+  other.run(10);
+  other.load_checkpoint(path);
+  other.run(300);
+  rheodem_test::check_same_state(straight, other);
 }
 
 TEST_CASE("bad checkpoint files give a clear error") {

@@ -268,6 +268,7 @@ class Simulator {
     set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
     boundary_.set_gravity(r.get<Vec3>());
     disp_check_.reset(x_ref_, range());  // derived from the reference positions only
+    find_uniform();                      // derived from the radii and masses just read
     wall_cand_nw_ = SIZE_MAX;
     bounds_stale_ = true;
     ++pair_epoch_;
