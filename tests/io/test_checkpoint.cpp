@@ -57,40 +57,39 @@ std::string error_of(auto&& f) {
 }
 }  // namespace
 
-TEST_CASE("restart from a checkpoint continues bit-identically") {
-  const std::string path = workdir() + "/run.ckpt";
+namespace {
+// Runs 2n steps straight through, and n steps + checkpoint + `resumed` loading it + n more;
+// checks that both end in the same state and returns the straight run.
+Frictional check_restart(Frictional& resumed, std::size_t n, const std::string& name) {
+  const std::string path = workdir() + "/" + name;
   Frictional straight(grains(), mats, tilted(), opts);
-  straight.run(4000);
-
+  straight.run(2 * n);
   Frictional first(grains(), mats, tilted(), opts);
-  first.run(2000);
+  first.run(n);
   first.save_checkpoint(path);
-  Frictional second(ParticleStore::placeholder(first.particles().size(), first.particles().n_mobile()), mats,
-                    boundary::PeriodicXY(Vec3::Zero(), Vec3(6e-3, 6e-3, 0)), opts);
-  second.load_checkpoint(path);
-  CHECK(second.time() == first.time());
-  second.run(2000);
+  resumed.load_checkpoint(path);
+  CHECK(resumed.time() == first.time());
+  resumed.run(n);
+  rheodem_test::check_same_state(straight, resumed);
+  CHECK(straight.time() == resumed.time());
+  CHECK(straight.step_count() == resumed.step_count());
+  return straight;
+}
+}  // namespace
 
+TEST_CASE("restart from a checkpoint continues bit-identically") {
+  Frictional second(ParticleStore::placeholder(grains().size(), grains().n_mobile()), mats,
+                    boundary::PeriodicXY(Vec3::Zero(), Vec3(6e-3, 6e-3, 0)), opts);
+  const Frictional straight = check_restart(second, 2000, "run.ckpt");
   CHECK(straight.rebuild_count() > 20);  // the interval saw rebuilds (and re-sorts) after the restart
-  rheodem_test::check_same_state(straight, second);
-  CHECK(straight.time() == second.time());
-  CHECK(straight.step_count() == second.step_count());
 }
 
 TEST_CASE("a simulator of one-size grains that loads a checkpoint of mixed sizes uses the loaded sizes") {
   // The pair passes take one-size grains' radius and mass from constants (find_uniform); they
   // must follow the loaded grains, not the ones the simulator held before.
-  const std::string path = workdir() + "/mixed.ckpt";
-  Frictional straight(grains(), mats, tilted(), opts);
-  straight.run(600);
-  Frictional first(grains(), mats, tilted(), opts);
-  first.run(300);
-  first.save_checkpoint(path);
   Frictional other(grains(true), mats, tilted(), opts);
   other.run(10);
-  other.load_checkpoint(path);
-  other.run(300);
-  rheodem_test::check_same_state(straight, other);
+  check_restart(other, 300, "mixed.ckpt");
 }
 
 TEST_CASE("bad checkpoint files give a clear error") {
