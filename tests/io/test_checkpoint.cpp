@@ -3,6 +3,7 @@
 // clear error and never crash.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <random>
@@ -90,6 +91,8 @@ TEST_CASE("a simulator of one-size grains that loads a checkpoint of mixed sizes
   Frictional other(grains(true), mats, tilted(), opts);
   other.run(10);
   check_restart(other, 300, "mixed.ckpt");
+  const auto [rmin, rmax] = std::minmax_element(other.particles().radius.begin(), other.particles().radius.end());
+  CHECK(*rmax > 1.05 * *rmin);  // it now holds the mixed sizes it loaded
 }
 
 TEST_CASE("bad checkpoint files give a clear error") {

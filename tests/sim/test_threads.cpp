@@ -108,7 +108,10 @@ TEST_CASE("inside a caller's parallel region the simulator runs on one thread, w
   for (int k = 0; k < 2; ++k) sims.push_back(make(2, true));
 #pragma omp parallel for num_threads(2)
   for (int k = 0; k < 2; ++k) sims[static_cast<std::size_t>(k)].run(100);
-  for (auto& s : sims) rheodem_test::check_same_state(ref, s);
+  for (auto& s : sims) {
+    rheodem_test::check_same_state(ref, s);
+    CHECK(s.rebuild_count() == ref.rebuild_count());
+  }
 }
 
 TEST_CASE("OMP_DYNAMIC with several threads is refused with a clear error") {
