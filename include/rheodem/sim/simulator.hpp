@@ -606,10 +606,10 @@ class Simulator {
     return g;
   }
 
-  // The threads of each parallel region (1 without OpenMP): the requested number, at most OpenMP's thread limit,
-  // and 1 inside a caller's parallel region that may not nest another (OpenMP would run ours on
-  // one thread). The regions split the grains by thread number, so each must get exactly this
-  // many threads, which OMP_DYNAMIC does not promise.
+  // The threads of each parallel region (1 without OpenMP): the requested number, at most
+  // OpenMP's thread limit, and 1 inside a caller's parallel region that may not nest another
+  // (OpenMP would run ours on one thread). The regions split the grains by thread number, so each
+  // must get exactly this many threads, which OMP_DYNAMIC does not promise.
   int thread_count() const {
 #ifdef RHEODEM_HAVE_OPENMP
     int T = opt_.threads > 0 ? opt_.threads : omp_get_max_threads();
