@@ -98,6 +98,51 @@ TEST_CASE("Verlet half list equals brute force on random periodic configurations
   }
 }
 
+TEST_CASE("in a cell-sorted store the range scan lists the same partners, in the same order, as the cell scan") {
+  // The simulator's stores are cell-sorted, and build() then scans index ranges instead of cells.
+  // The forces are summed in list order, so the lists must be equal entry for entry, not only as
+  // sets: boxes with x-wrapped rows, frozen grains inside the mobile cells, 1 and 2 threads.
+  const double skin = 0.15e-3;
+  int compared = 0;
+  for (double lx : {3.4e-3, 5.0e-3, 12e-3}) {
+    for (double frozen : {0.0, 0.2}) {
+      for (int threads : {1, 2}) {
+        CAPTURE(lx);
+        CAPTURE(frozen);
+        CAPTURE(threads);
+        const Vec3 lo(0, 0, 0), hi(lx, 0.8 * lx + 1e-3, 6e-3);
+        ParticleStore s = random_grains(400, lo, hi, 5, frozen);
+        boundary::PeriodicXY b(lo, hi);
+        neighbor::CellGrid grid;
+        grid.build(s, b.domain(), 2 * s.max_radius() + skin);
+        std::vector<std::uint32_t> perm(s.size());
+        std::iota(perm.begin(), perm.end(), 0u);
+        std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t c) {
+          return std::pair(s.is_frozen(a), grid.cell_of(a)) < std::pair(s.is_frozen(c), grid.cell_of(c));
+        });
+        s.permute(perm);
+        grid.build(s, b.domain(), 2 * s.max_radius() + skin);
+        REQUIRE(grid.cell_sorted());
+        if (!grid.distinct_images()) continue;  // (1-2 cells per axis: only the cell scan applies)
+        neighbor::VerletList<3> fast, slow;
+        slow.scan_ranges = false;
+        fast.build(s, b, grid, skin, threads);
+        slow.build(s, b, grid, skin, threads);
+        CHECK(fast.pair_count() > 200);
+        CHECK(fast.offset == slow.offset);
+        CHECK(fast.partner == slow.partner);
+        CHECK(fast.image == slow.image);
+        CHECK(fast.owner == slow.owner);
+        bool dup = false;
+        CHECK(listed(s, fast, dup) == brute_force(s, b, skin));
+        CHECK_FALSE(dup);
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared >= 8);
+}
+
 TEST_CASE("the list stays complete through many rebuilds and re-sorts of a running gas") {
   const Vec3 lo(0, 0, 0), hi(6e-3, 6e-3, 6e-3);
   ParticleStore s = random_grains(250, lo, hi, 7, 0.0);

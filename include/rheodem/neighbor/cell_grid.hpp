@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "rheodem/boundary/concepts.hpp"
@@ -99,6 +100,16 @@ class CellGrid {
   // index than every mobile member of c, which lets a half-list build skip those cells' mobile
   // members without looking at them.
   bool cell_sorted() const { return cell_sorted_; }
+  // In a cell-sorted store the mobile members of cell c are the consecutive store indices
+  // [first, last), and so are its frozen members: the ranges a list build can scan directly.
+  std::pair<std::uint32_t, std::uint32_t> mobile_range(std::uint32_t c) const {
+    const std::uint32_t a = start_[c], b = frozen_from_[c];
+    return a == b ? std::pair<std::uint32_t, std::uint32_t>{0, 0} : std::pair{items_[a], items_[a] + (b - a)};
+  }
+  std::pair<std::uint32_t, std::uint32_t> frozen_range(std::uint32_t c) const {
+    const std::uint32_t a = frozen_from_[c], b = start_[c + 1];
+    return a == b ? std::pair<std::uint32_t, std::uint32_t>{0, 0} : std::pair{items_[a], items_[a] + (b - a)};
+  }
 
   // Calls fn(c2) once for each distinct cell in the 3x3x3 block around cell c (wrapping periodic
   // axes; with fewer than 3 cells along an axis the wrapped offsets coincide and are visited once).

@@ -40,6 +40,9 @@ class VerletList {
   // the pair loop adds a tabulated shift instead of rounding (image_shifts()).
   std::vector<std::uint32_t> owner;
   std::vector<std::uint8_t> image;
+  // false: build() scans the neighbour cells grain by grain even in a cell-sorted store (the
+  // reference its faster range scan is tested against; the lists are the same either way).
+  bool scan_ranges = true;
 
   std::size_t pair_count() const { return partner.size(); }
   std::span<real> history(std::size_t k) { return {hist.data() + k * H, H}; }
@@ -64,54 +67,11 @@ class VerletList {
 #endif
       auto& P = chunks_[t].partner;
       auto& I = chunks_[t].image;
-      P.clear();
-      I.clear();
-      const bool cell_ordered = grid.cell_sorted();
-      for (std::size_t i = n_mobile * t / T; i < n_mobile * (t + 1) / T; ++i) {
-        const std::size_t before = P.size();
-        const Vec3 xi = s.x[i];
-        const real ri = s.radius[i];
-        const std::uint32_t ci = grid.cell_of(i);
-        const std::uint32_t first = grid.members(ci)[0];  // cell-ordered: ci's mobile grains are first, first+1, ...
-        // The members j > i of cell c. In a cell-ordered store the cells below ci hold only lower
-        // mobile grains, so only their frozen grains are looked at.
-        auto candidates = [&](std::uint32_t c) {
-          if (!cell_ordered) return grid.members(c);
-          if (c < ci) return grid.frozen_members(c);
-          if (c == ci) return grid.members(c).subspan(i - first + 1);
-          return grid.members(c);
-        };
-        if (imaged) {  // the usual case: each neighbour cell's image is known, no rounding
-          grid.for_each_neighbor_cell_imaged(ci, [&](std::uint32_t c, std::uint8_t code) {
-            const Vec3& sh = shift[code];
-            for (std::uint32_t j : candidates(c)) {
-              if (j <= i) continue;
-              Vec3 d = xi - s.x[j];
-              d += sh;
-              const real cut = ri + s.radius[j] + skin;
-              if (d.squaredNorm() < cut * cut) {
-                P.push_back(j);
-                I.push_back(code);
-              }
-            }
-          });
-        } else {  // fewer than 3 cells along a periodic axis: images by rounding
-          grid.for_each_neighbor_cell(ci, [&](std::uint32_t c) {
-            for (std::uint32_t j : grid.members(c)) {
-              if (j <= i) continue;
-              const Vec3 raw = xi - s.x[j];
-              Vec3 d = raw;
-              boundary.min_image(d);
-              const real cut = ri + s.radius[j] + skin;
-              if (d.squaredNorm() < cut * cut) {
-                P.push_back(j);
-                I.push_back(image_code(raw, d, len));
-              }
-            }
-          });
-        }
-        offset[i + 1] = static_cast<std::uint32_t>(P.size() - before);  // a count until the prefix sum
-      }
+      const std::size_t i0 = n_mobile * t / T, i1 = n_mobile * (t + 1) / T;
+      if (scan_ranges && imaged && grid.cell_sorted())
+        build_rows_by_ranges(s, grid, shift, skin, i0, i1, chunks_[t]);
+      else
+        build_rows_by_cells(s, boundary, grid, shift, skin, imaged, i0, i1, P, I);
 #pragma omp barrier
 #pragma omp single
       {
@@ -122,13 +82,128 @@ class VerletList {
         hist.reserve(std::size_t{offset[n]} * H);  // exactly: resize alone grows geometrically
         hist.resize(std::size_t{offset[n]} * H);
       }  // (implicit barrier) each thread then fills in its own owners' rows
-      const std::size_t i0 = n_mobile * t / T, i1 = n_mobile * (t + 1) / T;
       const auto at = static_cast<std::ptrdiff_t>(offset[i0]);
-      std::copy(P.begin(), P.end(), partner.begin() + at);
-      std::copy(I.begin(), I.end(), image.begin() + at);
+      const auto m = static_cast<std::ptrdiff_t>(offset[i1] - offset[i0]);  // P, I may hold more (ranges)
+      std::copy(P.begin(), P.begin() + m, partner.begin() + at);
+      std::copy(I.begin(), I.begin() + m, image.begin() + at);
       for (std::size_t i = i0; i < i1; ++i)
         std::fill(owner.begin() + offset[i], owner.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
       std::fill(hist.begin() + at * static_cast<std::ptrdiff_t>(H), hist.begin() + static_cast<std::ptrdiff_t>(offset[i1] * H), 0.0);
+    }
+  }
+
+  // build(): the rows of owners [i0, i1), each row's count in offset[i + 1] (the prefix sum
+  // comes later). The general path, for any store order: every grain of the 27 neighbour cells.
+  template <class B, class PV, class IV>
+  void build_rows_by_cells(const ParticleStore& s, const B& boundary, const CellGrid& grid,
+                           const std::array<Vec3, 27>& shift, real skin, bool imaged, std::size_t i0, std::size_t i1,
+                           PV& P, IV& I) {
+    const Vec3 len = boundary.domain().length();
+    P.clear();
+    I.clear();
+    const bool cell_ordered = grid.cell_sorted();
+    for (std::size_t i = i0; i < i1; ++i) {
+      const std::size_t before = P.size();
+      const Vec3 xi = s.x[i];
+      const real ri = s.radius[i];
+      const std::uint32_t ci = grid.cell_of(i);
+      const std::uint32_t first = grid.members(ci)[0];  // cell-ordered: ci's mobile grains are first, first+1, ...
+      // The members j > i of cell c. In a cell-ordered store the cells below ci hold only lower
+      // mobile grains, so only their frozen grains are looked at.
+      auto candidates = [&](std::uint32_t c) {
+        if (!cell_ordered) return grid.members(c);
+        if (c < ci) return grid.frozen_members(c);
+        if (c == ci) return grid.members(c).subspan(i - first + 1);
+        return grid.members(c);
+      };
+      if (imaged) {  // each neighbour cell's image is known, no rounding
+        grid.for_each_neighbor_cell_imaged(ci, [&](std::uint32_t c, std::uint8_t code) {
+          const Vec3& sh = shift[code];
+          for (std::uint32_t j : candidates(c)) {
+            if (j <= i) continue;
+            Vec3 d = xi - s.x[j];
+            d += sh;
+            const real cut = ri + s.radius[j] + skin;
+            if (d.squaredNorm() < cut * cut) {
+              P.push_back(j);
+              I.push_back(code);
+            }
+          }
+        });
+      } else {  // fewer than 3 cells along a periodic axis: images by rounding
+        grid.for_each_neighbor_cell(ci, [&](std::uint32_t c) {
+          for (std::uint32_t j : grid.members(c)) {
+            if (j <= i) continue;
+            const Vec3 raw = xi - s.x[j];
+            Vec3 d = raw;
+            boundary.min_image(d);
+            const real cut = ri + s.radius[j] + skin;
+            if (d.squaredNorm() < cut * cut) {
+              P.push_back(j);
+              I.push_back(image_code(raw, d, len));
+            }
+          }
+        });
+      }
+      offset[i + 1] = static_cast<std::uint32_t>(P.size() - before);  // a count until the prefix sum
+    }
+  }
+
+  // The same rows for a cell-sorted store (the simulator's), found faster: every cell's mobile
+  // and frozen grains are consecutive store indices, so the neighbour cells of a cell become a
+  // few index ranges (the three cells of a row merge into one), worked out once per cell for all
+  // its grains, and each range is scanned without branches. The partners come in the same order
+  // as build_rows_by_cells gives them (cell by cell, mobile before frozen), so the lists are equal.
+  template <class C>
+  void build_rows_by_ranges(const ParticleStore& s, const CellGrid& grid, const std::array<Vec3, 27>& shift, real skin,
+                            std::size_t i0, std::size_t i1, C& chunk) {
+    auto& P = chunk.partner;
+    auto& I = chunk.image;
+    auto& segs = chunk.ranges;
+    std::size_t m = 0;  // pairs found; P and I are kept at least m + one range long
+    std::uint32_t cell = UINT32_MAX;
+    for (std::size_t i = i0; i < i1; ++i) {
+      const std::uint32_t ci = grid.cell_of(i);
+      if (ci != cell) {  // the neighbour ranges of a new cell, in the order of for_each_neighbor_cell_imaged
+        cell = ci;
+        segs.clear();
+        auto add = [&](std::pair<std::uint32_t, std::uint32_t> r, std::uint8_t code, bool mobile) {
+          if (r.second <= r.first) return;
+          if (!segs.empty() && segs.back().code == code && segs.back().mobile == mobile && segs.back().hi == r.first)
+            segs.back().hi = r.second;  // the next cell's grains follow on: one range
+          else
+            segs.push_back({r.first, r.second, code, mobile});
+        };
+        grid.for_each_neighbor_cell_imaged(ci, [&](std::uint32_t c, std::uint8_t code) {
+          if (c >= ci) add(grid.mobile_range(c), code, true);  // lower cells hold only lower mobile grains
+          add(grid.frozen_range(c), code, false);
+        });
+      }
+      const std::size_t before = m;
+      const Vec3 xi = s.x[i];
+      const real ri = s.radius[i];
+      const auto self = static_cast<std::uint32_t>(i);
+      for (const Range& g : segs) {
+        // mobile partners j > i only: of the ranges from cells >= ci only ci's own starts at or below i
+        const std::uint32_t lo = g.mobile ? std::max(g.lo, self + 1) : g.lo;
+        if (lo >= g.hi) continue;
+        if (P.size() < m + (g.hi - lo)) {
+          P.resize(2 * (m + (g.hi - lo)) + 256);
+          I.resize(P.size());
+        }
+        const Vec3& sh = shift[g.code];
+        std::uint32_t* const out = P.data();
+        std::uint8_t* const code = I.data();
+        for (std::uint32_t j = lo; j < g.hi; ++j) {
+          Vec3 d = xi - s.x[j];
+          d += sh;
+          const real cut = ri + s.radius[j] + skin;
+          out[m] = j;  // written always, kept when close enough: no branch to mispredict
+          code[m] = g.code;
+          m += d.squaredNorm() < cut * cut ? 1 : 0;
+        }
+      }
+      offset[i + 1] = static_cast<std::uint32_t>(m - before);  // a count until the prefix sum
     }
   }
 
@@ -238,11 +313,17 @@ class VerletList {
   }
 
  private:
+  struct Range {
+    std::uint32_t lo, hi;  // store indices [lo, hi)
+    std::uint8_t code;     // their periodic image as seen from the cell
+    bool mobile;
+  };
   // build(): one thread's partners and images; each thread's vectors (their headers and their
   // buffers) on cache lines of their own, since every push_back writes them
   struct alignas(kFalseSharingSpan) Chunk {
     std::vector<std::uint32_t, LineAllocator<std::uint32_t>> partner;
     std::vector<std::uint8_t, LineAllocator<std::uint8_t>> image;
+    std::vector<Range> ranges;  // build_rows_by_ranges: the current cell's neighbour ranges
   };
   std::vector<Chunk> chunks_;
   static bool nonzero(const real* h) {
