@@ -98,6 +98,42 @@ TEST_CASE("Verlet half list equals brute force on random periodic configurations
   }
 }
 
+TEST_CASE("a grid permuted with its store equals a grid built afresh on the permuted store") {
+  // The simulator sorts the store by cell and then permutes the grid instead of building it again.
+  const double skin = 0.15e-3;
+  const Vec3 lo(0, 0, 0), hi(5e-3, 6e-3, 6e-3);
+  ParticleStore s = random_grains(300, lo, hi, 9, 0.2);
+  boundary::PeriodicXY b(lo, hi);
+  neighbor::CellGrid grid;
+  grid.build(s, b.domain(), 2 * s.max_radius() + skin);
+  CHECK_FALSE(grid.cell_sorted());
+  std::vector<std::uint32_t> perm(s.size());
+  std::iota(perm.begin(), perm.end(), 0u);
+  std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t c) {
+    return std::pair(s.is_frozen(a), grid.cell_of(a)) < std::pair(s.is_frozen(c), grid.cell_of(c));
+  });
+  s.permute(perm);
+  grid.permute(perm, s.n_mobile());
+  neighbor::CellGrid fresh;
+  fresh.build(s, b.domain(), 2 * s.max_radius() + skin);
+  CHECK(grid.cell_sorted());
+  REQUIRE(grid.cell_count() == fresh.cell_count());
+  int differing = 0, members = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) differing += grid.cell_of(i) != fresh.cell_of(i);
+  for (std::uint32_t c = 0; c < grid.cell_count(); ++c) {
+    const auto a = grid.members(c), f = fresh.members(c);
+    members += static_cast<int>(a.size());
+    differing += !std::equal(a.begin(), a.end(), f.begin(), f.end());
+    differing += grid.frozen_members(c).size() != fresh.frozen_members(c).size();
+    differing += grid.mobile_range(c) != fresh.mobile_range(c) || grid.frozen_range(c) != fresh.frozen_range(c);
+  }
+  CHECK(differing == 0);
+  CHECK(members == static_cast<int>(s.size()));
+  // a permutation of another store's size is refused, naming the parameter
+  perm.pop_back();
+  CHECK_THROWS_WITH_AS(grid.permute(perm, s.n_mobile()), doctest::Contains("perm.size()"), ParameterError);
+}
+
 TEST_CASE("in a cell-sorted store the range scan lists the same partners, in the same order, as the cell scan") {
   // The simulator's stores are cell-sorted, and build() then scans index ranges instead of cells.
   // The forces are summed in list order, so the lists must be equal entry for entry, not only as

@@ -8,10 +8,12 @@
 #include <array>
 #include <cmath>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "rheodem/boundary/concepts.hpp"
+#include "rheodem/core/error.hpp"
 #include "rheodem/particles/particle_store.hpp"
 
 namespace rheodem::neighbor {
@@ -52,26 +54,21 @@ class CellGrid {
       inv_size_[k] = len > 0 ? nc_[k] / len : 0.0;
     }
     cell_of_.resize(n);
-    start_.assign(total + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      cell_of_[i] = cell_index(s.x[i]);
-      ++start_[cell_of_[i] + 1];
-    }
-    for (std::size_t c = 0; c < total; ++c) start_[c + 1] += start_[c];
-    items_.resize(n);
-    fill_ = std::vector<std::uint32_t>(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
-    // members are in store order, mobile ones first: where each cell's frozen members begin
-    const std::size_t nm = s.n_mobile();
-    frozen_from_.resize(total);
-    for (std::size_t c = 0; c < total; ++c) {
-      std::uint32_t q = start_[c];
-      while (q < start_[c + 1] && items_[q] < nm) ++q;
-      frozen_from_[c] = q;
-    }
-    cell_sorted_ = true;
-    for (std::size_t i = 1; i < n; ++i)
-      if (i != nm && cell_of_[i] < cell_of_[i - 1]) cell_sorted_ = false;
+    for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(s.x[i]);
+    index_members(s.n_mobile(), total);
+  }
+
+  // After the store was permuted (grain k now is the grain perm[k] of the build), e.g. sorted
+  // by cell: the same cells, without recomputing any grain's cell from its position.
+  void permute(const std::vector<std::uint32_t>& perm, std::size_t n_mobile) {
+    const std::size_t n = cell_of_.size();
+    if (perm.size() != n)
+      throw ParameterError("CellGrid::permute perm.size()", std::to_string(perm.size()),
+                           "the grain count of the last build, " + std::to_string(n));
+    fill_.resize(n);  // (fill_ is index_members' scratch: free until then)
+    for (std::size_t k = 0; k < n; ++k) fill_[k] = cell_of_[perm[k]];
+    cell_of_.swap(fill_);
+    index_members(n_mobile, start_.size() - 1);
   }
 
   std::uint32_t cell_index(const Vec3& x) const {
@@ -180,6 +177,27 @@ class CellGrid {
   std::size_t memory_bytes() const { return detail::capacity_bytes(cell_of_, start_, items_, fill_, frozen_from_); }
 
  private:
+  // The members of every cell from cell_of_ (a counting sort), mobile grains before frozen ones.
+  void index_members(std::size_t nm, std::size_t total) {
+    const std::size_t n = cell_of_.size();
+    start_.assign(total + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++start_[cell_of_[i] + 1];
+    for (std::size_t c = 0; c < total; ++c) start_[c + 1] += start_[c];
+    items_.resize(n);
+    fill_.assign(start_.begin(), start_.end() - 1);  // each cell's next free slot
+    for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+    // members are in store order, mobile ones first: where each cell's frozen members begin
+    frozen_from_.resize(total);
+    for (std::size_t c = 0; c < total; ++c) {
+      std::uint32_t q = start_[c];
+      while (q < start_[c + 1] && items_[q] < nm) ++q;
+      frozen_from_[c] = q;
+    }
+    cell_sorted_ = true;
+    for (std::size_t i = 1; i < n; ++i)
+      if (i != nm && cell_of_[i] < cell_of_[i - 1]) cell_sorted_ = false;
+  }
+
   Vec3 lo_ = Vec3::Zero();
   Vec3 inv_size_ = Vec3::Zero();
   std::array<int, 3> nc_{1, 1, 1};

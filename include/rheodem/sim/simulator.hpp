@@ -530,7 +530,7 @@ class Simulator {
     grid_.build(s_, boundary_.domain(), range);
     if (opt_.sort_on_rebuild) {
       sort_by_cell();
-      grid_.build(s_, boundary_.domain(), range);
+      grid_.permute(perm_, s_.n_mobile());  // the grains keep their cells
     }
     list_.build(s_, boundary_, grid_, opt_.skin, thread_count());
     list_.restore_history(s_, Friction::history_parity, thread_count());
