@@ -52,7 +52,9 @@ void per_grain(benchmark::State& state, std::size_t n) {
 }
 
 // Cell grid + half Verlet list with skin 0.1 d (what a rebuild costs, without the sort and the
-// history carry-over).
+// history carry-over). cell_order 0: grains in lattice order; 1: in cell order, as the
+// simulator keeps them (the build scans index ranges); 2: in cell order, scanned cell by cell
+// (scan_ranges = false, the path before the range scan).
 void BM_neighbor_build(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const bool cell_order = state.range(1) != 0;
@@ -60,6 +62,7 @@ void BM_neighbor_build(benchmark::State& state) {
   const auto box = p.box();
   neighbor::CellGrid grid;
   neighbor::VerletList<3> list;
+  list.scan_ranges = state.range(1) != 2;
   const double range = kD + 0.1 * kD;
   if (cell_order) {  // as the simulator keeps its grains: the build then skips lower cells' grains unseen
     grid.build(p.s, box.domain(), range);
@@ -135,7 +138,7 @@ void BM_msd_sample(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_neighbor_build)
-    ->ArgsProduct({{10000, 100000}, {0, 1}})
+    ->ArgsProduct({{10000, 100000}, {0, 1, 2}})
     ->ArgNames({"n", "cell_order"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_integrate)->Arg(10000)->Arg(100000)->Unit(benchmark::kMicrosecond);

@@ -97,16 +97,18 @@ class CellGrid {
   // index than every mobile member of c, which lets a half-list build skip those cells' mobile
   // members without looking at them.
   bool cell_sorted() const { return cell_sorted_; }
-  // In a cell-sorted store the mobile members of cell c are the consecutive store indices
-  // [first, last), and so are its frozen members: the ranges a list build can scan directly.
-  std::pair<std::uint32_t, std::uint32_t> mobile_range(std::uint32_t c) const {
-    const std::uint32_t a = start_[c], b = frozen_from_[c];
-    return a == b ? std::pair<std::uint32_t, std::uint32_t>{0, 0} : std::pair{items_[a], items_[a] + (b - a)};
+  // In a cell-sorted store the mobile members of the cells [c0, c1) are the consecutive store
+  // indices of mobile_range(c0, c1), and so are their frozen members: the ranges a list build
+  // scans directly (meaningless when !cell_sorted()).
+  std::pair<std::uint32_t, std::uint32_t> mobile_range(std::uint32_t c0, std::uint32_t c1) const {
+    return {mobile_start_[c0], mobile_start_[c1]};
   }
-  std::pair<std::uint32_t, std::uint32_t> frozen_range(std::uint32_t c) const {
-    const std::uint32_t a = frozen_from_[c], b = start_[c + 1];
-    return a == b ? std::pair<std::uint32_t, std::uint32_t>{0, 0} : std::pair{items_[a], items_[a] + (b - a)};
+  std::pair<std::uint32_t, std::uint32_t> frozen_range(std::uint32_t c0, std::uint32_t c1) const {
+    return {frozen_start_[c0], frozen_start_[c1]};
   }
+  std::pair<std::uint32_t, std::uint32_t> mobile_range(std::uint32_t c) const { return mobile_range(c, c + 1); }
+  std::pair<std::uint32_t, std::uint32_t> frozen_range(std::uint32_t c) const { return frozen_range(c, c + 1); }
+  const std::array<bool, 3>& periodic() const { return periodic_; }
 
   // Calls fn(c2) once for each distinct cell in the 3x3x3 block around cell c (wrapping periodic
   // axes; with fewer than 3 cells along an axis the wrapped offsets coincide and are visited once).
@@ -174,7 +176,9 @@ class CellGrid {
              static_cast<std::uint8_t>((img[0][d] + 1) + 3 * (img[1][b] + 1) + 9 * (img[2][a] + 1)));
   }
 
-  std::size_t memory_bytes() const { return detail::capacity_bytes(cell_of_, start_, items_, fill_, frozen_from_); }
+  std::size_t memory_bytes() const {
+    return detail::capacity_bytes(cell_of_, start_, items_, fill_, frozen_from_, mobile_start_, frozen_start_);
+  }
 
  private:
   // The members of every cell from cell_of_ (a counting sort), mobile grains before frozen ones.
@@ -196,13 +200,22 @@ class CellGrid {
     cell_sorted_ = true;
     for (std::size_t i = 1; i < n; ++i)
       if (i != nm && cell_of_[i] < cell_of_[i - 1]) cell_sorted_ = false;
+    // where each cell's mobile and frozen grains begin in a cell-sorted store
+    mobile_start_.resize(total + 1);
+    frozen_start_.resize(total + 1);
+    mobile_start_[0] = 0;
+    frozen_start_[0] = static_cast<std::uint32_t>(nm);
+    for (std::size_t c = 0; c < total; ++c) {
+      mobile_start_[c + 1] = mobile_start_[c] + (frozen_from_[c] - start_[c]);
+      frozen_start_[c + 1] = frozen_start_[c] + (start_[c + 1] - frozen_from_[c]);
+    }
   }
 
   Vec3 lo_ = Vec3::Zero();
   Vec3 inv_size_ = Vec3::Zero();
   std::array<int, 3> nc_{1, 1, 1};
   std::array<bool, 3> periodic_{};
-  std::vector<std::uint32_t> cell_of_, start_, items_, fill_, frozen_from_;
+  std::vector<std::uint32_t> cell_of_, start_, items_, fill_, frozen_from_, mobile_start_, frozen_start_;
   bool cell_sorted_ = false;
 };
 

@@ -31,6 +31,14 @@ class VerletList {
  public:
   static constexpr std::size_t history_size = H;
 
+ private:
+  struct Range {
+    std::uint32_t lo, hi;  // store indices [lo, hi)
+    std::uint8_t code;     // their periodic image as seen from the cell
+    bool mobile;
+  };
+ public:
+
   std::vector<std::uint32_t> offset;   // size n+1
   std::vector<std::uint32_t> partner;  // size = pair count
   std::vector<real> hist;              // size = pair count * H
@@ -166,18 +174,7 @@ class VerletList {
       const std::uint32_t ci = grid.cell_of(i);
       if (ci != cell) {  // the neighbour ranges of a new cell, in the order of for_each_neighbor_cell_imaged
         cell = ci;
-        segs.clear();
-        auto add = [&](std::pair<std::uint32_t, std::uint32_t> r, std::uint8_t code, bool mobile) {
-          if (r.second <= r.first) return;
-          if (!segs.empty() && segs.back().code == code && segs.back().mobile == mobile && segs.back().hi == r.first)
-            segs.back().hi = r.second;  // the next cell's grains follow on: one range
-          else
-            segs.push_back({r.first, r.second, code, mobile});
-        };
-        grid.for_each_neighbor_cell_imaged(ci, [&](std::uint32_t c, std::uint8_t code) {
-          if (c >= ci) add(grid.mobile_range(c), code, true);  // lower cells hold only lower mobile grains
-          add(grid.frozen_range(c), code, false);
-        });
+        neighbor_ranges(grid, ci, segs);
       }
       const std::size_t before = m;
       const Vec3 xi = s.x[i];
@@ -205,6 +202,60 @@ class VerletList {
       }
       offset[i + 1] = static_cast<std::uint32_t>(m - before);  // a count until the prefix sum
     }
+  }
+
+  // The candidate ranges of the grains of cell ci in a cell-sorted store: cell by cell in the
+  // order of for_each_neighbor_cell_imaged, each cell's mobile grains (only from cells >= ci:
+  // the lower cells' are lower grains) and then its frozen ones; consecutive ranges of one image
+  // are merged. A row of three cells without a wrap or a frozen grain is one range at once.
+  static void neighbor_ranges(const CellGrid& grid, std::uint32_t ci, std::vector<Range>& segs) {
+    segs.clear();
+    auto add = [&](std::pair<std::uint32_t, std::uint32_t> r, std::uint8_t code, bool mobile) {
+      if (r.second <= r.first) return;
+      if (!segs.empty() && segs.back().code == code && segs.back().mobile == mobile && segs.back().hi == r.first)
+        segs.back().hi = r.second;  // the next cell's grains follow on: one range
+      else
+        segs.push_back({r.first, r.second, code, mobile});
+    };
+    const auto& nc = grid.dims();
+    const auto& periodic = grid.periodic();
+    const int cc[3] = {static_cast<int>(ci % static_cast<std::uint32_t>(nc[0])),
+                       static_cast<int>((ci / static_cast<std::uint32_t>(nc[0])) % static_cast<std::uint32_t>(nc[1])),
+                       static_cast<int>(ci / static_cast<std::uint32_t>(nc[0] * nc[1]))};
+    int idx[3][3], img[3][3], cnt[3];
+    for (int k = 0; k < 3; ++k) {  // as for_each_neighbor_cell_imaged
+      cnt[k] = 0;
+      for (int o = -1; o <= 1; ++o) {
+        int v = cc[k] + o, w = 0;
+        if (v < 0 || v >= nc[k]) {
+          if (!periodic[k]) continue;
+          w = v < 0 ? -1 : 1;
+          v -= w * nc[k];
+        }
+        idx[k][cnt[k]] = v;
+        img[k][cnt[k]++] = w;
+      }
+    }
+    const bool plain_row = cnt[0] == 3 && img[0][0] == 0 && img[0][2] == 0;  // cx-1, cx, cx+1 in order
+    for (int a = 0; a < cnt[2]; ++a)
+      for (int b = 0; b < cnt[1]; ++b) {
+        const auto row = static_cast<std::uint32_t>((idx[2][a] * nc[1] + idx[1][b]) * nc[0]);
+        const int code_yz = 3 * (img[1][b] + 1) + 9 * (img[2][a] + 1);
+        if (plain_row) {
+          const std::uint32_t c0 = row + static_cast<std::uint32_t>(idx[0][0]), c3 = c0 + 3;
+          const auto frozen = grid.frozen_range(c0, c3);
+          if (frozen.first == frozen.second) {  // mobile grains only, of the cells >= ci
+            add(grid.mobile_range(std::clamp(ci, c0, c3), c3), static_cast<std::uint8_t>(1 + code_yz), true);
+            continue;
+          }
+        }
+        for (int d = 0; d < cnt[0]; ++d) {
+          const std::uint32_t c = row + static_cast<std::uint32_t>(idx[0][d]);
+          const auto code = static_cast<std::uint8_t>((img[0][d] + 1) + code_yz);
+          if (c >= ci) add(grid.mobile_range(c), code, true);
+          add(grid.frozen_range(c), code, false);
+        }
+      }
   }
 
   // Owner and image code of every pair, from the current positions (after a build or a restart).
@@ -313,11 +364,6 @@ class VerletList {
   }
 
  private:
-  struct Range {
-    std::uint32_t lo, hi;  // store indices [lo, hi)
-    std::uint8_t code;     // their periodic image as seen from the cell
-    bool mobile;
-  };
   // build(): one thread's partners and images; each thread's vectors (their headers and their
   // buffers) on cache lines of their own, since every push_back writes them
   struct alignas(kFalseSharingSpan) Chunk {
