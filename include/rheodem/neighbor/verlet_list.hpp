@@ -87,8 +87,16 @@ class VerletList {
         partner.resize(offset[n]);
         image.resize(offset[n]);
         owner.resize(offset[n]);
-        hist.reserve(std::size_t{offset[n]} * H);  // exactly: resize alone grows geometrically
-        hist.resize(std::size_t{offset[n]} * H);
+        // hist is the buffer of the list before last (save_history swaps them): its values are
+        // overwritten below, so a short buffer is replaced, not grown (no copy), and with 1/8
+        // headroom, since the pair count drifts up and down by a few per mille between rebuilds
+        // (growing it to the exact size reallocated at every fourth rebuild here, 1.2 ms each)
+        const std::size_t need = std::size_t{offset[n]} * H;
+        if (hist.capacity() < need) {
+          std::vector<real>().swap(hist);
+          hist.reserve(need + need / 8);
+        }
+        hist.resize(need);
       }  // (implicit barrier) each thread then fills in its own owners' rows
       const auto at = static_cast<std::ptrdiff_t>(offset[i0]);
       const auto m = static_cast<std::ptrdiff_t>(offset[i1] - offset[i0]);  // P, I may hold more (ranges)
