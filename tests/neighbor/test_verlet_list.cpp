@@ -58,6 +58,18 @@ ParticleStore random_grains(std::size_t n, Vec3 lo, Vec3 hi, std::uint64_t seed,
   return s;
 }
 
+// Sorts the store by cell as the simulator does (mobile grains, then frozen ones, each in cell
+// order of the grid built on it); returns the permutation (grain k is the old grain perm[k]).
+std::vector<std::uint32_t> sort_by_cell(ParticleStore& s, const neighbor::CellGrid& grid) {
+  std::vector<std::uint32_t> perm(s.size());
+  std::iota(perm.begin(), perm.end(), 0u);
+  std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t c) {
+    return std::pair(s.is_frozen(a), grid.cell_of(a)) < std::pair(s.is_frozen(c), grid.cell_of(c));
+  });
+  s.permute(perm);
+  return perm;
+}
+
 }  // namespace
 
 TEST_CASE("Verlet half list equals brute force on random periodic configurations") {
@@ -82,12 +94,7 @@ TEST_CASE("Verlet half list equals brute force on random periodic configurations
       // The same grains in cell order (mobile, then frozen, as the simulator sorts them): the
       // build then skips the lower cells' mobile grains unseen, and must still find every pair.
       CHECK_FALSE(grid.cell_sorted());
-      std::vector<std::uint32_t> perm(s.size());
-      std::iota(perm.begin(), perm.end(), 0u);
-      std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t c) {
-        return std::pair(s.is_frozen(a), grid.cell_of(a)) < std::pair(s.is_frozen(c), grid.cell_of(c));
-      });
-      s.permute(perm);
+      sort_by_cell(s, grid);
       grid.build(s, b.domain(), 2 * s.max_radius() + skin);
       CHECK(grid.cell_sorted());  // (used where distinct_images(): not in the 1-2 cell boxes)
       list.build(s, b, grid, skin);
@@ -107,12 +114,7 @@ TEST_CASE("a grid permuted with its store equals a grid built afresh on the perm
   neighbor::CellGrid grid;
   grid.build(s, b.domain(), 2 * s.max_radius() + skin);
   CHECK_FALSE(grid.cell_sorted());
-  std::vector<std::uint32_t> perm(s.size());
-  std::iota(perm.begin(), perm.end(), 0u);
-  std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t c) {
-    return std::pair(s.is_frozen(a), grid.cell_of(a)) < std::pair(s.is_frozen(c), grid.cell_of(c));
-  });
-  s.permute(perm);
+  std::vector<std::uint32_t> perm = sort_by_cell(s, grid);
   grid.permute(perm, s.n_mobile());
   neighbor::CellGrid fresh;
   fresh.build(s, b.domain(), 2 * s.max_radius() + skin);
@@ -151,12 +153,7 @@ TEST_CASE("in a cell-sorted store the range scan lists the same partners, in the
         boundary::PeriodicXY b(lo, hi);
         neighbor::CellGrid grid;
         grid.build(s, b.domain(), 2 * s.max_radius() + skin);
-        std::vector<std::uint32_t> perm(s.size());
-        std::iota(perm.begin(), perm.end(), 0u);
-        std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t c) {
-          return std::pair(s.is_frozen(a), grid.cell_of(a)) < std::pair(s.is_frozen(c), grid.cell_of(c));
-        });
-        s.permute(perm);
+        sort_by_cell(s, grid);
         grid.build(s, b.domain(), 2 * s.max_radius() + skin);
         REQUIRE(grid.cell_sorted());
         if (!grid.distinct_images()) continue;  // (1-2 cells per axis: only the cell scan applies)

@@ -108,7 +108,6 @@ class CellGrid {
   }
   std::pair<std::uint32_t, std::uint32_t> mobile_range(std::uint32_t c) const { return mobile_range(c, c + 1); }
   std::pair<std::uint32_t, std::uint32_t> frozen_range(std::uint32_t c) const { return frozen_range(c, c + 1); }
-  const std::array<bool, 3>& periodic() const { return periodic_; }
 
   // Calls fn(c2) once for each distinct cell in the 3x3x3 block around cell c (wrapping periodic
   // axes; with fewer than 3 cells along an axis the wrapped offsets coincide and are visited once).
@@ -147,17 +146,18 @@ class CellGrid {
     return true;
   }
 
-  // Calls fn(cell, code) for the neighbour cells of cell c (itself included), where code is the
-  // periodic image of that cell as seen from c: (n_x+1) + 3 (n_y+1) + 9 (n_z+1), with the
-  // members' image at x_j + n L (n = -1 where the neighbour index wrapped below 0, +1 above the
-  // last cell; the pair separation x_i - x_j - n L needs no rounding). Requires distinct_images().
-  template <class Fn>
-  void for_each_neighbor_cell_imaged(std::uint32_t c, Fn&& fn) const {
+  // The neighbour cells of cell c along each axis k: idx[k][0 .. cnt[k]) in the order of the
+  // offsets -1, 0, +1, and img[k][..] the periodic image of each (-1 where the index wrapped below
+  // 0, +1 above the last cell, else 0). Requires distinct_images().
+  struct Stencil {
+    int idx[3][3], img[3][3], cnt[3];
+  };
+  Stencil stencil_imaged(std::uint32_t c) const {
     const int cc[3] = {static_cast<int>(c % nc_[0]), static_cast<int>((c / nc_[0]) % nc_[1]),
                        static_cast<int>(c / (nc_[0] * nc_[1]))};
-    int idx[3][3], img[3][3], cnt[3];
+    Stencil st{};
     for (int k = 0; k < 3; ++k) {
-      cnt[k] = 0;
+      st.cnt[k] = 0;
       for (int o = -1; o <= 1; ++o) {
         int v = cc[k] + o, n = 0;
         if (v < 0 || v >= nc_[k]) {
@@ -165,15 +165,28 @@ class CellGrid {
           n = v < 0 ? -1 : 1;
           v -= n * nc_[k];
         }
-        idx[k][cnt[k]] = v;
-        img[k][cnt[k]++] = n;
+        st.idx[k][st.cnt[k]] = v;
+        st.img[k][st.cnt[k]++] = n;
       }
     }
-    for (int a = 0; a < cnt[2]; ++a)
-      for (int b = 0; b < cnt[1]; ++b)
-        for (int d = 0; d < cnt[0]; ++d)
-          fn(static_cast<std::uint32_t>((idx[2][a] * nc_[1] + idx[1][b]) * nc_[0] + idx[0][d]),
-             static_cast<std::uint8_t>((img[0][d] + 1) + 3 * (img[1][b] + 1) + 9 * (img[2][a] + 1)));
+    return st;
+  }
+  // The image code of the stencil's cell (d, b, a) along (x, y, z): (n_x+1) + 3 (n_y+1) + 9 (n_z+1).
+  static std::uint8_t image_code(const Stencil& st, int d, int b, int a) {
+    return static_cast<std::uint8_t>((st.img[0][d] + 1) + 3 * (st.img[1][b] + 1) + 9 * (st.img[2][a] + 1));
+  }
+
+  // Calls fn(cell, code) for the neighbour cells of cell c (itself included), where code is the
+  // periodic image of that cell as seen from c (image_code), with the members' image at x_j + n L
+  // (the pair separation x_i - x_j - n L needs no rounding). Requires distinct_images().
+  template <class Fn>
+  void for_each_neighbor_cell_imaged(std::uint32_t c, Fn&& fn) const {
+    const Stencil st = stencil_imaged(c);
+    for (int a = 0; a < st.cnt[2]; ++a)
+      for (int b = 0; b < st.cnt[1]; ++b)
+        for (int d = 0; d < st.cnt[0]; ++d)
+          fn(static_cast<std::uint32_t>((st.idx[2][a] * nc_[1] + st.idx[1][b]) * nc_[0] + st.idx[0][d]),
+             image_code(st, d, b, a));
   }
 
   std::size_t memory_bytes() const {

@@ -226,40 +226,22 @@ class VerletList {
         segs.push_back({r.first, r.second, code, mobile});
     };
     const auto& nc = grid.dims();
-    const auto& periodic = grid.periodic();
-    const int cc[3] = {static_cast<int>(ci % static_cast<std::uint32_t>(nc[0])),
-                       static_cast<int>((ci / static_cast<std::uint32_t>(nc[0])) % static_cast<std::uint32_t>(nc[1])),
-                       static_cast<int>(ci / static_cast<std::uint32_t>(nc[0] * nc[1]))};
-    int idx[3][3], img[3][3], cnt[3];
-    for (int k = 0; k < 3; ++k) {  // as for_each_neighbor_cell_imaged
-      cnt[k] = 0;
-      for (int o = -1; o <= 1; ++o) {
-        int v = cc[k] + o, w = 0;
-        if (v < 0 || v >= nc[k]) {
-          if (!periodic[k]) continue;
-          w = v < 0 ? -1 : 1;
-          v -= w * nc[k];
-        }
-        idx[k][cnt[k]] = v;
-        img[k][cnt[k]++] = w;
-      }
-    }
-    const bool plain_row = cnt[0] == 3 && img[0][0] == 0 && img[0][2] == 0;  // cx-1, cx, cx+1 in order
-    for (int a = 0; a < cnt[2]; ++a)
-      for (int b = 0; b < cnt[1]; ++b) {
-        const auto row = static_cast<std::uint32_t>((idx[2][a] * nc[1] + idx[1][b]) * nc[0]);
-        const int code_yz = 3 * (img[1][b] + 1) + 9 * (img[2][a] + 1);
+    const CellGrid::Stencil st = grid.stencil_imaged(ci);
+    const bool plain_row = st.cnt[0] == 3 && st.img[0][0] == 0 && st.img[0][2] == 0;  // cx-1, cx, cx+1 in order
+    for (int a = 0; a < st.cnt[2]; ++a)
+      for (int b = 0; b < st.cnt[1]; ++b) {
+        const auto row = static_cast<std::uint32_t>((st.idx[2][a] * nc[1] + st.idx[1][b]) * nc[0]);
         if (plain_row) {
-          const std::uint32_t c0 = row + static_cast<std::uint32_t>(idx[0][0]), c3 = c0 + 3;
+          const std::uint32_t c0 = row + static_cast<std::uint32_t>(st.idx[0][0]), c3 = c0 + 3;
           const auto frozen = grid.frozen_range(c0, c3);
           if (frozen.first == frozen.second) {  // mobile grains only, of the cells >= ci
-            add(grid.mobile_range(std::clamp(ci, c0, c3), c3), static_cast<std::uint8_t>(1 + code_yz), true);
+            add(grid.mobile_range(std::clamp(ci, c0, c3), c3), CellGrid::image_code(st, 0, b, a), true);
             continue;
           }
         }
-        for (int d = 0; d < cnt[0]; ++d) {
-          const std::uint32_t c = row + static_cast<std::uint32_t>(idx[0][d]);
-          const auto code = static_cast<std::uint8_t>((img[0][d] + 1) + code_yz);
+        for (int d = 0; d < st.cnt[0]; ++d) {
+          const std::uint32_t c = row + static_cast<std::uint32_t>(st.idx[0][d]);
+          const std::uint8_t code = CellGrid::image_code(st, d, b, a);
           if (c >= ci) add(grid.mobile_range(c), code, true);
           add(grid.frozen_range(c), code, false);
         }
