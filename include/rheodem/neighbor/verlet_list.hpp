@@ -31,14 +31,6 @@ class VerletList {
  public:
   static constexpr std::size_t history_size = H;
 
- private:
-  struct Range {
-    std::uint32_t lo, hi;  // store indices [lo, hi)
-    std::uint8_t code;     // their periodic image as seen from the cell
-    bool mobile;
-  };
- public:
-
   std::vector<std::uint32_t> offset;   // size n+1
   std::vector<std::uint32_t> partner;  // size = pair count
   std::vector<real> hist;              // size = pair count * H
@@ -107,6 +99,118 @@ class VerletList {
       std::fill(hist.begin() + at * static_cast<std::ptrdiff_t>(H), hist.begin() + static_cast<std::ptrdiff_t>(offset[i1] * H), 0.0);
     }
   }
+
+  // Owner and image code of every pair, from the current positions (after a build or a restart).
+  template <class B>
+  void find_images(const ParticleStore& s, const B& boundary) {
+    const Vec3 len = boundary.domain().length();
+    owner.resize(partner.size());
+    image.resize(partner.size());
+    const std::size_t n = offset.empty() ? 0 : offset.size() - 1;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
+        const Vec3 raw = s.x[i] - s.x[partner[k]];
+        Vec3 d = raw;
+        boundary.min_image(d);
+        owner[k] = static_cast<std::uint32_t>(i);
+        image[k] = image_code(raw, d, len);
+      }
+  }
+
+  // Image code of a pair from its raw separation and its minimum image.
+  static std::uint8_t image_code(const Vec3& raw, const Vec3& d, const Vec3& len) {
+    int code = 0;
+    for (int a = 2; a >= 0; --a) {
+      const real m = len[a] > 0 ? std::nearbyint((raw[a] - d[a]) / len[a]) : 0.0;
+      if (std::abs(m) > 1) throw ParameterError("pair separation", "more than one box length", "< L/2");
+      code = 3 * code + static_cast<int>(m) + 1;
+    }
+    return static_cast<std::uint8_t>(code);
+  }
+
+  // The shift d_min - (x_i - x_j) = -n L of each image code, for a box of lengths len (exact:
+  // adding it reproduces the boundary's min_image d - L nearbyint(d / L) bit for bit).
+  static std::array<Vec3, 27> image_shifts(const Vec3& len) {
+    std::array<Vec3, 27> t{};
+    for (int code = 0; code < 27; ++code) {
+      int c = code;
+      for (int a = 0; a < 3; ++a, c /= 3) {
+        const real m = static_cast<real>(c % 3 - 1);
+        t[static_cast<std::size_t>(code)][a] = -(len[a] * m);
+      }
+    }
+    return t;
+  }
+
+  // Keeps the current list and its histories aside, with each grain's current index by id.
+  // Call with the store *before* any re-sort; the list is then rebuilt by build().
+  void save_history(const ParticleStore& s, [[maybe_unused]] const std::array<std::int8_t, H>& parity,
+                    [[maybe_unused]] int threads = 1) {
+    if constexpr (H == 0) return;
+    old_offset_.swap(offset);  // swaps, no copies: the buffers are reused at every rebuild
+    old_partner_.swap(partner);
+    old_hist_.swap(hist);
+    std::uint32_t max_id = 0;
+    for (auto id : s.id) max_id = std::max(max_id, id);
+    old_index_of_id_.assign(std::size_t{max_id} + 1, UINT32_MAX);
+    for (std::size_t i = 0; i < s.size(); ++i) old_index_of_id_[s.id[i]] = static_cast<std::uint32_t>(i);
+    std::size_t count = 0;
+    const auto pairs = static_cast<std::ptrdiff_t>(old_partner_.size());
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(+ : count)
+    for (std::ptrdiff_t k = 0; k < pairs; ++k) count += nonzero(old_hist_.data() + k * static_cast<std::ptrdiff_t>(H)) ? 1 : 0;
+    saved_count_ = count;
+  }
+
+  // Puts the kept histories on the freshly built list (the store may have been re-sorted): the
+  // pair (i, j) was (a, b) = the old indices of their ids, listed under min(a, b); its history
+  // is oriented from the old owner to the old partner, so it flips (by the stage's swap parity)
+  // when a > b. Old rows are short (a few pairs) and, since grains barely move between sorts,
+  // read nearly in order.
+  void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity, [[maybe_unused]] int threads = 1) {
+    if constexpr (H == 0) return;
+    if (saved_count_ == 0 || old_offset_.empty()) return;
+    const std::size_t n = offset.size() - 1, old_n = old_offset_.size() - 1;
+    std::size_t restored = 0;
+    // rows are independent (each writes only its own pairs' histories): any split gives the same bits
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(+ : restored)
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t a = s.id[i] < old_index_of_id_.size() ? old_index_of_id_[s.id[i]] : UINT32_MAX;
+      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
+        const std::uint32_t j = partner[k];
+        const std::uint32_t b = s.id[j] < old_index_of_id_.size() ? old_index_of_id_[s.id[j]] : UINT32_MAX;
+        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+        if (hi == UINT32_MAX || lo >= old_n) continue;  // a grain the old list did not have
+        for (std::uint32_t q = old_offset_[lo]; q < old_offset_[lo + 1]; ++q) {
+          if (old_partner_[q] != hi) continue;
+          const real* src = old_hist_.data() + std::size_t{q} * H;
+          if (nonzero(src)) {
+            real* h = hist.data() + std::size_t{k} * H;
+            for (std::size_t c = 0; c < H; ++c) h[c] = a < b ? src[c] : parity[c] * src[c];
+            ++restored;
+          }
+          break;
+        }
+      }
+    }
+    // A contact with history is always within the interaction range, so it must be re-listed.
+    RHEODEM_ASSERT(restored == saved_count_, "contact history lost at neighbour rebuild");
+    saved_count_ = 0;
+  }
+
+  // Heap bytes of the list, its histories and the rebuild scratch.
+  std::size_t memory_bytes() const {
+    std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, old_offset_, old_partner_, old_hist_,
+                                           old_index_of_id_);
+    for (const Chunk& c : chunks_) b += detail::capacity_bytes(c.partner, c.image);
+    return b;
+  }
+
+ private:
+  struct Range {
+    std::uint32_t lo, hi;  // store indices [lo, hi)
+    std::uint8_t code;     // their periodic image as seen from the cell
+    bool mobile;
+  };
 
   // build(): the rows of owners [i0, i1), each row's count in offset[i + 1] (the prefix sum
   // comes later). The general path, for any store order: every grain of the 27 neighbour cells.
@@ -248,114 +352,8 @@ class VerletList {
       }
   }
 
-  // Owner and image code of every pair, from the current positions (after a build or a restart).
-  template <class B>
-  void find_images(const ParticleStore& s, const B& boundary) {
-    const Vec3 len = boundary.domain().length();
-    owner.resize(partner.size());
-    image.resize(partner.size());
-    const std::size_t n = offset.empty() ? 0 : offset.size() - 1;
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
-        const Vec3 raw = s.x[i] - s.x[partner[k]];
-        Vec3 d = raw;
-        boundary.min_image(d);
-        owner[k] = static_cast<std::uint32_t>(i);
-        image[k] = image_code(raw, d, len);
-      }
-  }
-
-  // Image code of a pair from its raw separation and its minimum image.
-  static std::uint8_t image_code(const Vec3& raw, const Vec3& d, const Vec3& len) {
-    int code = 0;
-    for (int a = 2; a >= 0; --a) {
-      const real m = len[a] > 0 ? std::nearbyint((raw[a] - d[a]) / len[a]) : 0.0;
-      if (std::abs(m) > 1) throw ParameterError("pair separation", "more than one box length", "< L/2");
-      code = 3 * code + static_cast<int>(m) + 1;
-    }
-    return static_cast<std::uint8_t>(code);
-  }
-
-  // The shift d_min - (x_i - x_j) = -n L of each image code, for a box of lengths len (exact:
-  // adding it reproduces the boundary's min_image d - L nearbyint(d / L) bit for bit).
-  static std::array<Vec3, 27> image_shifts(const Vec3& len) {
-    std::array<Vec3, 27> t{};
-    for (int code = 0; code < 27; ++code) {
-      int c = code;
-      for (int a = 0; a < 3; ++a, c /= 3) {
-        const real m = static_cast<real>(c % 3 - 1);
-        t[static_cast<std::size_t>(code)][a] = -(len[a] * m);
-      }
-    }
-    return t;
-  }
-
-  // Keeps the current list and its histories aside, with each grain's current index by id.
-  // Call with the store *before* any re-sort; the list is then rebuilt by build().
-  void save_history(const ParticleStore& s, [[maybe_unused]] const std::array<std::int8_t, H>& parity,
-                    [[maybe_unused]] int threads = 1) {
-    if constexpr (H == 0) return;
-    old_offset_.swap(offset);  // swaps, no copies: the buffers are reused at every rebuild
-    old_partner_.swap(partner);
-    old_hist_.swap(hist);
-    std::uint32_t max_id = 0;
-    for (auto id : s.id) max_id = std::max(max_id, id);
-    old_index_of_id_.assign(std::size_t{max_id} + 1, UINT32_MAX);
-    for (std::size_t i = 0; i < s.size(); ++i) old_index_of_id_[s.id[i]] = static_cast<std::uint32_t>(i);
-    std::size_t count = 0;
-    const auto pairs = static_cast<std::ptrdiff_t>(old_partner_.size());
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(+ : count)
-    for (std::ptrdiff_t k = 0; k < pairs; ++k) count += nonzero(old_hist_.data() + k * static_cast<std::ptrdiff_t>(H)) ? 1 : 0;
-    saved_count_ = count;
-  }
-
-  // Puts the kept histories on the freshly built list (the store may have been re-sorted): the
-  // pair (i, j) was (a, b) = the old indices of their ids, listed under min(a, b); its history
-  // is oriented from the old owner to the old partner, so it flips (by the stage's swap parity)
-  // when a > b. Old rows are short (a few pairs) and, since grains barely move between sorts,
-  // read nearly in order.
-  void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity, [[maybe_unused]] int threads = 1) {
-    if constexpr (H == 0) return;
-    if (saved_count_ == 0 || old_offset_.empty()) return;
-    const std::size_t n = offset.size() - 1, old_n = old_offset_.size() - 1;
-    std::size_t restored = 0;
-    // rows are independent (each writes only its own pairs' histories): any split gives the same bits
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(+ : restored)
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t a = s.id[i] < old_index_of_id_.size() ? old_index_of_id_[s.id[i]] : UINT32_MAX;
-      for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
-        const std::uint32_t j = partner[k];
-        const std::uint32_t b = s.id[j] < old_index_of_id_.size() ? old_index_of_id_[s.id[j]] : UINT32_MAX;
-        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
-        if (hi == UINT32_MAX || lo >= old_n) continue;  // a grain the old list did not have
-        for (std::uint32_t q = old_offset_[lo]; q < old_offset_[lo + 1]; ++q) {
-          if (old_partner_[q] != hi) continue;
-          const real* src = old_hist_.data() + std::size_t{q} * H;
-          if (nonzero(src)) {
-            real* h = hist.data() + std::size_t{k} * H;
-            for (std::size_t c = 0; c < H; ++c) h[c] = a < b ? src[c] : parity[c] * src[c];
-            ++restored;
-          }
-          break;
-        }
-      }
-    }
-    // A contact with history is always within the interaction range, so it must be re-listed.
-    RHEODEM_ASSERT(restored == saved_count_, "contact history lost at neighbour rebuild");
-    saved_count_ = 0;
-  }
-
-  // Heap bytes of the list, its histories and the rebuild scratch.
-  std::size_t memory_bytes() const {
-    std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, old_offset_, old_partner_, old_hist_,
-                                           old_index_of_id_);
-    for (const Chunk& c : chunks_) b += detail::capacity_bytes(c.partner, c.image);
-    return b;
-  }
-
- private:
   // build(): one thread's partners and images; each thread's vectors (their headers and their
-  // buffers) on cache lines of their own, since every push_back writes them
+  // buffers) on cache lines of their own, since the build writes them for every pair found
   struct alignas(kFalseSharingSpan) Chunk {
     std::vector<std::uint32_t, LineAllocator<std::uint32_t>> partner;
     std::vector<std::uint8_t, LineAllocator<std::uint8_t>> image;
