@@ -349,8 +349,7 @@ class Simulator {
   // drift: the threads first do the integrator's first half step on their grains (kick + drift).
   // One parallel region: each thread takes its own grains (the pair loop's owner ranges) through
   // the half step, the displacements and, when the relative rule is needed, their deviation from
-  // the mean flow, so no grain's data moves to the other core and the split follows the cores'
-  // speeds (choose_bounds).
+  // the mean flow, so no grain's data moves to the other core.
   bool needs_rebuild(bool drift = false) {
     const real lim2 = 0.25 * opt_.skin * opt_.skin;
     const std::size_t n = s_.size(), nm = s_.n_mobile();
@@ -372,8 +371,7 @@ class Simulator {
 #ifdef RHEODEM_HAVE_OPENMP
       t = static_cast<std::size_t>(omp_get_thread_num());
 #endif
-      const bool timing = nthreads > 1 && t < scratch_.size();  // for the split's speed measure
-      const double a = timing ? now_s() : 0;
+      const double a = opt_.time_phases && t == 0 ? now_s() : 0;
       if constexpr (integrate::RangeIntegrator<Integ>)
         if (drift) {
           integrator_.kick_drift(s_, opt_.dt, i0, i1);
@@ -399,7 +397,6 @@ class Simulator {
         non_finite |= nf;
         if (w > worst || (w == worst && wi < worst_i)) worst = w, worst_i = wi;  // thread-order independent
       }
-      double busy = timing ? now_s() - a : 0;
 #pragma omp barrier
 #pragma omp single
       {
@@ -414,14 +411,11 @@ class Simulator {
         }
       }
       if (relative) {
-        const double c = timing ? now_s() : 0;
         real e = disp_check_.max_deviation2(disp_, i0, i1);
         if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
 #pragma omp critical(rheodem_needs_rebuild)
         e2 = std::max(e2, e);
-        if (timing) busy += now_s() - c;
       }
-      if (timing) scratch_[t].busy += busy;
     }
     times_.integrate += drift_time;
     times_.rebuild_check -= drift_time;
@@ -705,7 +699,6 @@ class Simulator {
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
 #pragma omp barrier
         const bool fault = pair_region_fault();  // (read only from here to the region's end)
-        const double t3 = now_s();
         // my grains' records in list order: the lower threads' rows, mine, the higher threads'
         for (std::size_t u = 0; u < T; ++u)
           for (const Foreign& r : u == t ? ts.deferred : scratch_[u].foreign)
@@ -724,17 +717,14 @@ class Simulator {
         // force lines into one cache
         if constexpr (boundary::HasRangeBodyForces<Bnd>)
           if (body_here) boundary_.add_body_forces(s_, time_, g0, g1);
-        const double t4 = now_s();
-        ts.busy += (t2 - fork_time) + (t4 - t3);
+        ts.busy += t2 - fork_time;  // the pair passes: the phase that the split balances (choose_bounds)
         ts.work += ts.cp.touching.size();
         if constexpr (integrate::RangeIntegrator<Integ>)
           if (kicked) {  // my grains' forces are complete: the last half step, unless a thread saw a fault
             if (!fault) {
-              const double t5 = now_s();
+              const double t5 = opt_.time_phases && t == 0 ? now_s() : 0;
               integrator_.kick(s_, opt_.dt, g0, g1);
-              const double t6 = now_s();
-              ts.busy += t6 - t5;
-              if (t == 0) kick_time = t6 - t5;
+              if (opt_.time_phases && t == 0) kick_time = now_s() - t5;
             }
           }
       }
@@ -767,8 +757,12 @@ class Simulator {
   }
 
   // The owner ranges of T threads: contiguous ranges of mobile grains whose listed pairs are in
-  // proportion to each thread's speed, measured as listed pairs per second of its work in the
-  // pair region since the last split (equal pair counts at first, or without balance_threads).
+  // proportion to each thread's speed, measured as listed pairs per second of its pair passes
+  // (from the region's start to the pair barrier) since the last split (equal pair counts at
+  // first, or without balance_threads). Only the pair passes: they are most of a step, and the
+  // per-grain phases (half steps, check, walls) then wait for the thread with more grains, which
+  // costs less than the pair barrier waiting for the one with more pairs (the looser top of a
+  // layer has fewer pairs per grain).
   // The two cores of a small machine can differ by tens of percent, and differently from minute
   // to minute; the forces do not depend on the split (compute_forces), so the split may follow
   // the clock. Also marks the grains that get records from a lower thread (receives_).
@@ -882,7 +876,7 @@ class Simulator {
     CompactPairs cp;
     std::vector<Foreign, LineAllocator<Foreign>> foreign;   // forces on other threads' grains
     std::vector<Foreign, LineAllocator<Foreign>> deferred;  // forces on my grains that get records
-    double busy = 0;                                        // seconds of pair-region work since the split
+    double busy = 0;                                        // seconds of pair passes since the split
     std::size_t work = 0;                                   // listed pairs done in that time
     std::vector<ContactRecord> records;                     // record_contacts(true) only
     WorstOverlap worst;
