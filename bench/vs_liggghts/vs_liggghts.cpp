@@ -14,7 +14,13 @@
 // on the same core, and the ratio is also printed per core (the cores of a virtual machine can
 // differ in speed; --no-pin leaves the placement to the system).
 //
-// usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR] [--no-pin]
+// After the rounds, rheodem's parallel efficiency is also measured paired: a 1-thread and an
+// N-thread simulator of the same state run in alternating segments in this process, the 1-thread
+// one pinned to each core in turn, so both meet the machine in the same state (a core of a virtual
+// machine can run 30 % slower for minutes), and the N-thread rate is set against the sum of the
+// cores' 1-thread rates (--paired C cycles; 0 skips it).
+//
+// usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--paired C] [--workdir DIR] [--no-pin]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -38,7 +44,7 @@ namespace {
 struct Args {
   double l = 20, h = 20;
   long steps = 2000;
-  int threads = 2, mpi = 2, repeat = 3;
+  int threads = 2, mpi = 2, repeat = 3, paired = 4;
   bool pin = true;
   std::string workdir = "build/vs_liggghts";
 };
@@ -145,15 +151,16 @@ int main(int argc, char** argv) {
     else if (s == "--threads") a.threads = std::stoi(next());
     else if (s == "--mpi") a.mpi = std::stoi(next());
     else if (s == "--repeat") a.repeat = std::stoi(next());
+    else if (s == "--paired") a.paired = std::stoi(next());
     else if (s == "--workdir") a.workdir = next();
     else if (s == "--no-pin") a.pin = false;
     else {
-      std::fprintf(stderr, "usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--workdir DIR] [--no-pin]\n");
+      std::fprintf(stderr, "usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--paired C] [--workdir DIR] [--no-pin]\n");
       return 2;
     }
   }
-  if (a.repeat < 1 || a.repeat > 100 || a.steps < 1 || a.threads < 1 || a.mpi < 1) {
-    std::fprintf(stderr, "vs_liggghts: --repeat must be in [1, 100]; --steps, --threads, --mpi at least 1\n");
+  if (a.repeat < 1 || a.repeat > 100 || a.paired < 0 || a.paired > 100 || a.steps < 1 || a.threads < 1 || a.mpi < 1) {
+    std::fprintf(stderr, "vs_liggghts: --repeat must be in [1, 100], --paired in [0, 100]; --steps, --threads, --mpi at least 1\n");
     return 2;
   }
   const fs::path dir = fs::absolute(a.workdir);
@@ -178,7 +185,7 @@ int main(int argc, char** argv) {
 
   // rheodem: a fresh simulator from the same positions, velocities and spins (zero history)
   PhaseTimes phases1, phasesn;  // where rheodem's time went in the last round (time_phases: ~10 clock reads a step)
-  auto rheodem_run = [&](int threads) {
+  auto fresh_sim = [&](int threads) {
     ParticleStore st;
     const auto& p = prep.particles();
     for (std::uint32_t id = 0; id < p.size(); ++id) {
@@ -186,7 +193,10 @@ int main(int argc, char** argv) {
       st.add({.x = p.x[i], .v = p.v[i], .omega = p.omega[i], .radius = p.radius[i], .density = g.density,
               .frozen = p.is_frozen(i)});
     }
-    Sim sim(std::move(st), mats, prep.boundary(), SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads, .time_phases = true});
+    return Sim(std::move(st), mats, prep.boundary(), SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads, .time_phases = true});
+  };
+  auto rheodem_run = [&](int threads) {
+    Sim sim = fresh_sim(threads);
     sim.setup();
     const auto t0 = std::chrono::steady_clock::now();
     sim.run(static_cast<std::size_t>(a.steps));
@@ -241,6 +251,40 @@ int main(int argc, char** argv) {
                  core >= 0 ? (", 1-thread runs on core " + std::to_string(core)).c_str() : "", r1,
                  a.threads, rn, t_l1.back(), t_ln.empty() ? "" : (" (" + std::to_string(a.mpi) + " ranks " +
                                                                  std::to_string(t_ln.back()).substr(0, 5) + " s)").c_str());
+  }
+  // paired: per cycle, for each core a 1-thread segment pinned there and an N-thread segment
+  std::vector<double> pair_t1(cores.size(), 0), pair_eff;  // seconds per core; efficiency per cycle
+  double pair_tn = 0;
+  bool pair_same_bits = true;
+  const long seg = std::max(1L, a.steps / 8);
+  if (a.paired > 0 && cores.size() > 1 && a.threads > 1) {
+    Sim one = fresh_sim(1), many = fresh_sim(a.threads);
+    one.setup();
+    many.setup();
+    auto timed_run = [&](Sim& sim) {
+      const auto t0 = std::chrono::steady_clock::now();
+      sim.run(static_cast<std::size_t>(seg));
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    for (int cyc = 0; cyc < a.paired; ++cyc) {
+      double t1_sum_rate = 0, tn_cycle = 0;
+      for (std::size_t c = 0; c < cores.size(); ++c) {
+        cpu_set_t only;
+        CPU_ZERO(&only);
+        CPU_SET(cores[c], &only);
+        sched_setaffinity(0, sizeof only, &only);
+        const double t1 = timed_run(one);
+        sched_setaffinity(0, sizeof all_cpus, &all_cpus);
+        const double tn = timed_run(many);
+        pair_t1[c] += t1, pair_tn += tn, tn_cycle += tn;
+        t1_sum_rate += 1 / t1;
+      }
+      // N threads against N times the cores' mean 1-thread rate (the sum of the cores' rates when N = cores)
+      pair_eff.push_back(100.0 * (static_cast<double>(cores.size()) / tn_cycle) / (a.threads * t1_sum_rate / static_cast<double>(cores.size())));
+    }
+    for (std::size_t i = 0; i < one.particles().size(); ++i)  // the same bits for any thread count
+      pair_same_bits = pair_same_bits && one.particles().x[i] == many.particles().x[i] && one.particles().v[i] == many.particles().v[i];
+    std::fprintf(stderr, "paired: %d cycles of %ld-step segments done\n", a.paired, seg);
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -309,6 +353,23 @@ int main(int argc, char** argv) {
   if (cores_seen == static_cast<std::size_t>(a.threads) && cores_seen > 1)
     std::printf("rheodem %d threads against the sum of the cores' single-thread medians: %.0f %%\n", a.threads,
                 100.0 * (ps / rn) / core_rate_sum);
+  if (!pair_eff.empty()) {
+    const double steps_per_core = static_cast<double>(a.paired) * static_cast<double>(seg);
+    const double nmd = static_cast<double>(nm);
+    double sum1 = 0;
+    std::printf("paired in one process (%d cycles; per cycle and core a %ld-step 1-thread segment pinned there, then a %ld-step %d-thread one):",
+                a.paired, seg, seg, a.threads);
+    for (std::size_t c = 0; c < cores.size(); ++c) {
+      std::printf(" core %d %.3e,", cores[c], nmd * steps_per_core / pair_t1[c]);
+      sum1 += nmd * steps_per_core / pair_t1[c];
+    }
+    const double raten = nmd * steps_per_core * static_cast<double>(cores.size()) / pair_tn;
+    std::printf(" %d threads %.3e p-steps/s; same bits: %s\n", a.threads, raten, pair_same_bits ? "yes" : "NO");
+    std::printf("paired parallel efficiency rheodem %d threads (against %d x the cores' mean 1-thread rate): %.0f %% "
+                "(per cycle, median %.0f %% [%.0f, %.0f])\n",
+                a.threads, a.threads, 100.0 * raten / (a.threads * sum1 / static_cast<double>(cores.size())), median(pair_eff),
+                *std::min_element(pair_eff.begin(), pair_eff.end()), *std::max_element(pair_eff.begin(), pair_eff.end()));
+  }
   auto show_phases = [&](const PhaseTimes& p, int threads, double total) {
     std::printf("rheodem %d thread(s), last round, share of %.2f s: integrate %.0f %%, rebuild check %.0f %%, rebuild %.0f %%, "
                 "forces %.0f %% (walls %.0f %%, body %.0f %%); pair passes per thread (gather / contacts, s):",
