@@ -378,6 +378,14 @@ int main(int argc, char** argv) {
     for (int t = 0; t < threads && t < static_cast<int>(PhaseTimes::kMaxThreads); ++t)
       std::printf(" %.3f / %.3f", p.gather[static_cast<std::size_t>(t)], p.contacts[static_cast<std::size_t>(t)]);
     std::printf("\n");
+    if (threads > 1) {  // where the threads wait for each other
+      std::printf("  per thread (s): wait at the pair barrier / per-grain phases / wait for the others' per-grain phases:");
+      for (int t = 0; t < threads && t < static_cast<int>(PhaseTimes::kMaxThreads); ++t) {
+        const auto u = static_cast<std::size_t>(t);
+        std::printf(" %.3f / %.3f / %.3f", p.pair_wait[u], p.grains[u], p.grain_wait[u]);
+      }
+      std::printf("\n");
+    }
   };
   show_phases(phases1, 1, t_r1.back());
   show_phases(phasesn, a.threads, t_rn.back());

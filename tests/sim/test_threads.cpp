@@ -70,7 +70,7 @@ namespace {
 // A sheared block under gravity on a floor of glued grains above a flat wall, under a lid: threads
 // hand forces on each other's grains and on the glued ones over as records, and split walls and
 // integration.
-presets::FrictionalHertz make_floor(int threads, bool balance) {
+presets::FrictionalHertz make_floor_with(int threads, bool balance, bool timed) {
   ParticleStore s;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -87,8 +87,10 @@ presets::FrictionalHertz make_floor(int threads, bool balance) {
   box.add_wall({0.0, +1, 0});
   box.add_wall({6.9e-3, -1, 0});  // a lid pressing on the top layer: wall contacts on mobile grains
   return presets::FrictionalHertz(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}), box,
-                                  SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads, .balance_threads = balance});
+                                  SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads, .balance_threads = balance,
+                                                   .time_phases = timed});
 }
+presets::FrictionalHertz make_floor(int threads, bool balance) { return make_floor_with(threads, balance, false); }
 }  // namespace
 
 TEST_CASE("threads with glued grains, a wall and gravity: bit-identical with 1 thread") {
@@ -111,6 +113,34 @@ TEST_CASE("inside a caller's parallel region the simulator runs on one thread, w
   for (auto& s : sims) {
     rheodem_test::check_same_state(ref, s);
     CHECK(s.rebuild_count() == ref.rebuild_count());
+  }
+}
+
+TEST_CASE("per-thread phase times account for each thread's time, and only the threads that ran") {
+  // What vs_liggghts prints to show where several threads wait for each other: a thread's pair
+  // passes, its wait at the pair barrier, its per-grain phases and its waits for the others are
+  // disjoint stretches of the check and force regions, so they add up to at most the time of
+  // those phases, and to most of it (the pair passes dominate a step).
+  for (int threads : {1, 2, 3}) {
+    CAPTURE(threads);
+    auto sim = make_floor_with(threads, true, true);
+    sim.run(200);
+    const PhaseTimes& p = sim.phase_times();
+    const double regions = p.integrate + p.rebuild_check + p.forces;
+    for (std::size_t t = 0; t < PhaseTimes::kMaxThreads; ++t) {
+      CAPTURE(t);
+      const double own = p.gather[t] + p.contacts[t] + p.pair_wait[t] + p.grains[t] + p.grain_wait[t];
+      if (t >= static_cast<std::size_t>(threads)) {
+        CHECK(own == 0);
+        continue;
+      }
+      CHECK(own <= 1.01 * regions + 1e-4);
+      CHECK(own >= 0.5 * p.forces);
+      CHECK(p.pair_wait[t] >= 0);
+      CHECK(p.grain_wait[t] >= 0);
+      if (threads > 1) CHECK(p.grains[t] > 0);
+      else CHECK(p.grains[t] + p.pair_wait[t] + p.grain_wait[t] == 0);  // one thread waits for nobody
+    }
   }
 }
 

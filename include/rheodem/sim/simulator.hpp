@@ -80,13 +80,18 @@ struct SimulatorOptions {
 };
 
 // Wall-clock seconds spent in each phase of the steps so far (SimulatorOptions::time_phases).
-// gather and contacts are per thread (index = thread), so an imbalance shows.
+// The arrays are per thread (index = thread), so an imbalance shows: gather and contacts are the
+// pair passes; with several threads, pair_wait is the wait at the barrier after them, grains the
+// per-grain phases (first half step and displacements; records, walls, gravity and last half
+// step), and grain_wait the waits for the other threads' per-grain phases (at the rebuild
+// check's barrier and at the force region's end).
 struct PhaseTimes {
   static constexpr std::size_t kMaxThreads = 64;
   double integrate = 0, rebuild_check = 0, rebuild = 0;
   double forces = 0;            // the whole force computation: pairs, thread reduction, walls, body forces
   double walls = 0, body = 0;   // parts of forces
   std::array<double, kMaxThreads> gather{}, contacts{};
+  std::array<double, kMaxThreads> pair_wait{}, grains{}, grain_wait{};  // several threads only
 };
 
 // One contact, as the pair loop saw it in the last force computation (for analysis: stress etc.).
@@ -371,7 +376,8 @@ class Simulator {
 #ifdef RHEODEM_HAVE_OPENMP
       t = static_cast<std::size_t>(omp_get_thread_num());
 #endif
-      const double a = opt_.time_phases && t == 0 ? now_s() : 0;
+      const bool timing = opt_.time_phases && nthreads > 1 && t < PhaseTimes::kMaxThreads;
+      const double a = opt_.time_phases ? now_s() : 0;
       if constexpr (integrate::RangeIntegrator<Integ>)
         if (drift) {
           integrator_.kick_drift(s_, opt_.dt, i0, i1);
@@ -391,6 +397,7 @@ class Simulator {
         nf |= !std::isfinite(raw2);
         if (raw2 > w) w = raw2, wi = i;
       }
+      const double b = timing ? now_s() : 0;
 #pragma omp critical(rheodem_needs_rebuild)
       {
         rebuild |= rb;
@@ -398,6 +405,7 @@ class Simulator {
         if (w > worst || (w == worst && wi < worst_i)) worst = w, worst_i = wi;  // thread-order independent
       }
 #pragma omp barrier
+      if (timing) times_.grains[t] += b - a, times_.grain_wait[t] += now_s() - b;
 #pragma omp single
       {
         relative = relative_check_needed(rebuild, non_finite, worst, lim2);
@@ -699,6 +707,7 @@ class Simulator {
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
 #pragma omp barrier
         const bool fault = pair_region_fault();  // (read only from here to the region's end)
+        const double t3 = timing ? now_s() : 0;
         // my grains' records in list order: the lower threads' rows, mine, the higher threads'
         for (std::size_t u = 0; u < T; ++u)
           for (const Foreign& r : u == t ? ts.deferred : scratch_[u].foreign)
@@ -727,6 +736,14 @@ class Simulator {
               if (opt_.time_phases && t == 0) kick_time = now_s() - t5;
             }
           }
+        if (timing) {
+          ts.end_time = now_s();
+          times_.pair_wait[t] += t3 - t2, times_.grains[t] += ts.end_time - t3;
+        }
+      }
+      if (opt_.time_phases) {
+        const double joined = now_s();
+        for (std::size_t t = 0; t < T && t < PhaseTimes::kMaxThreads; ++t) times_.grain_wait[t] += joined - scratch_[t].end_time;
       }
       if (opt_.time_phases) times_.integrate += kick_time, times_.forces -= kick_time;
       kicked = kicked && !pair_region_fault();
@@ -878,6 +895,7 @@ class Simulator {
     std::vector<Foreign, LineAllocator<Foreign>> deferred;  // forces on my grains that get records
     double busy = 0;                                        // seconds of pair passes since the split
     std::size_t work = 0;                                   // listed pairs done in that time
+    double end_time = 0;                                    // when the thread left the force region (time_phases)
     std::vector<ContactRecord> records;                     // record_contacts(true) only
     WorstOverlap worst;
     std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
