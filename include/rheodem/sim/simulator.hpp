@@ -696,7 +696,7 @@ class Simulator {
         const std::size_t m = gather_contacts(g0, g1, ts.cp);
         const double t1 = timing ? now_s() : 0;
         const Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
-                          t > 0 ? receives_.data() : nullptr, &ts.deferred};
+                          t > 0 ? receives_.data() : nullptr, &ts.deferred, ts.direct_lo, ts.direct_hi};
         ts.worst = contact_forces(ts.cp, 0, m, update_history, out, record_ ? &ts.records : nullptr, ts.blk);
         // my grains' wall faults and overlaps now, so that after the barrier every thread knows
         // whether any found a fault (the kick below needs no second barrier); the wall forces
@@ -828,6 +828,20 @@ class Simulator {
       for (std::uint32_t k = list_.offset[bounds_[u]]; k < list_.offset[end]; ++k)
         if (partner[k] >= end && partner[k] < nm) receives_[partner[k]] = 1;
     }
+    // per thread, the longest run of rows whose grain and partners are all its own, none getting
+    // records: their blocks of contacts scatter without a test per force (batched_forces)
+    for (std::size_t t = 0; t < T; ++t) {
+      const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1], frozen0 = t == 0 ? nm : s_.size();
+      auto direct = [&](std::size_t g) { return ((g >= g0 && g < g1) || g >= frozen0) && !(t > 0 && g < nm && receives_[g]); };
+      std::size_t best_lo = g0, best_hi = g0, lo = g0;
+      for (std::size_t r = g0; r < g1; ++r) {
+        bool ok = direct(r);
+        for (std::uint32_t k = list_.offset[r]; ok && k < list_.offset[r + 1]; ++k) ok = direct(partner[k]);
+        if (!ok) lo = r + 1;
+        else if (r + 1 - lo > best_hi - best_lo) best_lo = lo, best_hi = r + 1;
+      }
+      scratch_[t].direct_lo = best_lo, scratch_[t].direct_hi = best_hi;
+    }
     bounds_stale_ = false;
     steps_since_split_ = 0;
     ++pair_epoch_;
@@ -856,10 +870,10 @@ class Simulator {
     const std::uint8_t* defer = nullptr;  // per mobile grain: 1 = own, but gets records from lower threads
     std::vector<Foreign, LineAllocator<Foreign>>* deferred = nullptr;  // my contributions to those
     bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
-    // whether add(g, ...) writes straight into the store (no record)
-    bool direct(std::size_t g) const { return !foreign || (own(g) && !(defer && defer[g])); }
+    // rows [direct_lo, direct_hi) add every force of their pairs straight into the store
+    std::size_t direct_lo = 0, direct_hi = SIZE_MAX;
     void add(std::uint32_t g, const Vec3& df, const Vec3& dtq) const {
-      if (direct(g)) {
+      if (!foreign || (own(g) && !(defer && defer[g]))) {
         f[g] += df;
         tq[g] += dtq;
       } else {
@@ -898,6 +912,7 @@ class Simulator {
     double busy = 0;                                        // seconds of pair passes since the split
     std::size_t work = 0;                                   // listed pairs done in that time
     double end_time = 0;                                    // when the thread left the force region (time_phases)
+    std::size_t direct_lo = 0, direct_hi = 0;               // rows whose forces all go straight into the store
     std::vector<ContactRecord> records;                     // record_contacts(true) only
     WorstOverlap worst;
     std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
@@ -1051,12 +1066,12 @@ class Simulator {
     for (std::size_t c0 = c_begin; c0 < c_end; c0 += cap) {
       const std::size_t nb = std::min(cap, c_end - c0);
       b.size = nb;
-      // whether every force of the block goes straight into the store: then the scatter needs no
-      // test per force (measured: 2-thread runs 1.9-2.3 % faster, 1 thread about 1 %)
-      bool all_direct = true;
+      // whether every force of the block goes straight into the store (always with one thread;
+      // contacts are in row order): then the scatter tests no force on its own
+      const bool all_direct = !out.foreign || (owner[cp.k0 + cp.l[c0]] >= out.direct_lo &&
+                                               owner[cp.k0 + cp.l[c0 + nb - 1]] < out.direct_hi);
       for (std::size_t c = 0; c < nb; ++c) {  // gather
         const std::uint32_t l = cp.l[c0 + c], k = cp.k0 + l, i = owner[k], j = partner[k];
-        all_direct &= out.direct(i) & out.direct(j);
         const Vec3 d = separation(k);
         const Vec3 &vi = s_.v[i], &vj = s_.v[j], &wi = s_.omega[i], &wj = s_.omega[j];
         blk.dx[c] = d[0], blk.dy[c] = d[1], blk.dz[c] = d[2];
