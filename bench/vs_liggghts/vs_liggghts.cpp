@@ -18,7 +18,9 @@
 // N-thread simulator of the same state run in alternating segments in this process, the 1-thread
 // one pinned to each core in turn, so both meet the machine in the same state (a core of a virtual
 // machine can run 30 % slower for minutes), and the N-thread rate is set against the sum of the
-// cores' 1-thread rates (--paired C cycles; 0 skips it).
+// cores' 1-thread rates (--paired C cycles; 0 skips it). Then, for as many cycles, one 1-thread
+// simulator per core runs alone and then all at once: the throughput of independent runs (a
+// sweep's jobs), the ceiling of any parallel efficiency on the machine.
 //
 // usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--paired C] [--workdir DIR] [--no-pin]
 #include <algorithm>
@@ -31,6 +33,10 @@
 #include <sstream>
 #include <string>
 
+#include <barrier>
+#include <thread>
+
+#include <pthread.h>
 #include <sched.h>
 #include <unistd.h>
 
@@ -286,6 +292,41 @@ int main(int argc, char** argv) {
       pair_same_bits = pair_same_bits && one.particles().x[i] == many.particles().x[i] && one.particles().v[i] == many.particles().v[i];
     std::fprintf(stderr, "paired: %d cycles of %ld-step segments done\n", a.paired, seg);
   }
+  // independent: per cycle, a 1-thread simulator per core runs a segment alone, core by core,
+  // then all of them at once: how much the cores slow each other through shared caches and
+  // memory when nothing is shared between the runs (the ceiling of a parallel efficiency here,
+  // and what a sweep of one job per core gets)
+  std::vector<double> ind_alone(cores.size(), 0), ind_together(cores.size(), 0);
+  if (a.paired > 0 && cores.size() > 1) {
+    std::vector<Sim> sims;
+    sims.reserve(cores.size());  // no simulator moves once set up
+    for (std::size_t c = 0; c < cores.size(); ++c) sims.push_back(fresh_sim(1)), sims.back().setup();
+    std::barrier sync(static_cast<std::ptrdiff_t>(cores.size()));
+    auto worker = [&](std::size_t c) {
+      cpu_set_t only;
+      CPU_ZERO(&only);
+      CPU_SET(cores[c], &only);
+      pthread_setaffinity_np(pthread_self(), sizeof only, &only);
+      auto timed_seg = [&] {
+        const auto t0 = std::chrono::steady_clock::now();
+        sims[c].run(static_cast<std::size_t>(seg));
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+      for (int cyc = 0; cyc < a.paired; ++cyc) {
+        for (std::size_t who = 0; who < cores.size(); ++who) {
+          sync.arrive_and_wait();
+          if (who == c) ind_alone[c] += timed_seg();
+          sync.arrive_and_wait();
+        }
+        ind_together[c] += timed_seg();
+        sync.arrive_and_wait();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t c = 0; c < cores.size(); ++c) pool.emplace_back(worker, c);
+    for (auto& th : pool) th.join();
+    std::fprintf(stderr, "independent: %d cycles of %ld-step segments done\n", a.paired, seg);
+  }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? -1.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
@@ -369,6 +410,15 @@ int main(int argc, char** argv) {
                 "(per cycle, median %.0f %% [%.0f, %.0f])\n",
                 a.threads, a.threads, 100.0 * raten / (a.threads * sum1 / static_cast<double>(cores.size())), median(pair_eff),
                 *std::min_element(pair_eff.begin(), pair_eff.end()), *std::max_element(pair_eff.begin(), pair_eff.end()));
+  }
+  if (!ind_alone.empty() && ind_alone[0] > 0) {
+    const double nmd = static_cast<double>(nm), steps_per_core = static_cast<double>(a.paired) * static_cast<double>(seg);
+    double alone = 0, together = 0;
+    std::printf("independent 1-thread runs, one per core (as a sweep runs its jobs): alone");
+    for (std::size_t c = 0; c < cores.size(); ++c) std::printf(" %.3e", nmd * steps_per_core / ind_alone[c]), alone += 1 / ind_alone[c];
+    std::printf(", all at once");
+    for (std::size_t c = 0; c < cores.size(); ++c) std::printf(" %.3e", nmd * steps_per_core / ind_together[c]), together += 1 / ind_together[c];
+    std::printf(" p-steps/s: together %.0f %% of alone (the ceiling of a parallel efficiency on this machine)\n", 100 * together / alone);
   }
   auto show_phases = [&](const PhaseTimes& p, int threads, double total) {
     std::printf("rheodem %d thread(s), last round, share of %.2f s: integrate %.0f %%, rebuild check %.0f %%, rebuild %.0f %%, "
