@@ -120,7 +120,8 @@ TEST_CASE("per-thread phase times account for each thread's time, and only the t
   // What vs_liggghts prints to show where several threads wait for each other: a thread's pair
   // passes, its wait at the pair barrier, its per-grain phases and its waits for the others are
   // disjoint stretches of the check and force regions, so they add up to at most the time of
-  // those phases, and to most of it (the pair passes dominate a step).
+  // those phases. (No lower bound: with more threads than free cores, a thread that starts a
+  // region late does not count the delay, and ctest runs tests side by side.)
   for (int threads : {1, 2, 3}) {
     CAPTURE(threads);
     auto sim = make_floor_with(threads, true, true);
@@ -135,7 +136,7 @@ TEST_CASE("per-thread phase times account for each thread's time, and only the t
         continue;
       }
       CHECK(own <= 1.01 * regions + 1e-4);
-      CHECK(own >= 0.5 * p.forces);
+      CHECK(p.gather[t] + p.contacts[t] > 0);
       CHECK(p.pair_wait[t] >= 0);
       CHECK(p.grain_wait[t] >= 0);
       if (threads > 1) CHECK(p.grains[t] > 0);
