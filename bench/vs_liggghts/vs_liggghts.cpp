@@ -263,15 +263,15 @@ int main(int argc, char** argv) {
   double pair_tn = 0;
   bool pair_same_bits = true;
   const long seg = std::max(1L, a.steps / 8);
+  auto timed_run = [&](Sim& sim) {  // seconds of one segment
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.run(static_cast<std::size_t>(seg));
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   if (a.paired > 0 && cores.size() > 1 && a.threads > 1) {
     Sim one = fresh_sim(1), many = fresh_sim(a.threads);
     one.setup();
     many.setup();
-    auto timed_run = [&](Sim& sim) {
-      const auto t0 = std::chrono::steady_clock::now();
-      sim.run(static_cast<std::size_t>(seg));
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
     for (int cyc = 0; cyc < a.paired; ++cyc) {
       double t1_sum_rate = 0, tn_cycle = 0;
       for (std::size_t c = 0; c < cores.size(); ++c) {
@@ -307,18 +307,13 @@ int main(int argc, char** argv) {
       CPU_ZERO(&only);
       CPU_SET(cores[c], &only);
       pthread_setaffinity_np(pthread_self(), sizeof only, &only);
-      auto timed_seg = [&] {
-        const auto t0 = std::chrono::steady_clock::now();
-        sims[c].run(static_cast<std::size_t>(seg));
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      };
       for (int cyc = 0; cyc < a.paired; ++cyc) {
         for (std::size_t who = 0; who < cores.size(); ++who) {
           sync.arrive_and_wait();
-          if (who == c) ind_alone[c] += timed_seg();
+          if (who == c) ind_alone[c] += timed_run(sims[c]);
           sync.arrive_and_wait();
         }
-        ind_together[c] += timed_seg();
+        ind_together[c] += timed_run(sims[c]);
         sync.arrive_and_wait();
       }
     };

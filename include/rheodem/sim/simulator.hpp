@@ -831,12 +831,13 @@ class Simulator {
     // per thread, the longest run of rows whose grain and partners are all its own, none getting
     // records: their blocks of contacts scatter without a test per force (batched_forces)
     for (std::size_t t = 0; t < T; ++t) {
-      const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1], frozen0 = t == 0 ? nm : s_.size();
-      auto direct = [&](std::size_t g) { return ((g >= g0 && g < g1) || g >= frozen0) && !(t > 0 && g < nm && receives_[g]); };
+      const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1];
+      // the thread's scatter, as compute_forces builds it (only its direct() is used here)
+      const Scatter out{nullptr, nullptr, g0, g1, t == 0 ? nm : s_.size(), &scratch_[t].foreign, t > 0 ? receives_.data() : nullptr};
       std::size_t best_lo = g0, best_hi = g0, lo = g0;
       for (std::size_t r = g0; r < g1; ++r) {
-        bool ok = direct(r);
-        for (std::uint32_t k = list_.offset[r]; ok && k < list_.offset[r + 1]; ++k) ok = direct(partner[k]);
+        bool ok = out.direct(r);
+        for (std::uint32_t k = list_.offset[r]; ok && k < list_.offset[r + 1]; ++k) ok = out.direct(partner[k]);
         if (!ok) lo = r + 1;
         else if (r + 1 - lo > best_hi - best_lo) best_lo = lo, best_hi = r + 1;
       }
@@ -869,11 +870,13 @@ class Simulator {
     std::vector<Foreign, LineAllocator<Foreign>>* foreign;  // nullptr: every grain is own (one thread)
     const std::uint8_t* defer = nullptr;  // per mobile grain: 1 = own, but gets records from lower threads
     std::vector<Foreign, LineAllocator<Foreign>>* deferred = nullptr;  // my contributions to those
-    bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
     // rows [direct_lo, direct_hi) add every force of their pairs straight into the store
     std::size_t direct_lo = 0, direct_hi = SIZE_MAX;
+    bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
+    // whether add(g, ...) writes straight into the store (no record)
+    bool direct(std::size_t g) const { return !foreign || (own(g) && !(defer && defer[g])); }
     void add(std::uint32_t g, const Vec3& df, const Vec3& dtq) const {
-      if (!foreign || (own(g) && !(defer && defer[g]))) {
+      if (direct(g)) {
         f[g] += df;
         tq[g] += dtq;
       } else {
