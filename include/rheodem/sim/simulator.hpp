@@ -24,6 +24,7 @@
 #include "rheodem/core/cache_line.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/material.hpp"
+#include "rheodem/core/spin_barrier.hpp"
 #include "rheodem/contact/friction/stack.hpp"
 #include "rheodem/integrate/velocity_verlet.hpp"
 #include "rheodem/io/checkpoint.hpp"
@@ -327,7 +328,7 @@ class Simulator {
   // scratch and per-thread buffer (what a bytes-per-grain budget must count).
   std::size_t memory_bytes() const {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
-    for (const auto& p : disp_sums_) b += detail::capacity_bytes(p.v);
+    for (const auto& p : check_scratch_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
                                 law_params_, fric_params_, bounds_, share_, receives_);
     b += scratch_.capacity() * sizeof(ThreadScratch);
@@ -365,16 +366,13 @@ class Simulator {
     [[maybe_unused]] const int nthreads = thread_count();
     double drift_time = 0;
     const std::size_t nodes = disp_check_.node_count();
-    disp_sums_.resize(static_cast<std::size_t>(nthreads));
+    check_scratch_.resize(static_cast<std::size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
     {
-      bool rb = false, nf = false;
-      real w = 0;
-      std::size_t wi = 0;
       const auto [i0, i1] = grain_range(nthreads);
-      std::size_t t = 0;
+      std::size_t t = 0, nt = 1;
 #ifdef RHEODEM_HAVE_OPENMP
-      t = static_cast<std::size_t>(omp_get_thread_num());
+      t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
 #endif
       const bool timing = opt_.time_phases && nthreads > 1 && t < PhaseTimes::kMaxThreads;
       const double a = opt_.time_phases ? now_s() : 0;
@@ -385,8 +383,12 @@ class Simulator {
         }
       // this thread's share of the per-node sums of d that the relative rule needs (one pass
       // over the grains less when it is applied)
-      auto& sums = disp_sums_[t].v;
+      CheckScratch& mine = check_scratch_[t];
+      auto& sums = mine.v;
       sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
+      bool rb = false, nf = false;
+      real w = 0;
+      std::size_t wi = 0;
       for (std::size_t i = i0; i < i1; ++i) {
         // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
         const Vec3 d = s_.x[i] - x_ref_[i];
@@ -397,34 +399,38 @@ class Simulator {
         nf |= !std::isfinite(raw2);
         if (raw2 > w) w = raw2, wi = i;
       }
+      mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
       const double b = timing ? now_s() : 0;
-#pragma omp critical(rheodem_needs_rebuild)
-      {
-        rebuild |= rb;
-        non_finite |= nf;
-        if (w > worst || (w == worst && wi < worst_i)) worst = w, worst_i = wi;  // thread-order independent
-      }
-#pragma omp barrier
+      if (nt > 1) region_barrier_.wait(nt);
       if (timing) times_.grains[t] += b - a, times_.grain_wait[t] += now_s() - b;
-#pragma omp single
-      {
-        relative = relative_check_needed(rebuild, non_finite, worst, lim2);
-        if (relative) {
+      // every thread reduces the threads' findings in thread order, so all reach the same
+      // decision without another barrier
+      bool rebuild_all = false, non_finite_all = false;
+      real worst_all = 0;
+      std::size_t worst_i_all = 0;
+      for (std::size_t u = 0; u < nt; ++u) {
+        const CheckScratch& o = check_scratch_[u];
+        rebuild_all |= o.rebuild, non_finite_all |= o.non_finite;
+        if (o.worst > worst_all) worst_all = o.worst, worst_i_all = o.worst_i;  // the lowest thread's on a tie
+      }
+      const bool rel = relative_check_needed(rebuild_all, non_finite_all, worst_all, lim2);
+      if (rel) {
+        if (t == 0) {
           auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
           u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
-          for (const auto& part : disp_sums_)
+          for (std::size_t p = 0; p < nt; ++p)
             for (std::size_t q = 0; q < nodes; ++q)
-              for (int k = 0; k < 3; ++k) u[q][k] += part.v[q][k];
+              for (int k = 0; k < 3; ++k) u[q][k] += check_scratch_[p].v[q][k];
           disp_check_.nodes_from_sums();
         }
-      }
-      if (relative) {
+        if (nt > 1) region_barrier_.wait(nt);
         real e = disp_check_.max_deviation2(disp_, i0, i1);
         if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
-#pragma omp critical(rheodem_needs_rebuild)
-        e2 = std::max(e2, e);
+        mine.deviation2 = e;
       }
+      if (t == 0) rebuild = rebuild_all, non_finite = non_finite_all, worst = worst_all, worst_i = worst_i_all, relative = rel;
     }
+    for (std::size_t u = 0; u < check_scratch_.size(); ++u) e2 = std::max(e2, check_scratch_[u].deviation2);
     times_.integrate += drift_time;
     times_.rebuild_check -= drift_time;
     if (non_finite)
@@ -705,7 +711,7 @@ class Simulator {
           if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = wall_faults_of(g0, g1, ts.worst);
         const double t2 = now_s();
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
-#pragma omp barrier
+        region_barrier_.wait(static_cast<std::size_t>(omp_get_num_threads()));  // T (no dynamic teams, thread_count)
         const bool fault = pair_region_fault();  // (read only from here to the region's end)
         const double t3 = timing ? now_s() : 0;
         // my grains' records in list order: the lower threads' rows, mine, the higher threads'
@@ -1320,10 +1326,16 @@ class Simulator {
   neighbor::CellGrid grid_;
   neighbor::VerletList<H> list_;
   std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
-  struct alignas(kFalseSharingSpan) NodeSums {
-    std::vector<neighbor::DisplacementCheck::FixedSum, LineAllocator<neighbor::DisplacementCheck::FixedSum>> v;
+  // What one thread of the check's region finds about its grains (each on its own lines).
+  struct alignas(kFalseSharingSpan) CheckScratch {
+    std::vector<neighbor::DisplacementCheck::FixedSum, LineAllocator<neighbor::DisplacementCheck::FixedSum>> v;  // sums of disp_ per node of disp_check_
+    bool rebuild = false, non_finite = false;  // a grain beyond skin/2 in the lab frame; a non-finite displacement
+    real worst = 0;                            // the largest squared displacement, of grain worst_i
+    std::size_t worst_i = 0;
+    real deviation2 = 0;                       // the relative rule's largest squared deviation
   };
-  std::vector<NodeSums> disp_sums_;  // per thread: sums of disp_ per node of disp_check_
+  std::vector<CheckScratch> check_scratch_;  // per thread of the check's region
+  SpinBarrier region_barrier_;               // the threads' barrier inside the check and force regions
   neighbor::DisplacementCheck disp_check_;
   std::array<Vec3, 27> image_shift_{};  // per image code of the neighbour list
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
