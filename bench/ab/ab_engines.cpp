@@ -33,12 +33,16 @@ double seconds(Sim& s, long n) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The inclined flow of bench/vs_liggghts, built with either version's namespace N.
+// The inclined flow of bench/vs_liggghts, built with either version's namespace N, on the new
+// version's rough base (making a base settles grains, and an engine whose bits differ keeps
+// other grains: the state file would then not fit the other engine's store).
 #define RHEODEM_AB_MAKE(N)                                                                                   \
   [&](int threads) {                                                                                         \
     N::setup::GrainParams g;                                                                                 \
     const double dt = N::setup::checked_time_step(g, 0, 3.0);                                                \
-    auto base = N::setup::make_rough_base(g, a.l * g.diameter, a.l * g.diameter, 1, dt);                     \
+    N::setup::RoughBase base;                                                                                \
+    base.grains = new_base.grains, base.coverage = new_base.coverage, base.top_z = new_base.top_z;           \
+    base.roughness_rms = new_base.roughness_rms, base.mean_gap = new_base.mean_gap;                          \
     N::boundary::PeriodicXY box(N::Vec3::Zero(), N::Vec3(a.l * g.diameter, a.l * g.diameter, 0));            \
     box.set_gravity(N::Vec3(0, 0, -N::setup::standard_gravity));                                             \
     box.add_wall({0.0, +1, 0});                                                                              \
@@ -74,6 +78,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ab_engines: a state file is needed; --rounds in [1, 1000], --seg and --threads at least 1\n");
     return 2;
   }
+  const rheodem::setup::RoughBase new_base = [&] {
+    rheodem::setup::GrainParams g;
+    return rheodem::setup::make_rough_base(g, a.l * g.diameter, a.l * g.diameter, 1, rheodem::setup::checked_time_step(g, 0, 3.0));
+  }();
   auto make_new = RHEODEM_AB_MAKE(rheodem);
   auto make_old = RHEODEM_AB_MAKE(rheodem_old);
   if (a.prepare) {  // the flow of vs_liggghts: settled, 0.1 s at 30 deg, then held at 24 deg
