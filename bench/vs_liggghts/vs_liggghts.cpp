@@ -24,6 +24,7 @@
 //
 // usage: vs_liggghts [--l D] [--h D] [--steps N] [--threads N] [--mpi N] [--repeat R] [--paired C] [--workdir DIR] [--no-pin]
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -58,6 +59,45 @@ struct Args {
 struct Stats {
   double mean_vx = 0, ke = 0;
 };
+
+// One-way time, ns, for a cache line written by core a to reach core b and back (ping-pong of
+// one atomic word, median of 5 bursts of 20000 round trips): what a line that one thread writes
+// and the other reads costs. On this project's 2-core virtual machine it read 190-220 ns while the
+// 2-thread efficiency was 82-85 % (docs/performance.md); printed so runs can be compared.
+double handoff_ns(int core_a, int core_b) {
+  alignas(128) static std::atomic<long> word{0};
+  auto pin = [](int c) {
+    cpu_set_t only;
+    CPU_ZERO(&only);
+    CPU_SET(c, &only);
+    pthread_setaffinity_np(pthread_self(), sizeof only, &only);
+  };
+  std::vector<double> bursts;
+  constexpr long kTrips = 20000;
+  for (int b = 0; b < 5; ++b) {
+    word.store(0);
+    std::thread echo([&] {
+      pin(core_b);
+      for (long k = 0; k < kTrips; ++k) {
+        while (word.load(std::memory_order_acquire) != 2 * k + 1) {}
+        word.store(2 * k + 2, std::memory_order_release);
+      }
+    });
+    std::thread ping([&] {
+      pin(core_a);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (long k = 0; k < kTrips; ++k) {
+        word.store(2 * k + 1, std::memory_order_release);
+        while (word.load(std::memory_order_acquire) != 2 * k + 2) {}
+      }
+      bursts.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / kTrips / 2 * 1e9);
+    });
+    ping.join();
+    echo.join();
+  }
+  std::sort(bursts.begin(), bursts.end());
+  return bursts[bursts.size() / 2];
+}
 Stats stats_of(const std::vector<double>& vx, const std::vector<double>& ke) {
   Stats s;
   for (std::size_t k = 0; k < vx.size(); ++k) s.mean_vx += vx[k], s.ke += ke[k];
@@ -229,6 +269,7 @@ int main(int argc, char** argv) {
   if (can_pin)
     for (int c = 0; c < CPU_SETSIZE; ++c)
       if (CPU_ISSET(c, &all_cpus)) cores.push_back(c);
+  const double handoff_before = cores.size() > 1 ? handoff_ns(cores[0], cores[1]) : 0;
   for (int rep = 0; rep < a.repeat; ++rep) {
     const int core = cores.empty() ? -1 : cores[static_cast<std::size_t>(rep) % cores.size()];
     core_of_round.push_back(core);
@@ -415,6 +456,9 @@ int main(int argc, char** argv) {
     for (std::size_t c = 0; c < cores.size(); ++c) std::printf(" %.3e", nmd * steps_per_core / ind_together[c]), together += 1 / ind_together[c];
     std::printf(" p-steps/s: together %.0f %% of alone (the ceiling of a parallel efficiency on this machine)\n", 100 * together / alone);
   }
+  if (cores.size() > 1)
+    std::printf("cache-line handoff between cores %d and %d (one way): %.0f ns before the rounds, %.0f ns after the paired runs\n",
+                cores[0], cores[1], handoff_before, handoff_ns(cores[0], cores[1]));
   auto show_phases = [&](const PhaseTimes& p, int threads, double total) {
     std::printf("rheodem %d thread(s), last round, share of %.2f s: integrate %.0f %%, rebuild check %.0f %%, rebuild %.0f %%, "
                 "forces %.0f %% (walls %.0f %%, body %.0f %%); pair passes per thread (gather / contacts, s):",
