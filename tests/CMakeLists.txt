@@ -12,8 +12,9 @@ function(rheodem_add_test src)
   add_executable(${target} ${src})
   target_link_libraries(${target} PRIVATE rheodem_test_main)
   add_test(NAME ${dir}/${name} COMMAND ${target})
+  # (a bounded time: a threading bug can hang a test, e.g. threads that disagree at a barrier)
   set_tests_properties(${dir}/${name} PROPERTIES ENVIRONMENT "RHEODEM_TEST_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/work"
-                       SKIP_RETURN_CODE 77)
+                       SKIP_RETURN_CODE 77 TIMEOUT 1200)
 endfunction()
 
 file(GLOB_RECURSE test_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
