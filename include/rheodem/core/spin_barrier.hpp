@@ -46,7 +46,8 @@ class SpinBarrier {
     _mm_pause();
 #endif
   }
-  // ~10-100 us of spinning, longer than any wait of a balanced step, short next to a time slice
+  // 2^14 pauses took 310-330 us on this project's EPYC (about 20 ns each): about one 2-thread step
+  // of the 9167-grain flow, longer than a balanced step's waits, short next to a time slice
   static constexpr std::size_t kSpinsBeforeYield = std::size_t{1} << 14;
   alignas(kFalseSharingSpan) std::atomic<std::size_t> arrived_{0};
   alignas(kFalseSharingSpan) std::atomic<unsigned> generation_{0};  // (the class's alignment pads its last line)
