@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# ThreadSanitizer run of the threaded tests (the simulator on several threads, the spin barrier): clang with LLVM's libomp and its Archer tool (which
-# tells TSan about OpenMP's synchronisation; GCC's libgomp is not instrumented and reports false
-# races). Fails on any report.
+# ThreadSanitizer run of the threaded tests (the simulator on several threads, the spin barrier):
+# clang with LLVM's libomp and its Archer tool (which tells TSan about OpenMP's synchronisation;
+# GCC's libgomp is not instrumented and reports false races). Fails on any report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v clang++ >/dev/null || { echo "tsan: clang++ missing (apt-get install clang libomp-14-dev)"; exit 1; }

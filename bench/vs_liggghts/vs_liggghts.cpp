@@ -62,8 +62,8 @@ struct Stats {
 
 // One-way time, ns, for a cache line written by core a to reach core b and back (ping-pong of
 // one atomic word, median of 5 bursts of 20000 round trips): what a line that one thread writes
-// and the other reads costs. On this project's 2-core virtual machine it read 190-220 ns while the
-// 2-thread efficiency was 82-85 % (docs/performance.md); printed so runs can be compared.
+// and the other reads costs. On this project's 2-core virtual machine it read 190-238 ns while the
+// 2-thread efficiency was 74-85 % (docs/performance.md); printed so runs can be compared.
 double handoff_ns(int core_a, int core_b) {
   alignas(128) static std::atomic<long> word{0};
   auto pin = [](int c) {
