@@ -64,27 +64,28 @@ struct Stats {
 // one atomic word, median of 5 bursts of 20000 round trips): what a line that one thread writes
 // and the other reads costs. On this project's 2-core virtual machine it read 190-238 ns while the
 // 2-thread efficiency was 74-85 % (docs/performance.md); printed so runs can be compared.
+void pin_calling_thread(int core) {
+  cpu_set_t only;
+  CPU_ZERO(&only);
+  CPU_SET(core, &only);
+  pthread_setaffinity_np(pthread_self(), sizeof only, &only);
+}
+
 double handoff_ns(int core_a, int core_b) {
   alignas(128) static std::atomic<long> word{0};
-  auto pin = [](int c) {
-    cpu_set_t only;
-    CPU_ZERO(&only);
-    CPU_SET(c, &only);
-    pthread_setaffinity_np(pthread_self(), sizeof only, &only);
-  };
   std::vector<double> bursts;
   constexpr long kTrips = 20000;
   for (int b = 0; b < 5; ++b) {
     word.store(0);
     std::thread echo([&] {
-      pin(core_b);
+      pin_calling_thread(core_b);
       for (long k = 0; k < kTrips; ++k) {
         while (word.load(std::memory_order_acquire) != 2 * k + 1) {}
         word.store(2 * k + 2, std::memory_order_release);
       }
     });
     std::thread ping([&] {
-      pin(core_a);
+      pin_calling_thread(core_a);
       const auto t0 = std::chrono::steady_clock::now();
       for (long k = 0; k < kTrips; ++k) {
         word.store(2 * k + 1, std::memory_order_release);
@@ -344,10 +345,7 @@ int main(int argc, char** argv) {
     for (std::size_t c = 0; c < cores.size(); ++c) sims.push_back(fresh_sim(1)), sims.back().setup();
     std::barrier sync(static_cast<std::ptrdiff_t>(cores.size()));
     auto worker = [&](std::size_t c) {
-      cpu_set_t only;
-      CPU_ZERO(&only);
-      CPU_SET(cores[c], &only);
-      pthread_setaffinity_np(pthread_self(), sizeof only, &only);
+      pin_calling_thread(cores[c]);
       for (int cyc = 0; cyc < a.paired; ++cyc) {
         for (std::size_t who = 0; who < cores.size(); ++who) {
           sync.arrive_and_wait();

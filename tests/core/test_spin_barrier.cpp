@@ -4,6 +4,7 @@
 // (non-atomic) slots make any missing synchronisation a reported race.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstddef>
