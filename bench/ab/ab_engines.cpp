@@ -4,7 +4,7 @@
 // project's 2-core virtual machine one core can run 30-40 % slower than the other for minutes,
 // and two separate processes seconds apart differed by up to 15 %, while this resolves about 1 %.
 //
-// usage (through ab_engines.sh): ab_engines STATE.ckpt [--rounds R] [--seg S] [--threads T] [--core C]
+// usage (through ab_engines.sh): ab_engines STATE.ckpt [--rounds R] [--seg S] [--threads T] [--core C] [--phases]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +24,7 @@ struct Args {
   long seg = 250;
   double l = 20, h = 20;
   bool prepare = false;
+  bool phases = false;  // time both engines' phases (SimulatorOptions::time_phases) and print them
 };
 
 template <class Sim>
@@ -48,7 +49,7 @@ double seconds(Sim& s, long n) {
     box.add_wall({0.0, +1, 0});                                                                              \
     return N::Simulator<N::contact::Hertz, N::presets::FrictionalFriction, N::boundary::PeriodicXY>(         \
         N::setup::make_layer(g, {a.l, a.l, a.h}, base, 2), N::MaterialTable(g.material(), g.pair()), box,    \
-        N::SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads});                        \
+        N::SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads, .time_phases = a.phases}); \
   }
 }  // namespace
 
@@ -68,9 +69,10 @@ int main(int argc, char** argv) {
     else if (s == "--threads") a.threads = std::stoi(next());
     else if (s == "--core") a.core = std::stoi(next());
     else if (s == "--prepare") a.prepare = true;
+    else if (s == "--phases") a.phases = true;
     else if (!s.empty() && s[0] != '-') a.state = s;
     else {
-      std::fprintf(stderr, "usage: ab_engines STATE.ckpt [--prepare] [--rounds R] [--seg S] [--threads T] [--core C]\n");
+      std::fprintf(stderr, "usage: ab_engines STATE.ckpt [--prepare] [--rounds R] [--seg S] [--threads T] [--core C] [--phases]\n");
       return 2;
     }
   }
@@ -129,4 +131,19 @@ int main(int argc, char** argv) {
               grain_steps * a.rounds / t_old, grain_steps * a.rounds / t_new, t_old / t_new, ratio[ratio.size() / 2],
               ratio.front(), ratio.back(), static_cast<long>(std::count_if(ratio.begin(), ratio.end(), [](double r) { return r > 1; })),
               a.rounds, same ? "yes" : "no");
+  if (a.phases) {  // per thread, s over all rounds and the warm-up: pair passes / per-grain phases / waits
+    auto show = [&](const char* name, const auto& p) {
+      std::printf("  %s phases: integrate %.3f, rebuild check %.3f, rebuild %.3f, forces %.3f; per thread pairs / grains / waits:",
+                  name, p.integrate, p.rebuild_check, p.rebuild, p.forces);
+      for (int t = 0; t < a.threads && t < 64; ++t) {
+        const auto u = static_cast<std::size_t>(t);
+        double grains = p.grains[u], waits = p.pair_wait[u] + p.grain_wait[u];
+        if constexpr (requires { p.check_grains; }) grains += p.check_grains[u], waits += p.check_wait[u];
+        std::printf(" %.3f / %.3f / %.3f", p.gather[u] + p.contacts[u], grains, waits);
+      }
+      std::printf("\n");
+    };
+    show("old", oldsim.phase_times());
+    show("new", newsim.phase_times());
+  }
 }

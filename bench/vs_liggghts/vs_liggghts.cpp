@@ -466,10 +466,12 @@ int main(int argc, char** argv) {
       std::printf(" %.3f / %.3f", p.gather[static_cast<std::size_t>(t)], p.contacts[static_cast<std::size_t>(t)]);
     std::printf("\n");
     if (threads > 1) {  // where the threads wait for each other
-      std::printf("  per thread (s): wait at the pair barrier / per-grain phases / wait for the others' per-grain phases:");
+      std::printf("  per thread (s): check region's per-grain phases / wait at its barrier; force region's wait for the "
+                  "others' pair passes / per-grain phases / wait at its end:");
       for (int t = 0; t < threads && t < static_cast<int>(PhaseTimes::kMaxThreads); ++t) {
         const auto u = static_cast<std::size_t>(t);
-        std::printf(" %.3f / %.3f / %.3f", p.pair_wait[u], p.grains[u], p.grain_wait[u]);
+        std::printf(" %.3f / %.3f; %.3f / %.3f / %.3f", p.check_grains[u], p.check_wait[u], p.pair_wait[u], p.grains[u],
+                    p.grain_wait[u]);
       }
       std::printf("\n");
     }

@@ -58,3 +58,66 @@ TEST_CASE("spin barrier: one thread passes at once; a copy is a fresh barrier") 
   first.join();
   CHECK(stale_reads(3, 1000) == 0);  // b and c both still work
 }
+
+namespace {
+
+// A pipeline of threads over many epochs: in each, thread t waits for thread t-1 and reads its
+// slot, which must hold this epoch's value, then (once thread t+1 has read its slot of the last
+// epoch, which it says by arriving there) writes its own slot and arrives. The slots are plain
+// ints, so under TSan a missing ordering is a reported race.
+std::size_t stale_chain_reads(std::size_t threads, int epochs) {
+  rheodem::SpinFlags flags;
+  flags.resize(threads);
+  std::vector<int> slot(threads * 32, -1);  // 32 ints apart: own lines
+  std::atomic<std::size_t> stale{0};
+  std::vector<std::thread> team;
+  for (std::size_t t = 0; t < threads; ++t)
+    team.emplace_back([&, t] {
+      std::size_t mine = 0;
+      for (int e = 1; e <= epochs; ++e) {
+        const auto epoch = static_cast<std::uint64_t>(e);
+        if (t > 0) {
+          flags.wait(t - 1, epoch);
+          mine += slot[(t - 1) * 32] != e;
+        }
+        if (t + 1 < threads && e > 1) flags.wait(t + 1, epoch - 1);
+        slot[t * 32] = e;
+        flags.arrive(t, epoch);
+      }
+      stale += mine;
+    });
+  for (auto& th : team) th.join();
+  return stale.load();
+}
+
+}  // namespace
+
+TEST_CASE("spin flags: a thread waits for the one it needs and then sees its write of that epoch") {
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  CHECK(stale_chain_reads(2, 20000) == 0);
+  CHECK(stale_chain_reads(2 * cores + 1, 300) == 0);  // more threads than cores: waits end by yielding
+}
+
+TEST_CASE("spin flags: wait returns only after the arrival; copies keep the epochs") {
+  rheodem::SpinFlags f;
+  f.resize(2);
+  CHECK_FALSE(f.arrived(1, 1));
+  f.arrive(1, 3);
+  CHECK(f.arrived(1, 2));  // a later epoch counts for an earlier one
+  CHECK(f.arrived(1, 3));
+  CHECK_FALSE(f.arrived(1, 4));
+  CHECK_FALSE(f.arrived(0, 1));
+  const rheodem::SpinFlags g = f;
+  CHECK(g.arrived(1, 3));
+  CHECK_FALSE(g.arrived(1, 4));
+  std::atomic<bool> done{false};
+  std::thread waiter([&] {
+    f.wait(0, 1);
+    done = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  CHECK_FALSE(done.load());  // still waiting: thread 0 has not arrived
+  f.arrive(0, 1);
+  waiter.join();
+  CHECK(done.load());
+}

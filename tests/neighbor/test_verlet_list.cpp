@@ -31,14 +31,18 @@ PairSet brute_force(const ParticleStore& s, const B& b, double skin) {
   return out;
 }
 
+// The listed pairs by id; malformed: a pair listed twice, or a row listing a partner that is
+// not above its owner (the half list's orientation, which the simulator's threads rely on:
+// no row hands forces to a lower thread's grains)
 template <std::size_t H>
-PairSet listed(const ParticleStore& s, const neighbor::VerletList<H>& list, bool& duplicates) {
+PairSet listed(const ParticleStore& s, const neighbor::VerletList<H>& list, bool& malformed) {
   PairSet out;
-  duplicates = false;
+  malformed = false;
   for (std::size_t i = 0; i + 1 < list.offset.size(); ++i)
     for (std::uint32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
       const auto a = s.id[i], b = s.id[list.partner[k]];
-      duplicates |= !out.insert({std::min(a, b), std::max(a, b)}).second;
+      malformed |= !out.insert({std::min(a, b), std::max(a, b)}).second;
+      malformed |= list.partner[k] <= i;
     }
   return out;
 }

@@ -130,7 +130,8 @@ TEST_CASE("per-thread phase times account for each thread's time, and only the t
     const double regions = p.integrate + p.rebuild_check + p.forces;
     for (std::size_t t = 0; t < PhaseTimes::kMaxThreads; ++t) {
       CAPTURE(t);
-      const double own = p.gather[t] + p.contacts[t] + p.pair_wait[t] + p.grains[t] + p.grain_wait[t];
+      const double own = p.gather[t] + p.contacts[t] + p.pair_wait[t] + p.grains[t] + p.grain_wait[t] + p.check_grains[t] +
+                         p.check_wait[t];
       if (t >= static_cast<std::size_t>(threads)) {
         CHECK(own == 0);
         continue;
@@ -139,8 +140,13 @@ TEST_CASE("per-thread phase times account for each thread's time, and only the t
       CHECK(p.gather[t] + p.contacts[t] > 0);
       CHECK(p.pair_wait[t] >= 0);
       CHECK(p.grain_wait[t] >= 0);
-      if (threads > 1) CHECK(p.grains[t] > 0);
-      else CHECK(p.grains[t] + p.pair_wait[t] + p.grain_wait[t] == 0);  // one thread waits for nobody
+      CHECK(p.check_wait[t] >= 0);
+      if (threads > 1) {
+        CHECK(p.grains[t] > 0);
+        CHECK(p.check_grains[t] > 0);
+      } else {
+        CHECK(p.grains[t] + p.pair_wait[t] + p.grain_wait[t] + p.check_grains[t] + p.check_wait[t] == 0);  // one thread waits for nobody
+      }
     }
   }
 }

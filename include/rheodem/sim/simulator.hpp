@@ -82,10 +82,11 @@ struct SimulatorOptions {
 
 // Wall-clock seconds spent in each phase of the steps so far (SimulatorOptions::time_phases).
 // The arrays are per thread (index = thread), so an imbalance shows: gather and contacts are the
-// pair passes; with several threads, pair_wait is the wait at the barrier after them, grains the
-// per-grain phases (first half step and displacements; records, walls, gravity and last half
-// step), and grain_wait the waits for the other threads' per-grain phases (at the rebuild
-// check's barrier and at the force region's end).
+// pair passes; with several threads, pair_wait is the wait for the other threads' pair passes
+// (their records and faults), grains the force region's per-grain phases (records, walls,
+// gravity and last half step), grain_wait the wait for the other threads at that region's end,
+// check_grains the check region's per-grain phases (first half step and displacements) and
+// check_wait the wait at its barrier.
 struct PhaseTimes {
   static constexpr std::size_t kMaxThreads = 64;
   double integrate = 0, rebuild_check = 0, rebuild = 0;
@@ -93,6 +94,7 @@ struct PhaseTimes {
   double walls = 0, body = 0;   // parts of forces
   std::array<double, kMaxThreads> gather{}, contacts{};
   std::array<double, kMaxThreads> pair_wait{}, grains{}, grain_wait{};  // several threads only
+  std::array<double, kMaxThreads> check_grains{}, check_wait{};          // several threads only
 };
 
 // One contact, as the pair loop saw it in the last force computation (for analysis: stress etc.).
@@ -330,7 +332,8 @@ class Simulator {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
     for (const auto& p : check_scratch_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, bounds_, share_, receives_);
+                                law_params_, fric_params_, bounds_, share_, receives_,
+                                v_saved_, omega_saved_);
     b += scratch_.capacity() * sizeof(ThreadScratch);
     for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records);
     return b;
@@ -402,7 +405,7 @@ class Simulator {
       mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
       const double b = timing ? now_s() : 0;
       if (nt > 1) region_barrier_.wait(nt);
-      if (timing) times_.grains[t] += b - a, times_.grain_wait[t] += now_s() - b;
+      if (timing) times_.check_grains[t] += b - a, times_.check_wait[t] += now_s() - b;
       // every thread reduces the threads' findings in thread order, so all reach the same
       // decision without another barrier
       bool rebuild_all = false, non_finite_all = false;
@@ -677,6 +680,7 @@ class Simulator {
       double kick_time = 0;
       if (bounds_stale_ || bounds_.size() != T + 1 || steps_since_split_ >= kResplitSteps) choose_bounds(T);
       ++steps_since_split_;
+      const std::uint64_t epoch = ++region_epoch_;
       const double fork_time = now_s();
 #pragma omp parallel num_threads(nthreads)
       {
@@ -711,47 +715,93 @@ class Simulator {
           if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = wall_faults_of(g0, g1, ts.worst);
         const double t2 = now_s();
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
-        region_barrier_.wait(static_cast<std::size_t>(omp_get_num_threads()));  // T (no dynamic teams, thread_count)
-        const bool fault = pair_region_fault();  // (read only from here to the region's end)
-        const double t3 = timing ? now_s() : 0;
-        // my grains' records in list order: the lower threads' rows, mine, the higher threads'
-        for (std::size_t u = 0; u < T; ++u)
-          for (const Foreign& r : u == t ? ts.deferred : scratch_[u].foreign)
-            if (u == t || out.own(r.g)) {
-              s_.force[r.g] += r.f;
-              s_.torque[r.g] += r.tq;
+        pair_done_.arrive(t, epoch);  // my forces, records and faults are written
+        // The per-grain phases (walls, gravity, last half step) need no other thread's pair pass
+        // for my grains past the last one that gets records, [late0, g1) (thread 0: all of its
+        // grains, since rows list only higher partners): those come first, while the lower
+        // threads may still be in their pair passes. The kick must not be applied if any thread
+        // found a fault; before all have arrived it saves the velocities it overwrites, and they
+        // are put back after the region if one did (the run stops with the state before the kick).
+        const std::size_t late0 = ts.late0;
+        auto all_arrived = [&] {
+          for (std::size_t u = 0; u < T; ++u)
+            if (!pair_done_.arrived(u, epoch)) return false;
+          return true;
+        };
+        auto finish = [&](std::size_t a, std::size_t b) {  // walls, gravity, kick of [a, b)
+          if (a >= b) return;
+          // walls after the records, in one thread's order; their faults and overlaps are in ts already (wall_faults_of)
+          if constexpr (boundary::HasWalls<Bnd>)
+            if (walls_here) {
+              WorstOverlap seen = ts.worst;
+              walls_of(a, b, update_history, seen);
             }
-        // my grains' walls here too (one parallel region less per step); with records, later in
-        // order. Their faults and overlaps are in ts already (wall_faults_of).
-        if constexpr (boundary::HasWalls<Bnd>)
-          if (walls_here) {
-            WorstOverlap seen = ts.worst;
-            walls_of(g0, g1, update_history, seen);
-          }
-        // gravity on my mobile grains here, not in a serial loop that would pull every thread's
-        // force lines into one cache
-        if constexpr (boundary::HasRangeBodyForces<Bnd>)
-          if (body_here) boundary_.add_body_forces(s_, time_, g0, g1);
-        ts.busy += t2 - fork_time;  // the pair passes: the phase that the split balances (choose_bounds)
-        ts.work += ts.cp.touching.size();
-        if constexpr (integrate::RangeIntegrator<Integ>)
-          if (kicked) {  // my grains' forces are complete: the last half step, unless a thread saw a fault
-            if (!fault) {
+          // gravity here, not in a serial loop that would pull every thread's force lines into one cache
+          if constexpr (boundary::HasRangeBodyForces<Bnd>)
+            if (body_here) boundary_.add_body_forces(s_, time_, a, b);
+          if constexpr (integrate::RangeIntegrator<Integ>)
+            if (kicked) {
               const double t5 = opt_.time_phases && t == 0 ? now_s() : 0;
-              integrator_.kick(s_, opt_.dt, g0, g1);
-              if (opt_.time_phases && t == 0) kick_time = now_s() - t5;
+              // in chunks, so that the saving stops once every thread has arrived
+              for (std::size_t c0 = a; c0 < b; c0 += kKickChunk) {
+                const std::size_t c1 = std::min(b, c0 + kKickChunk);
+                const bool known = all_arrived();
+                if (known && pair_region_fault()) break;  // no kick: the run stops at this step
+                if (!known) {
+                  std::copy(s_.v.begin() + c0, s_.v.begin() + c1, v_saved_.begin() + c0);
+                  std::copy(s_.omega.begin() + c0, s_.omega.begin() + c1, omega_saved_.begin() + c0);
+                  ts.saved0 = std::min(ts.saved0, c0), ts.saved1 = std::max(ts.saved1, c1);
+                }
+                integrator_.kick(s_, opt_.dt, c0, c1);
+              }
+              if (opt_.time_phases && t == 0) kick_time += now_s() - t5;
             }
+        };
+        ts.saved0 = SIZE_MAX, ts.saved1 = 0;
+        finish(late0, g1);
+        const double t3 = now_s();
+        double t4 = t3;
+        if (late0 > g0) {
+          // the grains that get records: wait for the threads that send them (and, for their
+          // kick, for every thread's faults)
+          for (std::size_t u = 0; u < T; ++u)
+            if (u != t) pair_done_.wait(u, epoch);
+          t4 = now_s();
+          // their records in list order: the lower threads' rows, then mine (no higher row
+          // lists a lower partner; the frozen grains' records are added after the region)
+          for (std::size_t u = 0; u < t; ++u)
+            for (const Foreign& r : scratch_[u].foreign)
+              if (out.own(r.g)) {
+                s_.force[r.g] += r.f;
+                s_.torque[r.g] += r.tq;
+              }
+          for (const Foreign& r : ts.deferred) {
+            s_.force[r.g] += r.f;
+            s_.torque[r.g] += r.tq;
           }
-        if (timing) {
-          ts.end_time = now_s();
-          times_.pair_wait[t] += t3 - t2, times_.grains[t] += ts.end_time - t3;
+          finish(g0, late0);
         }
+        ts.end_time = now_s();
+        // what the split balances (choose_bounds)
+        ts.busy += t2 - fork_time, ts.early_busy += t3 - t2, ts.late_busy += ts.end_time - t4;
+        ts.work += ts.cp.touching.size();
+        if (timing) times_.pair_wait[t] += t4 - t3, times_.grains[t] += (t3 - t2) + (ts.end_time - t4);
       }
       if (opt_.time_phases) {
         const double joined = now_s();
         for (std::size_t t = 0; t < T && t < PhaseTimes::kMaxThreads; ++t) times_.grain_wait[t] += joined - scratch_[t].end_time;
       }
       if (opt_.time_phases) times_.integrate += kick_time, times_.forces -= kick_time;
+      // the frozen grains' records, in thread order after thread 0's own contributions
+      for (std::size_t u = 1; u < T; ++u)
+        for (const Foreign& r : scratch_[u].foreign)
+          if (r.g >= nm) {
+            s_.force[r.g] += r.f;
+            s_.torque[r.g] += r.tq;
+          }
+      if (pair_region_fault())  // undo the kicks done before all threads' faults were known
+        for (const auto& ts : scratch_)
+          for (std::size_t i = ts.saved0; i < ts.saved1; ++i) s_.v[i] = v_saved_[i], s_.omega[i] = omega_saved_[i];
       kicked = kicked && !pair_region_fault();
       body_done = body_here;
       walls_done = walls_here;
@@ -780,12 +830,13 @@ class Simulator {
   }
 
   // The owner ranges of T threads: contiguous ranges of mobile grains whose listed pairs are in
-  // proportion to each thread's speed, measured as listed pairs per second of its pair passes
-  // (from the region's start to the pair barrier) since the last split (equal pair counts at
-  // first, or without balance_threads). Only the pair passes: they are most of a step, and the
-  // per-grain phases (half steps, check, walls) then wait for the thread with more grains, which
-  // costs less than the pair barrier waiting for the one with more pairs (the looser top of a
-  // layer has fewer pairs per grain).
+  // proportion to each thread's speed, measured as listed pairs per second of its part of the
+  // force region since the last split (equal pair counts at first, or without balance_threads).
+  // A thread's part: its pair pass (from the region's start), then its per-grain phases; but
+  // the next thread can do its grains that get records only after this one's pair pass, so
+  // this one's part lasts at least its pair pass plus those grains' phases on the next thread
+  // (the thread then waits at the region's end). Balanced so, the next thread has its records
+  // when it needs them and both end together where they can (compute_forces).
   // The two cores of a small machine can differ by tens of percent, and differently from minute
   // to minute; the forces do not depend on the split (compute_forces), so the split may follow
   // the clock. Also marks the grains that get records from a lower thread (receives_).
@@ -794,7 +845,12 @@ class Simulator {
     scratch_.resize(T);
     if (share_.size() != T) share_.assign(T, 1.0 / static_cast<real>(T));
     if (opt_.balance_threads) {
-      auto speed = [&](std::size_t t) { return static_cast<real>(scratch_[t].work) / scratch_[t].busy; };
+      auto part = [&](std::size_t t) {
+        const ThreadScratch& ts = scratch_[t];
+        const double mine = ts.early_busy + ts.late_busy;
+        return ts.busy + (t + 1 < T ? std::max(mine, scratch_[t + 1].late_busy) : mine);
+      };
+      auto speed = [&](std::size_t t) { return static_cast<real>(scratch_[t].work) / part(t); };
       real total = 0;
       bool measured = true;
       for (std::size_t t = 0; t < T; ++t) {
@@ -812,7 +868,7 @@ class Simulator {
     } else {
       std::fill(share_.begin(), share_.end(), 1.0 / static_cast<real>(T));
     }
-    for (auto& ts : scratch_) ts.busy = 0, ts.work = 0;
+    for (auto& ts : scratch_) ts.busy = 0, ts.early_busy = 0, ts.late_busy = 0, ts.work = 0;
     bounds_.assign(T + 1, nm);
     bounds_[0] = 0;
     const std::size_t pairs = list_.offset[nm];
@@ -834,6 +890,14 @@ class Simulator {
       for (std::uint32_t k = list_.offset[bounds_[u]]; k < list_.offset[end]; ++k)
         if (partner[k] >= end && partner[k] < nm) receives_[partner[k]] = 1;
     }
+    for (std::size_t t = 0; t < T; ++t) {  // past the last grain that gets records
+      std::size_t late0 = bounds_[t];
+      for (std::size_t i = bounds_[t]; i < bounds_[t + 1]; ++i)
+        if (receives_[i]) late0 = i + 1;
+      scratch_[t].late0 = late0;
+    }
+    pair_done_.resize(T);
+    v_saved_.resize(nm), omega_saved_.resize(nm);
     // per thread, the longest run of rows whose grain and partners are all its own, none getting
     // records: their blocks of contacts scatter without a test per force (batched_forces)
     for (std::size_t t = 0; t < T; ++t) {
@@ -854,6 +918,7 @@ class Simulator {
     ++pair_epoch_;
   }
   static constexpr std::uint64_t kResplitSteps = 64;  // between rebuilds too: a static packing rarely rebuilds
+  static constexpr std::size_t kKickChunk = 256;  // grains kicked between looks at the other threads' arrival
 
   struct WorstOverlap {
     real ratio = 0;  // overlap / smaller radius
@@ -918,10 +983,13 @@ class Simulator {
     CompactPairs cp;
     std::vector<Foreign, LineAllocator<Foreign>> foreign;   // forces on other threads' grains
     std::vector<Foreign, LineAllocator<Foreign>> deferred;  // forces on my grains that get records
-    double busy = 0;                                        // seconds of pair passes since the split
+    double busy = 0;                                        // seconds of pair passes (from the region's start) since the split
+    double early_busy = 0, late_busy = 0;                   // and of the per-grain phases before and after the wait for records
     std::size_t work = 0;                                   // listed pairs done in that time
     double end_time = 0;                                    // when the thread left the force region (time_phases)
     std::size_t direct_lo = 0, direct_hi = 0;               // rows whose forces all go straight into the store
+    std::size_t late0 = 0;                                  // my grains from here on get no records (choose_bounds)
+    std::size_t saved0 = SIZE_MAX, saved1 = 0;              // grains whose velocities I saved before a kick (compute_forces)
     std::vector<ContactRecord> records;                     // record_contacts(true) only
     WorstOverlap worst;
     std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
@@ -1335,7 +1403,10 @@ class Simulator {
     real deviation2 = 0;                       // the relative rule's largest squared deviation
   };
   std::vector<CheckScratch> check_scratch_;  // per thread of the check's region
-  SpinBarrier region_barrier_;               // the threads' barrier inside the check and force regions
+  SpinBarrier region_barrier_;               // the threads' barrier inside the check's region
+  SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
+  std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
+  std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (compute_forces)
   neighbor::DisplacementCheck disp_check_;
   std::array<Vec3, 27> image_shift_{};  // per image code of the neighbour list
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
