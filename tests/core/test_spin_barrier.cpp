@@ -1,6 +1,7 @@
 // SpinBarrier: no thread leaves a passage before all have arrived, and what each wrote before
 // the barrier is what the others read after it, over many passages, with as many threads as
-// cores and with more (the yielding path). scripts/tsan.sh runs this too, where the plain
+// cores and with more (the yielding path). SpinFlags: a thread that waits for another's arrival
+// sees what that one wrote before arriving. scripts/tsan.sh runs this too, where the plain
 // (non-atomic) slots make any missing synchronisation a reported race.
 #include <doctest/doctest.h>
 
@@ -15,27 +16,32 @@
 
 namespace {
 
+// Runs count(t) on threads t = 0 .. threads-1 at once and returns the sum of their counts.
+template <class Count>
+std::size_t sum_over_team(std::size_t threads, Count count) {
+  std::atomic<std::size_t> total{0};
+  std::vector<std::thread> team;
+  for (std::size_t t = 0; t < threads; ++t) team.emplace_back([&, t] { total += count(t); });
+  for (auto& th : team) th.join();
+  return total.load();
+}
+
 // Each thread writes its passage number into its slot of one of two buffers (alternating, so
 // that a thread going on to the next passage writes where nobody reads yet), waits, and then
 // reads every slot of that buffer. Returns the number of slots that held the wrong passage.
 std::size_t stale_reads(std::size_t threads, int passages) {
   rheodem::SpinBarrier barrier;
   std::vector<int> slot[2] = {std::vector<int>(threads * 32, -1), std::vector<int>(threads * 32, -1)};  // 32 ints apart: own lines
-  std::atomic<std::size_t> stale{0};
-  std::vector<std::thread> team;
-  for (std::size_t t = 0; t < threads; ++t)
-    team.emplace_back([&, t] {
-      std::size_t mine = 0;
-      for (int p = 0; p < passages; ++p) {
-        std::vector<int>& buf = slot[p % 2];
-        buf[t * 32] = p;
-        barrier.wait(threads);
-        for (std::size_t u = 0; u < threads; ++u) mine += buf[u * 32] != p;
-      }
-      stale += mine;
-    });
-  for (auto& th : team) th.join();
-  return stale.load();
+  return sum_over_team(threads, [&](std::size_t t) {
+    std::size_t stale = 0;
+    for (int p = 0; p < passages; ++p) {
+      std::vector<int>& buf = slot[p % 2];
+      buf[t * 32] = p;
+      barrier.wait(threads);
+      for (std::size_t u = 0; u < threads; ++u) stale += buf[u * 32] != p;
+    }
+    return stale;
+  });
 }
 
 }  // namespace
@@ -69,25 +75,20 @@ std::size_t stale_chain_reads(std::size_t threads, int epochs) {
   rheodem::SpinFlags flags;
   flags.resize(threads);
   std::vector<int> slot(threads * 32, -1);  // 32 ints apart: own lines
-  std::atomic<std::size_t> stale{0};
-  std::vector<std::thread> team;
-  for (std::size_t t = 0; t < threads; ++t)
-    team.emplace_back([&, t] {
-      std::size_t mine = 0;
-      for (int e = 1; e <= epochs; ++e) {
-        const auto epoch = static_cast<std::uint64_t>(e);
-        if (t > 0) {
-          flags.wait(t - 1, epoch);
-          mine += slot[(t - 1) * 32] != e;
-        }
-        if (t + 1 < threads && e > 1) flags.wait(t + 1, epoch - 1);
-        slot[t * 32] = e;
-        flags.arrive(t, epoch);
+  return sum_over_team(threads, [&](std::size_t t) {
+    std::size_t stale = 0;
+    for (int e = 1; e <= epochs; ++e) {
+      const auto epoch = static_cast<std::uint64_t>(e);
+      if (t > 0) {
+        flags.wait(t - 1, epoch);
+        stale += slot[(t - 1) * 32] != e;
       }
-      stale += mine;
-    });
-  for (auto& th : team) th.join();
-  return stale.load();
+      if (t + 1 < threads && e > 1) flags.wait(t + 1, epoch - 1);
+      slot[t * 32] = e;
+      flags.arrive(t, epoch);
+    }
+    return stale;
+  });
 }
 
 }  // namespace
