@@ -719,7 +719,9 @@ class Simulator {
         // The per-grain phases (walls, gravity, last half step) need no other thread's pair pass
         // for my grains past the last one that gets records, [late0, g1) (thread 0: all of its
         // grains, since rows list only higher partners): those come first, while the lower
-        // threads may still be in their pair passes. The kick must not be applied if any thread
+        // threads may still be in their pair passes. (Not also the grains between the receiving
+        // ones: they share cache lines with them, which a lower thread's pass is reading; kicking
+        // them early made both threads' pair passes 12-15 % slower, docs/performance.md.) The kick must not be applied if any thread
         // found a fault; before all have arrived it saves the velocities it overwrites, and they
         // are put back after the region if one did (the run stops with the state before the kick).
         const std::size_t late0 = ts.late0;
