@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Compares the working tree's engine with an earlier commit's in one process (ab_engines.cpp):
-#   bench/ab/ab_engines.sh COMMIT [--rounds R] [--seg S]
-# runs 2 threads, then 1 thread on each core, and prints the rate ratios new/old. The old
+#   bench/ab/ab_engines.sh COMMIT [--rounds R] [--seg S] [--phases]
+# runs 2 threads, then 1 thread on each core, and prints the rate ratios new/old (with --phases
+# also both engines' per-thread phase times). The old
 # headers are taken with `git archive` and renamed to namespace rheodem_old under build/ab/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 if [[ $# -lt 1 || "$1" == -* ]]; then
-  echo "usage: bench/ab/ab_engines.sh COMMIT [--rounds R] [--seg S]" >&2
+  echo "usage: bench/ab/ab_engines.sh COMMIT [--rounds R] [--seg S] [--phases]" >&2
   exit 2
 fi
 old=$(git rev-parse --verify --quiet "$1^{commit}") || { echo "ab_engines: '$1' is not a commit" >&2; exit 2; }
