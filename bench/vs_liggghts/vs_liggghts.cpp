@@ -60,10 +60,6 @@ struct Stats {
   double mean_vx = 0, ke = 0;
 };
 
-// One-way time, ns, for a cache line written by core a to reach core b and back (ping-pong of
-// one atomic word, median of 5 bursts of 20000 round trips): what a line that one thread writes
-// and the other reads costs. On this project's 2-core virtual machine it read 190-238 ns while the
-// 2-thread efficiency was 74-85 % (docs/performance.md); printed so runs can be compared.
 void pin_calling_thread(int core) {
   cpu_set_t only;
   CPU_ZERO(&only);
@@ -71,6 +67,11 @@ void pin_calling_thread(int core) {
   pthread_setaffinity_np(pthread_self(), sizeof only, &only);
 }
 
+// One-way time, ns, for a cache line written by core a to reach core b and back (ping-pong of
+// one atomic word, median of 5 bursts of 20000 round trips): what a line that one thread writes
+// and the other reads costs. On this project's 2-core virtual machine it read 190-240 ns in the
+// usual state (2-thread efficiency 74-87 %) and 81-89 ns in a fast one (93 %,
+// docs/performance.md); printed so runs can be compared.
 double handoff_ns(int core_a, int core_b) {
   alignas(128) static std::atomic<long> word{0};
   std::vector<double> bursts;

@@ -73,7 +73,6 @@ class SpinFlags {
  public:
   // Not while a region uses the flags. New flags start at epoch 0 (not arrived for epoch 1 on).
   void resize(std::size_t threads) { flags_.resize(threads); }
-  std::size_t size() const { return flags_.size(); }
   void arrive(std::size_t t, std::uint64_t epoch) { flags_[t].epoch.store(epoch, std::memory_order_release); }
   bool arrived(std::size_t u, std::uint64_t epoch) const {
     return flags_[u].epoch.load(std::memory_order_acquire) >= epoch;

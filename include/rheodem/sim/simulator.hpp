@@ -721,9 +721,10 @@ class Simulator {
         // grains, since rows list only higher partners): those come first, while the lower
         // threads may still be in their pair passes. (Not also the grains between the receiving
         // ones: they share cache lines with them, which a lower thread's pass is reading; kicking
-        // them early made both threads' pair passes 12-15 % slower, docs/performance.md.) The kick must not be applied if any thread
-        // found a fault; before all have arrived it saves the velocities it overwrites, and they
-        // are put back after the region if one did (the run stops with the state before the kick).
+        // them early made both threads' pair passes 12-15 % slower, docs/performance.md.)
+        // The kick must not be applied if any thread found a fault; before all have arrived it
+        // saves the velocities it overwrites, and they are put back after the region if one did
+        // (the run stops with the state before the kick).
         const std::size_t late0 = ts.late0;
         auto all_arrived = [&] {
           for (std::size_t u = 0; u < T; ++u)
@@ -899,7 +900,7 @@ class Simulator {
       scratch_[t].late0 = late0;
     }
     pair_done_.resize(T);
-    v_saved_.resize(nm), omega_saved_.resize(nm);
+    if constexpr (integrate::RangeIntegrator<Integ>) v_saved_.resize(nm), omega_saved_.resize(nm);  // (only kicks save)
     // per thread, the longest run of rows whose grain and partners are all its own, none getting
     // records: their blocks of contacts scatter without a test per force (batched_forces)
     for (std::size_t t = 0; t < T; ++t) {
