@@ -180,6 +180,56 @@ TEST_CASE("in a cell-sorted store the range scan lists the same partners, in the
   CHECK(compared >= 8);
 }
 
+TEST_CASE("any split of the owners between threads gives the same list and restores the same histories") {
+  // The simulator hands its pair loop's split to the build and the history restore; the lists
+  // (summed in list order) and the histories must not depend on it. Splits that are not T + 1
+  // ascending bounds from 0 to the mobile count fall back to equal shares.
+  const Vec3 lo(0, 0, 0), hi(8e-3, 7e-3, 6e-3);
+  const double skin = 0.15e-3;
+  ParticleStore s = random_grains(400, lo, hi, 21, 0.2);
+  boundary::PeriodicXY b(lo, hi);
+  neighbor::CellGrid grid;
+  grid.build(s, b.domain(), 2 * s.max_radius() + skin);
+  sort_by_cell(s, grid);
+  grid.build(s, b.domain(), 2 * s.max_radius() + skin);
+  const std::size_t nm = s.n_mobile();
+  const std::array<std::int8_t, 3> parity{-1, -1, -1};
+  neighbor::VerletList<3> ref;
+  ref.build(s, b, grid, skin, 1);
+  REQUIRE(ref.pair_count() > 200);
+  std::vector<double> marked(ref.hist.size());
+  for (std::size_t q = 0; q < marked.size(); ++q) marked[q] = q % 5 == 0 ? 0.0 : 1e-6 * static_cast<double>(q + 1);
+  const std::vector<std::vector<std::size_t>> splits{
+      {},                      // equal shares
+      {0, 7, nm},              // skewed
+      {0, nm, nm},             // one thread gets nothing
+      {0, nm / 3, nm / 2, nm}, // three threads
+      {0, nm / 2, nm + 1},     // past the mobile grains: equal shares
+      {0, nm / 2 + 1, nm / 2, nm},  // descending: equal shares
+      {0, nm},                 // wrong size for 2 threads: equal shares
+  };
+  int compared = 0;
+  for (const auto& split : splits) {
+    for (int threads : {2, 3}) {
+      CAPTURE(threads);
+      CAPTURE(split.size());
+      neighbor::VerletList<3> list;
+      list.build(s, b, grid, skin, 1);
+      list.hist = marked;
+      list.save_history(s, parity, threads);
+      list.build(s, b, grid, skin, threads, split);
+      CHECK(list.offset == ref.offset);
+      CHECK(list.partner == ref.partner);
+      CHECK(list.image == ref.image);
+      CHECK(list.owner == ref.owner);
+      list.restore_history(s, parity, threads, split);
+      CHECK(list.hist == marked);
+      ++compared;
+    }
+  }
+  CHECK(compared == 14);
+}
+
 TEST_CASE("the list stays complete through many rebuilds and re-sorts of a running gas") {
   const Vec3 lo(0, 0, 0), hi(6e-3, 6e-3, 6e-3);
   ParticleStore s = random_grains(250, lo, hi, 7, 0.0);

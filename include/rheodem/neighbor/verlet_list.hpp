@@ -48,13 +48,21 @@ class VerletList {
   std::span<real> history(std::size_t k) { return {hist.data() + k * H, H}; }
 
   // Builds the list for interaction range r_i + r_j + skin, using the boundary's min_image, with
-  // `threads` threads over owner ranges (the result does not depend on the thread count).
+  // `threads` threads over owner ranges (the result does not depend on the thread count, nor on
+  // the ranges). split: thread t's owners are [split[t], split[t+1]) (the simulator passes its
+  // pair loop's split, which balances the threads' pair work); empty, or not T + 1 ascending
+  // bounds from 0 to the mobile count: equal shares.
   template <class B>
-  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin, int threads = 1) {
+  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin, int threads = 1,
+             std::span<const std::size_t> split = {}) {
     const std::size_t n = s.size();
     const std::size_t n_mobile = s.n_mobile();  // frozen owners would only list frozen partners (j > i)
     const Vec3 len = boundary.domain().length();
+#ifdef RHEODEM_HAVE_OPENMP
     const auto T = static_cast<std::size_t>(std::max(1, threads));
+#else
+    const std::size_t T = 1;  // (one pass over all owners)
+#endif
     offset.assign(n + 1, 0);
     const bool imaged = grid.distinct_images();
     const std::array<Vec3, 27> shift = image_shifts(len);
@@ -67,7 +75,7 @@ class VerletList {
 #endif
       auto& P = chunks_[t].partner;
       auto& I = chunks_[t].image;
-      const std::size_t i0 = n_mobile * t / T, i1 = n_mobile * (t + 1) / T;
+      const auto [i0, i1] = owner_range(split, n_mobile, t, T);
       if (scan_ranges && imaged && grid.cell_sorted())
         build_rows_by_ranges(s, grid, shift, skin, i0, i1, chunks_[t]);
       else
@@ -166,14 +174,58 @@ class VerletList {
   // is oriented from the old owner to the old partner, so it flips (by the stage's swap parity)
   // when a > b. Old rows are short (a few pairs) and, since grains barely move between sorts,
   // read nearly in order.
-  void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity, [[maybe_unused]] int threads = 1) {
+  // split: the owner ranges of the threads, as for build().
+  void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity, [[maybe_unused]] int threads = 1,
+                       [[maybe_unused]] std::span<const std::size_t> split = {}) {
     if constexpr (H == 0) return;
     if (saved_count_ == 0 || old_offset_.empty()) return;
-    const std::size_t n = offset.size() - 1, old_n = old_offset_.size() - 1;
+    const std::size_t old_n = old_offset_.size() - 1;
+#ifdef RHEODEM_HAVE_OPENMP
+    const auto T = static_cast<std::size_t>(std::max(1, threads));
+#else
+    const std::size_t T = 1;  // (one pass over all owners)
+#endif
     std::size_t restored = 0;
-    // rows are independent (each writes only its own pairs' histories): any split gives the same bits
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(+ : restored)
-    for (std::size_t i = 0; i < n; ++i) {
+    // rows are independent (each writes only its own pairs' histories): any split gives the same
+    // bits; frozen owners list no pairs
+#pragma omp parallel num_threads(static_cast<int>(T)) if (T > 1) reduction(+ : restored)
+    {
+      std::size_t t = 0;
+#ifdef RHEODEM_HAVE_OPENMP
+      t = static_cast<std::size_t>(omp_get_thread_num());
+#endif
+      const auto [i0, i1] = owner_range(split, s.n_mobile(), t, T);
+      restored += restore_rows(s, parity, old_n, i0, i1);
+    }
+    // A contact with history is always within the interaction range, so it must be re-listed.
+    RHEODEM_ASSERT(restored == saved_count_, "contact history lost at neighbour rebuild");
+    saved_count_ = 0;
+  }
+
+  // Heap bytes of the list, its histories and the rebuild scratch.
+  std::size_t memory_bytes() const {
+    std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, old_offset_, old_partner_, old_hist_,
+                                           old_index_of_id_);
+    for (const Chunk& c : chunks_) b += detail::capacity_bytes(c.partner, c.image);
+    return b;
+  }
+
+ private:
+  // Thread t's owners out of T: split's range where split is T + 1 ascending bounds from 0 to
+  // n_mobile, else an equal share.
+  static std::pair<std::size_t, std::size_t> owner_range(std::span<const std::size_t> split, std::size_t n_mobile,
+                                                         std::size_t t, std::size_t T) {
+    bool ok = split.size() == T + 1 && split.front() == 0 && split.back() == n_mobile;
+    for (std::size_t u = 0; ok && u < T; ++u) ok = split[u] <= split[u + 1];
+    if (ok) return {split[t], split[t + 1]};
+    return {n_mobile * t / T, n_mobile * (t + 1) / T};
+  }
+
+  // restore_history(): the rows [i0, i1); returns the histories it put back.
+  std::size_t restore_rows(const ParticleStore& s, const std::array<std::int8_t, H>& parity, std::size_t old_n,
+                           std::size_t i0, std::size_t i1) {
+    std::size_t restored = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
       const std::uint32_t a = s.id[i] < old_index_of_id_.size() ? old_index_of_id_[s.id[i]] : UINT32_MAX;
       for (std::uint32_t k = offset[i]; k < offset[i + 1]; ++k) {
         const std::uint32_t j = partner[k];
@@ -192,20 +244,9 @@ class VerletList {
         }
       }
     }
-    // A contact with history is always within the interaction range, so it must be re-listed.
-    RHEODEM_ASSERT(restored == saved_count_, "contact history lost at neighbour rebuild");
-    saved_count_ = 0;
+    return restored;
   }
 
-  // Heap bytes of the list, its histories and the rebuild scratch.
-  std::size_t memory_bytes() const {
-    std::size_t b = detail::capacity_bytes(offset, partner, hist, owner, image, old_offset_, old_partner_, old_hist_,
-                                           old_index_of_id_);
-    for (const Chunk& c : chunks_) b += detail::capacity_bytes(c.partner, c.image);
-    return b;
-  }
-
- private:
   struct Range {
     std::uint32_t lo, hi;  // store indices [lo, hi)
     std::uint8_t code;     // their periodic image as seen from the cell

@@ -543,8 +543,11 @@ class Simulator {
       sort_by_cell();
       grid_.permute(perm_, s_.n_mobile());  // the grains keep their cells
     }
-    list_.build(s_, boundary_, grid_, opt_.skin, thread_count());
-    list_.restore_history(s_, Friction::history_parity, thread_count());
+    // the rows split as the last pair loop's grains (a sort moves few grains far): that split
+    // balances the threads' pair work, an equal one left the build at 67 % on 2 threads
+    const std::span<const std::size_t> split = bounds_;
+    list_.build(s_, boundary_, grid_, opt_.skin, thread_count(), split);
+    list_.restore_history(s_, Friction::history_parity, thread_count(), split);
     x_ref_.resize(s_.size());
     find_uniform();
     {
@@ -553,17 +556,38 @@ class Simulator {
 #pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static)
       for (std::size_t i = 0; i < n; ++i) x_ref_[i] = s_.x[i];
     }
-    index_of_id_.assign(s_.size(), 0);
-    for (std::size_t i = 0; i < s_.size(); ++i) {
-      if (s_.id[i] >= index_of_id_.size()) index_of_id_.resize(s_.id[i] + 1);
-      index_of_id_[s_.id[i]] = static_cast<std::uint32_t>(i);
-    }
-    disp_check_.reset(x_ref_, range);
     wall_cand_nw_ = SIZE_MAX;
     force_rebuild_ = false;
     bounds_stale_ = true;
     ++pair_epoch_;
     ++rebuilds_;
+    // Two serial tasks that do not depend on each other: with several threads, one thread resets
+    // the displacement check while another indexes the ids and splits the grains for the pair
+    // loop (which compute_forces would do next); 4-5 ms less per 2000 steps of the 9167-grain
+    // flow on 2 threads (docs/performance.md)
+    const int T = thread_count();
+    if (T > 1) {
+#pragma omp parallel sections num_threads(2)
+      {
+#pragma omp section
+        disp_check_.reset(x_ref_, range);
+#pragma omp section
+        {
+          index_ids();
+          choose_bounds(static_cast<std::size_t>(T));
+        }
+      }
+    } else {
+      index_ids();
+      disp_check_.reset(x_ref_, range);
+    }
+  }
+  void index_ids() {
+    index_of_id_.assign(s_.size(), 0);
+    for (std::size_t i = 0; i < s_.size(); ++i) {
+      if (s_.id[i] >= index_of_id_.size()) index_of_id_.resize(s_.id[i] + 1);
+      index_of_id_[s_.id[i]] = static_cast<std::uint32_t>(i);
+    }
   }
 
   // Whether every grain, glued ones included, has the same radius and mass (monodisperse
@@ -872,19 +896,30 @@ class Simulator {
       std::fill(share_.begin(), share_.end(), 1.0 / static_cast<real>(T));
     }
     for (auto& ts : scratch_) ts.busy = 0, ts.early_busy = 0, ts.late_busy = 0, ts.work = 0;
-    bounds_.assign(T + 1, nm);
-    bounds_[0] = 0;
+    std::vector<std::size_t>& next = next_bounds_;
+    next.assign(T + 1, nm);
+    next[0] = 0;
     const std::size_t pairs = list_.offset[nm];
     real cum = 0;
     for (std::size_t t = 1; t < T; ++t) {
       cum += share_[t - 1];
       const auto target = static_cast<std::uint32_t>(std::min<real>(static_cast<real>(pairs) * cum, static_cast<real>(pairs)));
-      bounds_[t] = std::max(bounds_[t - 1],
-                            static_cast<std::size_t>(std::lower_bound(list_.offset.begin(),
-                                                                      list_.offset.begin() + static_cast<std::ptrdiff_t>(nm),
-                                                                      target) -
-                                                     list_.offset.begin()));
+      next[t] = std::max(next[t - 1], static_cast<std::size_t>(std::lower_bound(list_.offset.begin(),
+                                                                               list_.offset.begin() + static_cast<std::ptrdiff_t>(nm),
+                                                                               target) -
+                                                              list_.offset.begin()));
     }
+    steps_since_split_ = 0;
+    // Between rebuilds, a bound that would move by only a few rows stays: a new split costs the
+    // scans below and a full gather of the pairs in the next pass (~110 us here), more than a
+    // few rows' imbalance costs in 64 steps.
+    if (!bounds_stale_ && bounds_.size() == T + 1 && bounds_[T] == nm) {
+      const std::size_t tol = std::max<std::size_t>(16, nm / 512);
+      bool same = true;
+      for (std::size_t t = 1; t < T && same; ++t) same = (next[t] > bounds_[t] ? next[t] - bounds_[t] : bounds_[t] - next[t]) <= tol;
+      if (same) return;
+    }
+    bounds_.swap(next);
     // a mobile grain listed in a lower thread's row gets records from it
     receives_.assign(nm, 0);
     const std::uint32_t* const partner = list_.partner.data();
@@ -917,7 +952,6 @@ class Simulator {
       scratch_[t].direct_lo = best_lo, scratch_[t].direct_hi = best_hi;
     }
     bounds_stale_ = false;
-    steps_since_split_ = 0;
     ++pair_epoch_;
   }
   static constexpr std::uint64_t kResplitSteps = 64;  // between rebuilds too: a static packing rarely rebuilds
@@ -1419,6 +1453,7 @@ class Simulator {
   std::size_t wall_cand_nw_ = SIZE_MAX;   // wall count wall_cand_ was chosen for (SIZE_MAX: choose again)
   std::vector<ContactRecord> contacts_;
   std::vector<std::size_t> bounds_;     // owner ranges of the threads (choose_bounds)
+  std::vector<std::size_t> next_bounds_;  // choose_bounds' scratch
   std::vector<real> share_;             // each thread's share of the listed pairs
   UniformGrains uniform_;             // set at each rebuild (find_uniform)
   std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread
