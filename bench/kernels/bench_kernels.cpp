@@ -1,7 +1,7 @@
 // The other per-grain kernels of a run: neighbour-list build (ns per grain), integration (ns per
 // grain and step), profile binning and the time correlators (ns per grain-sample). The grains are
 // a jittered dense packing (phi ~ 0.6) in a periodic box, the state of a dense flow as far as these
-// kernels are concerned.
+// kernels are concerned. Also the cost of an empty OpenMP parallel region (a step has two).
 //   build/bench/bench_kernels [--benchmark_filter=...]   (argument: grains)
 #include <benchmark/benchmark.h>
 
@@ -10,6 +10,11 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
+
+#ifdef RHEODEM_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 #include "rheodem/analysis/correlator.hpp"
 #include "rheodem/analysis/msd.hpp"
@@ -135,8 +140,25 @@ void BM_msd_sample(benchmark::State& state) {
   }
   per_grain(state, n);
 }
+
+#ifdef RHEODEM_HAVE_OPENMP
+// An empty parallel region of all cores: the fork and join that each of a step's two regions
+// pays (argument: threads).
+void BM_omp_region(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  std::vector<int> seen(static_cast<std::size_t>(threads) * 16);
+  for (auto _ : state) {
+#pragma omp parallel num_threads(threads)
+    seen[static_cast<std::size_t>(omp_get_thread_num()) * 16] += 1;
+  }
+  benchmark::DoNotOptimize(seen.data());
+}
+#endif
 }  // namespace
 
+#ifdef RHEODEM_HAVE_OPENMP
+BENCHMARK(BM_omp_region)->Arg(std::max(2, omp_get_num_procs()))->Unit(benchmark::kMicrosecond);
+#endif
 BENCHMARK(BM_neighbor_build)
     ->ArgsProduct({{10000, 100000}, {0, 1, 2}})
     ->ArgNames({"n", "cell_order"})
