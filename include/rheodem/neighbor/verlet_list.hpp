@@ -53,7 +53,7 @@ class VerletList {
   // pair loop's split, which balances the threads' pair work); empty, or not T + 1 ascending
   // bounds from 0 to the mobile count: equal shares.
   template <class B>
-  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin, int threads = 1,
+  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin, [[maybe_unused]] int threads = 1,
              std::span<const std::size_t> split = {}) {
     const std::size_t n = s.size();
     const std::size_t n_mobile = s.n_mobile();  // frozen owners would only list frozen partners (j > i)
@@ -176,7 +176,7 @@ class VerletList {
   // read nearly in order.
   // split: the owner ranges of the threads, as for build().
   void restore_history(const ParticleStore& s, const std::array<std::int8_t, H>& parity, [[maybe_unused]] int threads = 1,
-                       [[maybe_unused]] std::span<const std::size_t> split = {}) {
+                       std::span<const std::size_t> split = {}) {
     if constexpr (H == 0) return;
     if (saved_count_ == 0 || old_offset_.empty()) return;
     const std::size_t old_n = old_offset_.size() - 1;

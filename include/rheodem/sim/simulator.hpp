@@ -543,8 +543,8 @@ class Simulator {
       sort_by_cell();
       grid_.permute(perm_, s_.n_mobile());  // the grains keep their cells
     }
-    // the rows split as the last pair loop's grains (a sort moves few grains far): that split
-    // balances the threads' pair work, an equal one left the build at 67 % on 2 threads
+    // the rows split as the last pair loop's grains, which balances the threads' pair work (a
+    // sort moves few grains far)
     const std::span<const std::size_t> split = bounds_;
     list_.build(s_, boundary_, grid_, opt_.skin, thread_count(), split);
     list_.restore_history(s_, Friction::history_parity, thread_count(), split);
@@ -563,7 +563,7 @@ class Simulator {
     ++rebuilds_;
     // Two serial tasks that do not depend on each other: with several threads, one thread resets
     // the displacement check while another indexes the ids and splits the grains for the pair
-    // loop (which compute_forces would do next); 4-5 ms less per 2000 steps of the 9167-grain
+    // loop (which compute_forces would do next); 4-7 ms less per 2000 steps of the 9167-grain
     // flow on 2 threads (docs/performance.md)
     const int T = thread_count();
     if (T > 1) {
@@ -911,8 +911,7 @@ class Simulator {
     }
     steps_since_split_ = 0;
     // Between rebuilds, a bound that would move by only a few rows stays: a new split costs the
-    // scans below and a full gather of the pairs in the next pass (~110 us here), more than a
-    // few rows' imbalance costs in 64 steps.
+    // scans below and a full gather of the pairs in the next pass, for a few rows' balance.
     if (!bounds_stale_ && bounds_.size() == T + 1 && bounds_[T] == nm) {
       const std::size_t tol = std::max<std::size_t>(16, nm / 512);
       bool same = true;
