@@ -120,8 +120,9 @@ TEST_CASE("per-thread phase times account for each thread's time, and only the t
   // What vs_liggghts prints to show where several threads wait for each other: a thread's pair
   // passes, its wait for the others' pair passes, its per-grain phases and its waits at the
   // check's barrier and at the regions' ends are disjoint stretches of the check and force
-  // regions, so they add up to at most the time of those phases. (No lower bound: with more threads than free cores, a thread that starts a
-  // region late does not count the delay, and ctest runs tests side by side.)
+  // regions, so they add up to at most the time of those phases. (No lower bound: with more
+  // threads than free cores, a thread that starts a region late does not count the delay, and
+  // ctest runs tests side by side.)
   for (int threads : {1, 2, 3}) {
     CAPTURE(threads);
     auto sim = make_floor_with(threads, true, true);

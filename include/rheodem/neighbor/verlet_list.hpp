@@ -53,16 +53,12 @@ class VerletList {
   // pair loop's split, which balances the threads' pair work); empty, or not T + 1 ascending
   // bounds from 0 to the mobile count: equal shares.
   template <class B>
-  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin, [[maybe_unused]] int threads = 1,
+  void build(const ParticleStore& s, const B& boundary, const CellGrid& grid, real skin, int threads = 1,
              std::span<const std::size_t> split = {}) {
     const std::size_t n = s.size();
     const std::size_t n_mobile = s.n_mobile();  // frozen owners would only list frozen partners (j > i)
     const Vec3 len = boundary.domain().length();
-#ifdef RHEODEM_HAVE_OPENMP
-    const auto T = static_cast<std::size_t>(std::max(1, threads));
-#else
-    const std::size_t T = 1;  // (one pass over all owners)
-#endif
+    const std::size_t T = team_size(threads);
     offset.assign(n + 1, 0);
     const bool imaged = grid.distinct_images();
     const std::array<Vec3, 27> shift = image_shifts(len);
@@ -180,11 +176,7 @@ class VerletList {
     if constexpr (H == 0) return;
     if (saved_count_ == 0 || old_offset_.empty()) return;
     const std::size_t old_n = old_offset_.size() - 1;
-#ifdef RHEODEM_HAVE_OPENMP
-    const auto T = static_cast<std::size_t>(std::max(1, threads));
-#else
-    const std::size_t T = 1;  // (one pass over all owners)
-#endif
+    const std::size_t T = team_size(threads);
     std::size_t restored = 0;
     // rows are independent (each writes only its own pairs' histories): any split gives the same
     // bits; frozen owners list no pairs
@@ -211,6 +203,15 @@ class VerletList {
   }
 
  private:
+  // The threads a build or restore runs on: one pass over all owners without OpenMP.
+  static std::size_t team_size([[maybe_unused]] int threads) {
+#ifdef RHEODEM_HAVE_OPENMP
+    return static_cast<std::size_t>(std::max(1, threads));
+#else
+    return 1;
+#endif
+  }
+
   // Thread t's owners out of T: split's range where split is T + 1 ascending bounds from 0 to
   // n_mobile, else an equal share.
   static std::pair<std::size_t, std::size_t> owner_range(std::span<const std::size_t> split, std::size_t n_mobile,
