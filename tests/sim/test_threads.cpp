@@ -171,3 +171,41 @@ TEST_CASE("OMP_DYNAMIC with several threads is refused with a clear error") {
   omp_set_dynamic(before);
 }
 #endif
+
+// The split's shares measure the speed of the core a thread ran on; when the team comes back on
+// the same cores permuted (the OS, or a caller pinning its own thread between runs), the shares
+// go with their cores.
+TEST_CASE("the threads' shares follow their cores when the team comes back permuted") {
+  std::vector<double> share{0.6, 0.4};
+  std::vector<int> core;  // nothing measured yet
+  CHECK_FALSE(detail::follow_cores(share, core, {0, 1}));
+  CHECK(core == std::vector<int>{0, 1});
+  CHECK_FALSE(detail::follow_cores(share, core, {0, 1}));  // same cores: no change
+  CHECK(share == std::vector<double>{0.6, 0.4});
+  CHECK(detail::follow_cores(share, core, {1, 0}));  // swapped: thread 0 now has core 1's share
+  CHECK(share == std::vector<double>{0.4, 0.6});
+  CHECK(core == std::vector<int>{1, 0});
+  CHECK(detail::follow_cores(share, core, {0, 1}));  // and back
+  CHECK(share == std::vector<double>{0.6, 0.4});
+
+  // a core that no share was measured on, a core the system does not name, two threads on one
+  // core: the shares stay, and the cores are taken as they are now
+  CHECK_FALSE(detail::follow_cores(share, core, {2, 0}));
+  CHECK(share == std::vector<double>{0.6, 0.4});
+  CHECK(core == std::vector<int>{2, 0});
+  CHECK_FALSE(detail::follow_cores(share, core, {-1, -1}));
+  CHECK_FALSE(detail::follow_cores(share, core, {-1, 2}));
+  CHECK(share == std::vector<double>{0.6, 0.4});
+  core = {0, 1};
+  CHECK_FALSE(detail::follow_cores(share, core, {1, 1}));
+  CHECK(share == std::vector<double>{0.6, 0.4});
+
+  // three threads rotated
+  std::vector<double> s3{0.5, 0.3, 0.2};
+  std::vector<int> c3{4, 5, 6};
+  CHECK(detail::follow_cores(s3, c3, {6, 4, 5}));
+  CHECK(s3 == std::vector<double>{0.2, 0.5, 0.3});
+  // a different thread count than the shares were measured for: nothing to follow
+  CHECK_FALSE(detail::follow_cores(s3, c3, {4, 5}));
+  CHECK(s3 == std::vector<double>{0.2, 0.5, 0.3});
+}

@@ -36,8 +36,47 @@
 #ifdef RHEODEM_HAVE_OPENMP
 #include <omp.h>
 #endif
+#ifdef __linux__
+#include <sched.h>  // sched_getcpu
+#endif
 
 namespace rheodem {
+
+namespace detail {
+// The core the calling thread runs on, -1 where the system does not say (glibc reads it from
+// memory the kernel keeps up to date: no system call).
+inline int current_core() {
+#ifdef __linux__
+  return sched_getcpu();
+#else
+  return -1;
+#endif
+}
+
+// The threads' shares of the pair work follow the cores they were measured on: when every
+// thread now runs on a core that another thread's share was measured on (the team came back on
+// the same cores, permuted), thread t takes that core's share. Returns whether the shares were
+// permuted; share_core becomes now either way. The shares measure a core's speed, and an OS (or
+// a caller that pins its own thread between runs) can swap the team's threads between cores
+// that differ by tens of percent (docs/performance.md, fourteenth session).
+template <class Real>
+bool follow_cores(std::vector<Real>& share, std::vector<int>& share_core, const std::vector<int>& now) {
+  const std::size_t T = share.size();
+  if (share_core == now) return false;  // every step but a move: no allocation
+  bool permuted = share_core.size() == T && now.size() == T;
+  std::vector<Real> next(T);
+  std::vector<bool> taken(T, false);
+  for (std::size_t t = 0; t < T && permuted; ++t) {
+    std::size_t u = 0;
+    while (u < T && (taken[u] || share_core[u] != now[t] || now[t] < 0)) ++u;
+    if (u == T) permuted = false;  // a core without a measured share: keep the shares
+    else taken[u] = true, next[t] = share[u];
+  }
+  if (permuted) share.swap(next);
+  share_core = now;
+  return permuted;
+}
+}  // namespace detail
 
 // A run that cannot continue: a NaN, an overlap far beyond the small-overlap regime of the
 // contact laws, a grain through a wall. The message says which grain, when, and what to change.
@@ -332,7 +371,7 @@ class Simulator {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
     for (const auto& p : check_scratch_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, bounds_, share_, receives_,
+                                law_params_, fric_params_, bounds_, share_, share_core_, cores_now_, receives_,
                                 v_saved_, omega_saved_);
     b += scratch_.capacity() * sizeof(ThreadScratch);
     for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records);
@@ -709,6 +748,7 @@ class Simulator {
 #pragma omp parallel num_threads(nthreads)
       {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        scratch_[t].core = detail::current_core();
         // own grains: the owner range; thread 0 also owns the frozen grains (cell order puts the
         // grains that touch a glued base first, so their base contacts need no hand-over)
         const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1], frozen0 = t == 0 ? nm : n;
@@ -819,6 +859,16 @@ class Simulator {
         for (std::size_t t = 0; t < T && t < PhaseTimes::kMaxThreads; ++t) times_.grain_wait[t] += joined - scratch_[t].end_time;
       }
       if (opt_.time_phases) times_.integrate += kick_time, times_.forces -= kick_time;
+      // A team that came back on its cores permuted takes their shares along and splits anew at
+      // the next step (this interval's timings mix both placements: they are dropped).
+      if (opt_.balance_threads) {
+        cores_now_.resize(T);
+        for (std::size_t t = 0; t < T; ++t) cores_now_[t] = scratch_[t].core;
+        if (detail::follow_cores(share_, share_core_, cores_now_)) {
+          for (auto& ts : scratch_) ts.busy = 0, ts.early_busy = 0, ts.late_busy = 0, ts.work = 0;
+          steps_since_split_ = kResplitSteps;
+        }
+      }
       // the frozen grains' records, in thread order after thread 0's own contributions
       for (std::size_t u = 1; u < T; ++u)
         for (const Foreign& r : scratch_[u].foreign)
@@ -1023,6 +1073,7 @@ class Simulator {
     double early_busy = 0, late_busy = 0;                   // and of the per-grain phases before and after the wait for records
     std::size_t work = 0;                                   // listed pairs done in that time
     double end_time = 0;                                    // when the thread left the force region (time_phases)
+    int core = -1;                                          // the core it ran its last force region on
     std::size_t direct_lo = 0, direct_hi = 0;               // rows whose forces all go straight into the store
     std::size_t late0 = 0;                                  // my grains from here on get no records (choose_bounds)
     std::size_t saved0 = SIZE_MAX, saved1 = 0;              // grains whose velocities I saved before a kick (compute_forces)
@@ -1454,6 +1505,7 @@ class Simulator {
   std::vector<std::size_t> bounds_;     // owner ranges of the threads (choose_bounds)
   std::vector<std::size_t> next_bounds_;  // choose_bounds' scratch
   std::vector<real> share_;             // each thread's share of the listed pairs
+  std::vector<int> share_core_, cores_now_;  // the core each share was measured on; the cores of the last region (follow_cores)
   UniformGrains uniform_;             // set at each rebuild (find_uniform)
   std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread
   bool bounds_stale_ = true;            // the list changed since the split
