@@ -58,7 +58,7 @@ inline int current_core() {
 // the same cores, permuted), thread t takes that core's share. Returns whether the shares were
 // permuted; share_core becomes now either way. The shares measure a core's speed, and an OS (or
 // a caller that pins its own thread between runs) can swap the team's threads between cores
-// that differ by tens of percent (docs/performance.md, fourteenth session).
+// that differ by tens of percent (docs/performance.md, "Two threads on this machine").
 template <class Real>
 bool follow_cores(std::vector<Real>& share, std::vector<int>& share_core, const std::vector<int>& now) {
   const std::size_t T = share.size();
@@ -603,7 +603,7 @@ class Simulator {
     // Two serial tasks that do not depend on each other: with several threads, one thread resets
     // the displacement check while another indexes the ids and splits the grains for the pair
     // loop (which compute_forces would do next); 4-7 ms less per 2000 steps of the 9167-grain
-    // flow on 2 threads (docs/performance.md)
+    // flow on 2 threads (docs/performance-history.md, thirteenth session)
     const int T = thread_count();
     if (T > 1) {
 #pragma omp parallel sections num_threads(2)
@@ -785,7 +785,7 @@ class Simulator {
         // grains, since rows list only higher partners): those come first, while the lower
         // threads may still be in their pair passes. (Not also the grains between the receiving
         // ones: they share cache lines with them, which a lower thread's pass is reading; kicking
-        // them early made both threads' pair passes 12-15 % slower, docs/performance.md.)
+        // them early made both threads' pair passes 12-15 % slower, docs/performance-history.md.)
         // The kick must not be applied if any thread found a fault; before all have arrived it
         // saves the velocities it overwrites, and they are put back after the region if one did
         // (the run stops with the state before the kick).
