@@ -1,6 +1,7 @@
 // Faults in a run stop it with a diagnostic naming the grain, the step and what to change.
 #include <doctest/doctest.h>
 
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -86,5 +87,40 @@ TEST_CASE("with 2 threads a fault stops at the same step, with the same message 
     CHECK(msg[0] == msg[1]);
     CHECK(v[0] == v[1]);
     CHECK(x[0] == x[1]);
+  }
+}
+
+TEST_CASE("with 2 threads a fault of the rebuild check stops before the forces, as with 1") {
+  // With several threads the check runs at the start of the force region; a fault it finds
+  // (a NaN, a grain moved absurdly far in one step) must end the step before any force or
+  // contact history of it is computed, with the state and the message of one thread.
+  for (int kind : {0, 1}) {
+    CAPTURE(kind);
+    std::string msg[2];
+    std::vector<Vec3> x[2], v[2], f[2];
+    for (int threads : {1, 2}) {
+      ParticleStore s;
+      for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+          for (int c = 0; c < 3; ++c)
+            s.add({.x = Vec3(a - 1.5, b - 1.5, c + 0.5) * 0.99e-3, .v = Vec3(0.1 * (a - b), 0.05 * c, -0.1)});
+      presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}),
+                                   boundary::PeriodicXY(Vec3(-2e-3, -2e-3, 0), Vec3(2e-3, 2e-3, 0)),
+                                   SimulatorOptions{.dt = 1e-6, .skin = 0.2e-3, .threads = threads});
+      sim.run(30);
+      auto& p = sim.particles();
+      if (kind == 0) p.v[sim.index_of(17)][2] = std::numeric_limits<double>::quiet_NaN();
+      else p.v[sim.index_of(40)][0] = 1e5;  // 0.1 m in one step
+      msg[threads - 1] = fault_of([&] { sim.run(5); });
+      x[threads - 1] = p.x, v[threads - 1] = p.v, f[threads - 1] = p.force;
+    }
+    CHECK(msg[0].find(kind == 0 ? "non-finite position" : "the integration diverged") != std::string::npos);
+    CHECK(msg[0] == msg[1]);
+    auto same_bits = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {  // (NaN != NaN)
+      return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+    };
+    CHECK(same_bits(x[0], x[1]));
+    CHECK(same_bits(v[0], v[1]));
+    CHECK(same_bits(f[0], f[1]));
   }
 }

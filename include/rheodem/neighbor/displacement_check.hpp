@@ -148,8 +148,10 @@ class DisplacementCheck {
   // e2: the largest deviation2 over all grains of the reset
   real margin_from_deviation(real e2, real skin, real range) {
     last_e_ = std::sqrt(e2);
-    return 2.0 * last_e_ + last_slope_ * range - skin;
+    return margin_of(e2, skin, range);
   }
+  // The same margin without keeping e (for threads that each need the decision).
+  real margin_of(real e2, real skin, real range) const { return 2.0 * std::sqrt(e2) + last_slope_ * range - skin; }
 
   real last_slope() const { return last_slope_; }  // G of the last check (strain since the build)
   real last_deviation() const { return last_e_; }  // e of the last check, m

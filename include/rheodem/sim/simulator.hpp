@@ -210,18 +210,30 @@ class Simulator {
     set_up_ = true;
   }
 
-  // With several threads the first half step runs in the rebuild check's parallel region and
-  // the last one in the force region (each thread on its own grains, while they are in its
-  // cache): two parallel regions per step instead of four, the same bits.
+  // With several threads the first half step and the rebuild check run at the start of the
+  // force region, and the last half step at its end (each thread on its own grains, while they
+  // are in its cache): one parallel region per step, the same bits. A check that asks for a
+  // rebuild (about one step in 60 in a dense flow) ends the region; the forces then come after
+  // the rebuild, in a second one. (A fork and join of libgomp costs about 2.4 us and two system
+  // calls on this project's machine: docs/performance.md.)
   void step() {
     if (!set_up_) setup();
     const bool fuse = fused_integration();
-    if (!fuse) timed(times_.integrate, [&] { integrate(true); });
-    bool rb = false;
-    timed(times_.rebuild_check, [&] { rb = needs_rebuild(fuse); });
-    if (rb) timed(times_.rebuild, [&] { rebuild(); });
     bool kicked = false;
-    timed(times_.forces, [&] { kicked = compute_forces(true, fuse); });
+    if (fuse && !wall_candidates_due()) {
+      bool rb = false;
+      timed(times_.forces, [&] { kicked = compute_forces(true, true, &rb); });
+      if (rb) {
+        timed(times_.rebuild, [&] { rebuild(); });
+        timed(times_.forces, [&] { kicked = compute_forces(true, true); });
+      }
+    } else {
+      if (!fuse) timed(times_.integrate, [&] { integrate(true); });
+      bool rb = false;
+      timed(times_.rebuild_check, [&] { rb = needs_rebuild(fuse); });
+      if (rb) timed(times_.rebuild, [&] { rebuild(); });
+      timed(times_.forces, [&] { kicked = compute_forces(true, fuse); });
+    }
     if (!kicked) timed(times_.integrate, [&] { integrate(false); });
     time_ += opt_.dt;
     ++steps_;
@@ -314,7 +326,8 @@ class Simulator {
     time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
     set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
     boundary_.set_gravity(r.get<Vec3>());
-    disp_check_.reset(x_ref_, range());  // derived from the reference positions only
+    list_range_ = range();
+    disp_check_.reset(x_ref_, list_range_);  // derived from the reference positions only
     find_uniform();                      // derived from the radii and masses just read
     wall_cand_nw_ = SIZE_MAX;
     bounds_stale_ = true;
@@ -399,95 +412,138 @@ class Simulator {
   // the half step, the displacements and, when the relative rule is needed, their deviation from
   // the mean flow, so no grain's data moves to the other core.
   bool needs_rebuild(bool drift = false) {
-    const real lim2 = 0.25 * opt_.skin * opt_.skin;
-    const std::size_t n = s_.size(), nm = s_.n_mobile();
-    bool rebuild = false, non_finite = false, relative = false;
-    real worst = 0, e2 = 0;
-    std::size_t worst_i = 0;
-    disp_.resize(n, Vec3::Zero());  // frozen grains keep d = 0
+    const real lim2 = check_limit2();
     [[maybe_unused]] const int nthreads = thread_count();
+    prepare_check(nthreads);
+    CheckFindings found;
     double drift_time = 0;
-    const std::size_t nodes = disp_check_.node_count();
-    check_scratch_.resize(static_cast<std::size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
     {
-      const auto [i0, i1] = grain_range(nthreads);
       std::size_t t = 0, nt = 1;
 #ifdef RHEODEM_HAVE_OPENMP
       t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
 #endif
-      const bool timing = opt_.time_phases && nthreads > 1 && t < PhaseTimes::kMaxThreads;
-      const double a = opt_.time_phases ? now_s() : 0;
-      if constexpr (integrate::RangeIntegrator<Integ>)
-        if (drift) {
-          integrator_.kick_drift(s_, opt_.dt, i0, i1);
-          if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
-        }
-      // this thread's share of the per-node sums of d that the relative rule needs (one pass
-      // over the grains less when it is applied)
-      CheckScratch& mine = check_scratch_[t];
-      auto& sums = mine.v;
-      sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
-      bool rb = false, nf = false;
-      real w = 0;
-      std::size_t wi = 0;
-      for (std::size_t i = i0; i < i1; ++i) {
-        // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
-        const Vec3 d = s_.x[i] - x_ref_[i];
-        const real raw2 = d.squaredNorm();
-        disp_[i] = d;
-        disp_check_.accumulate(sums[disp_check_.home(i)], d);
-        rb |= raw2 > lim2;
-        nf |= !std::isfinite(raw2);
-        if (raw2 > w) w = raw2, wi = i;
-      }
-      mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
-      const double b = timing ? now_s() : 0;
-      if (nt > 1) region_barrier_.wait(nt);
-      if (timing) times_.check_grains[t] += b - a, times_.check_wait[t] += now_s() - b;
-      // every thread reduces the threads' findings in thread order, so all reach the same
-      // decision without another barrier
-      bool rebuild_all = false, non_finite_all = false;
-      real worst_all = 0;
-      std::size_t worst_i_all = 0;
-      for (std::size_t u = 0; u < nt; ++u) {
-        const CheckScratch& o = check_scratch_[u];
-        rebuild_all |= o.rebuild, non_finite_all |= o.non_finite;
-        if (o.worst > worst_all) worst_all = o.worst, worst_i_all = o.worst_i;  // the lowest thread's on a tie
-      }
-      const bool rel = relative_check_needed(rebuild_all, non_finite_all, worst_all, lim2);
-      if (rel) {
-        if (t == 0) {
-          auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
-          u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
-          for (std::size_t p = 0; p < nt; ++p)
-            for (std::size_t q = 0; q < nodes; ++q)
-              for (int k = 0; k < 3; ++k) u[q][k] += check_scratch_[p].v[q][k];
-          disp_check_.nodes_from_sums();
-        }
-        if (nt > 1) region_barrier_.wait(nt);
-        real e = disp_check_.max_deviation2(disp_, i0, i1);
-        if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
-        mine.deviation2 = e;
-      }
-      if (t == 0) rebuild = rebuild_all, non_finite = non_finite_all, worst = worst_all, worst_i = worst_i_all, relative = rel;
+      const CheckFindings f = check_grains(t, nt, drift, lim2, drift_time);
+      if (t == 0) found = f;
     }
-    for (std::size_t u = 0; u < check_scratch_.size(); ++u) e2 = std::max(e2, check_scratch_[u].deviation2);
     times_.integrate += drift_time;
     times_.rebuild_check -= drift_time;
-    if (non_finite)
-      for (std::size_t i = 0; i < nm; ++i)
+    return conclude_check(found, largest_deviation2(), lim2);
+  }
+
+  // What the rebuild check found; every thread of the check's region reaches the same findings.
+  struct CheckFindings {
+    bool rebuild = false, non_finite = false, relative = false;  // lab rule; a NaN; the relative rule applies
+    real worst = 0;                                               // largest squared displacement
+    std::size_t worst_i = 0;                                      // and its grain
+  };
+  real check_limit2() const { return 0.25 * opt_.skin * opt_.skin; }
+  // Before a region that runs check_grains.
+  void prepare_check(int nthreads) {
+    disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
+    check_scratch_.resize(static_cast<std::size_t>(nthreads));
+  }
+  // Thread t of the nt threads of a parallel region (or the caller alone: 0 of 1): the first
+  // half step of its grains when drift (thread 0 adds its duration to drift_time), their
+  // displacements, and the findings of all threads; when the relative rule applies, also the
+  // largest deviation of its grains (CheckScratch::deviation2).
+  CheckFindings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, real lim2, double& drift_time) {
+    const std::size_t n = s_.size(), nm = s_.n_mobile(), nodes = disp_check_.node_count();
+    const auto [i0, i1] = grain_range(static_cast<int>(nt));
+    const bool timing = opt_.time_phases && nt > 1 && t < PhaseTimes::kMaxThreads;
+    const double a = opt_.time_phases ? now_s() : 0;
+    if constexpr (integrate::RangeIntegrator<Integ>)
+      if (drift) {
+        integrator_.kick_drift(s_, opt_.dt, i0, i1);
+        if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
+      }
+    // this thread's share of the per-node sums of d that the relative rule needs (one pass
+    // over the grains less when it is applied)
+    CheckScratch& mine = check_scratch_[t];
+    auto& sums = mine.v;
+    sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
+    bool rb = false, nf = false;
+    real w = 0;
+    std::size_t wi = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
+      const Vec3 d = s_.x[i] - x_ref_[i];
+      const real raw2 = d.squaredNorm();
+      disp_[i] = d;
+      disp_check_.accumulate(sums[disp_check_.home(i)], d);
+      rb |= raw2 > lim2;
+      nf |= !std::isfinite(raw2);
+      if (raw2 > w) w = raw2, wi = i;
+    }
+    mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
+    const double b = timing ? now_s() : 0;
+    if (nt > 1) region_barrier_.wait(nt);
+    if (timing) times_.check_grains[t] += b - a, times_.check_wait[t] += now_s() - b;
+    // every thread reduces the threads' findings in thread order, so all reach the same
+    // decision without another barrier
+    CheckFindings f;
+    for (std::size_t u = 0; u < nt; ++u) {
+      const CheckScratch& o = check_scratch_[u];
+      f.rebuild |= o.rebuild, f.non_finite |= o.non_finite;
+      if (o.worst > f.worst) f.worst = o.worst, f.worst_i = o.worst_i;  // the lowest thread's on a tie
+    }
+    f.relative = relative_check_needed(f.rebuild, f.non_finite, f.worst, lim2);
+    if (f.relative) {
+      if (t == 0) {
+        auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
+        u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
+        for (std::size_t p = 0; p < nt; ++p)
+          for (std::size_t q = 0; q < nodes; ++q)
+            for (int k = 0; k < 3; ++k) u[q][k] += check_scratch_[p].v[q][k];
+        disp_check_.nodes_from_sums();
+      }
+      if (nt > 1) region_barrier_.wait(nt);
+      real e = disp_check_.max_deviation2(disp_, i0, i1);
+      if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
+      mine.deviation2 = e;
+    }
+    return f;
+  }
+  // The largest deviation the threads found (0 unless the relative rule applied); read after
+  // every thread's check_grains.
+  real largest_deviation2() const {
+    real e2 = 0;
+    for (const CheckScratch& c : check_scratch_) e2 = std::max(e2, c.deviation2);
+    return e2;
+  }
+  // Whether the force region must first choose the grains that can reach a wall (after a rebuild,
+  // or a change of the walls): it does so from the positions after the first half step, so that
+  // step's check then runs in a region of its own.
+  bool wall_candidates_due() const {
+    if constexpr (boundary::HasWalls<Bnd>)
+      return !record_ && !boundary_.walls().empty() && wall_cand_nw_ != boundary_.walls().size();
+    return false;
+  }
+  // Whether the findings are a fault (a NaN, or a grain that moved absurdly far in one step).
+  bool check_fault(const CheckFindings& f, real lim2) const {
+    return f.non_finite || (!force_rebuild_ && f.worst > 1e4 * lim2 + 1e-30);  // (after invalidate() positions were edited)
+  }
+  // Whether the findings ask for a rebuild, without changing anything (any thread may ask).
+  bool check_wants_rebuild(const CheckFindings& f, real e2) const {
+    if (!f.relative) return force_rebuild_ || f.rebuild;
+    return disp_check_.margin_of(e2, opt_.skin, list_range_) > 0;
+  }
+  // After the check: reports a fault, or returns whether to rebuild (and keeps the relative
+  // rule's last deviation for last_deviation()).
+  bool conclude_check(const CheckFindings& f, real e2, real lim2) {
+    if (f.non_finite)
+      for (std::size_t i = 0; i < s_.n_mobile(); ++i)
         if (!std::isfinite((s_.x[i] - x_ref_[i]).squaredNorm())) fault_nan(i);
     // Before this step every grain had moved less than kMaxLabSkins skins since the last rebuild
     // (a rebuild is forced there, which also keeps the periodic wrap regular); 50 skins now means
     // one step moved a grain absurdly far: the integration has diverged.
-    if (!force_rebuild_ && worst > 1e4 * lim2 + 1e-30)  // (after invalidate() positions were edited)
-      throw SimulationFault("grain " + std::to_string(s_.id[worst_i]) + " moved " + detail::format_real(std::sqrt(worst)) +
+    if (check_fault(f, lim2))
+      throw SimulationFault("grain " + std::to_string(s_.id[f.worst_i]) + " moved " + detail::format_real(std::sqrt(f.worst)) +
                                 " m in one step at step " + std::to_string(steps_) +
                                 ": the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) + " s)",
-                            steps_, time_, s_.id[worst_i]);
-    if (!relative) return force_rebuild_ || rebuild;
-    return disp_check_.margin_from_deviation(e2, opt_.skin, range()) > 0;
+                            steps_, time_, s_.id[f.worst_i]);
+    if (!f.relative) return force_rebuild_ || f.rebuild;
+    return disp_check_.margin_from_deviation(e2, opt_.skin, list_range_) > 0;
   }
   // Whether needs_rebuild decides by the relative rule; otherwise (unless it reports a fault) it
   // rebuilds when asked to (invalidate()) or when the lab-frame rule says so.
@@ -576,6 +632,7 @@ class Simulator {
   void rebuild() {
     boundary_.wrap(s_);
     const real range = 2.0 * s_.max_radius() + opt_.skin;
+    list_range_ = range;  // the check's (radii change only with a rebuild: particles())
     list_.save_history(s_, Friction::history_parity, thread_count());
     grid_.build(s_, boundary_.domain(), range);
     if (opt_.sort_on_rebuild) {
@@ -709,7 +766,11 @@ class Simulator {
   // thread keeps its own thread's contributions aside (deferred) and adds them after those.
   // kick: with several threads, each one then does the integrator's last half step on its grains,
   // unless a fault is found (the run stops with the state before the kick); returns whether it did.
-  bool compute_forces(bool update_history, [[maybe_unused]] bool kick = false) {
+  // check (several threads only): the region first runs this step's rebuild check with the first
+  // half step (check_grains), one fork and join per step instead of two; when the check asks for
+  // a rebuild, no force is computed and *check says so (the caller rebuilds and calls again);
+  // a fault it finds is thrown as needs_rebuild throws it.
+  bool compute_forces(bool update_history, [[maybe_unused]] bool kick = false, [[maybe_unused]] bool* check = nullptr) {
     const std::size_t n = s_.size(), nm = s_.n_mobile();
     const int nthreads = thread_count();
     if (record_) contacts_.clear();
@@ -744,11 +805,15 @@ class Simulator {
       if (bounds_stale_ || bounds_.size() != T + 1 || steps_since_split_ >= kResplitSteps) choose_bounds(T);
       ++steps_since_split_;
       const std::uint64_t epoch = ++region_epoch_;
+      const real lim2 = check_limit2();
+      CheckFindings found;
+      real found_e2 = 0;
+      double drift_time = 0, check_time = 0;
+      bool forces_skipped = false;
+      if (check) prepare_check(nthreads);
       const double fork_time = now_s();
-#pragma omp parallel num_threads(nthreads)
-      {
-        const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        scratch_[t].core = detail::current_core();
+      // thread t's force phase, from start (its time since then counts as its pair pass: choose_bounds)
+      auto force_phase = [&](const std::size_t t, const double start) {
         // own grains: the owner range; thread 0 also owns the frozen grains (cell order puts the
         // grains that touch a glued base first, so their base contacts need no hand-over)
         const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1], frozen0 = t == 0 ? nm : n;
@@ -850,9 +915,37 @@ class Simulator {
         }
         ts.end_time = now_s();
         // what the split balances (choose_bounds)
-        ts.busy += t2 - fork_time, ts.early_busy += t3 - t2, ts.late_busy += ts.end_time - t4;
+        ts.busy += t2 - start, ts.early_busy += t3 - t2, ts.late_busy += ts.end_time - t4;
         ts.work += ts.cp.touching.size();
         if (timing) times_.pair_wait[t] += t4 - t3, times_.grains[t] += (t3 - t2) + (ts.end_time - t4);
+      };
+#pragma omp parallel num_threads(nthreads)
+      {
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        scratch_[t].core = detail::current_core();
+        double start = fork_time;
+        bool go = true;
+        if (check) {
+          const CheckFindings f = check_grains(t, T, true, lim2, drift_time);
+          real e2 = 0;
+          if (f.relative) {
+            region_barrier_.wait(T);  // every thread's deviation is written
+            e2 = largest_deviation2();
+          }
+          go = !check_fault(f, lim2) && !check_wants_rebuild(f, e2);  // the same for every thread
+          start = now_s();
+          if (t == 0) found = f, found_e2 = e2, forces_skipped = !go, check_time = start - fork_time;
+        }
+        if (go) force_phase(t, start);
+      }
+      if (check) {
+        if (opt_.time_phases) {  // the check's time and its half step as needs_rebuild counts them (step() times this call as forces)
+          times_.integrate += drift_time;
+          times_.rebuild_check += check_time - drift_time;
+          times_.forces -= check_time;
+        }
+        *check = conclude_check(found, found_e2, lim2);  // throws a fault; false when the forces were computed
+        if (forces_skipped) return false;
       }
       if (opt_.time_phases) {
         const double joined = now_s();
@@ -1515,6 +1608,7 @@ class Simulator {
   PhaseTimes times_;
   real time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0;
+  real list_range_ = 0;                 // 2 R_max + skin of the last list build (the rebuild check's)
   bool set_up_ = false, force_rebuild_ = false, record_ = false;
 };
 
