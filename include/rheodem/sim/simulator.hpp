@@ -205,8 +205,8 @@ class Simulator {
   // --- running ---------------------------------------------------------------------------
   // Initial neighbour list and forces, without advancing contact history (LIGGGHTS `setup`).
   void setup() {
-    rebuild();
-    compute_forces(false);
+    timed(times_.rebuild, [&] { rebuild(); });
+    timed(times_.forces, [&] { compute_forces(false); });  // (its threads' phases are counted too)
     set_up_ = true;
   }
 
