@@ -519,10 +519,11 @@ class Simulator {
       return !record_ && !boundary_.walls().empty() && wall_cand_nw_ != boundary_.walls().size();
     return false;
   }
-  // Whether the findings are a fault (a NaN, or a grain that moved absurdly far in one step).
-  bool check_fault(const CheckFindings& f, real lim2) const {
-    return f.non_finite || (!force_rebuild_ && f.worst > 1e4 * lim2 + 1e-30);  // (after invalidate() positions were edited)
-  }
+  // Whether the findings are a fault (a NaN, or a grain that moved absurdly far in one step;
+  // not after invalidate(), when positions were edited).
+  bool check_fault(const CheckFindings& f, real lim2) const { return f.non_finite || (!force_rebuild_ && diverged(f.worst, lim2)); }
+  // 50 skins in one step (worst: the largest squared displacement since the rebuild)
+  static bool diverged(real worst, real lim2) { return worst > 1e4 * lim2 + 1e-30; }
   // Whether the findings ask for a rebuild, without changing anything (any thread may ask).
   bool check_wants_rebuild(const CheckFindings& f, real e2) const {
     if (!f.relative) return force_rebuild_ || f.rebuild;
@@ -548,7 +549,7 @@ class Simulator {
   // Whether needs_rebuild decides by the relative rule; otherwise (unless it reports a fault) it
   // rebuilds when asked to (invalidate()) or when the lab-frame rule says so.
   bool relative_check_needed(bool lab_rebuild, bool non_finite, real worst, real lim2) const {
-    if (non_finite || force_rebuild_ || worst > 1e4 * lim2 + 1e-30) return false;  // a fault, or asked to
+    if (non_finite || force_rebuild_ || diverged(worst, lim2)) return false;  // a fault, or asked to
     if (!opt_.relative_rebuild || !lab_rebuild) return false;  // lab rule only; nobody moved skin/2 in the lab frame
     // far beyond the skin in the lab frame: rebuild (keeps the periodic wrap regular)
     return !(worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin);
