@@ -219,21 +219,16 @@ class Simulator {
   void step() {
     if (!set_up_) setup();
     const bool fuse = fused_integration();
-    bool kicked = false;
+    bool kicked = false, rb = false, forces_done = false;
     if (fuse && !wall_candidates_due()) {
-      bool rb = false;
       timed(times_.forces, [&] { kicked = compute_forces(true, true, &rb); });
-      if (rb) {
-        timed(times_.rebuild, [&] { rebuild(); });
-        timed(times_.forces, [&] { kicked = compute_forces(true, true); });
-      }
+      forces_done = !rb;
     } else {
       if (!fuse) timed(times_.integrate, [&] { integrate(true); });
-      bool rb = false;
       timed(times_.rebuild_check, [&] { rb = needs_rebuild(fuse); });
-      if (rb) timed(times_.rebuild, [&] { rebuild(); });
-      timed(times_.forces, [&] { kicked = compute_forces(true, fuse); });
     }
+    if (rb) timed(times_.rebuild, [&] { rebuild(); });
+    if (!forces_done) timed(times_.forces, [&] { kicked = compute_forces(true, fuse); });
     if (!kicked) timed(times_.integrate, [&] { integrate(false); });
     time_ += opt_.dt;
     ++steps_;
