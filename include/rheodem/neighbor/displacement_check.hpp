@@ -92,13 +92,17 @@ class DisplacementCheck {
   // Adds d to a node sum. A component beyond 256 slab widths (more than kMaxLabSkins skins: the
   // caller rebuilds then without looking at the sums, or reports a diverged run) counts as 0, so
   // that 8 million grains per node cannot overflow.
-  void accumulate(FixedSum& sum, const Vec3& d) const {
+  void accumulate(FixedSum& sum, const Vec3& d) const { accumulate(sum, d, inv_quantum_); }
+  // The same with the unit's inverse (inv_quantum()) in the caller's hands: a loop that also
+  // stores doubles would otherwise reload it at every grain (the store might alias it).
+  static void accumulate(FixedSum& sum, const Vec3& d, real inv_quantum) {
     constexpr real lim = 256.0 * kUnitsPerWidth;
     for (int k = 0; k < 3; ++k) {
-      const real q = d[k] * inv_quantum_;
-      sum[k] += static_cast<std::int64_t>(q > -lim && q < lim ? q : 0.0);  // NaN: 0
+      const real q = d[k] * inv_quantum;
+      sum[k] += static_cast<std::int64_t>(std::fabs(q) < lim ? q : 0.0);  // NaN: 0 (branch-free)
     }
   }
+  real inv_quantum() const { return inv_quantum_; }
 
   // The displacements d[i] (minimum image) since the build, one per grain of the reset; returns
   // the rebuild test's left side minus its right side: > 0 means rebuild. range = 2 R_max + skin.
@@ -112,6 +116,7 @@ class DisplacementCheck {
   std::vector<FixedSum>& node_sums() { return sums_; }
   std::size_t node_count() const { return node_z_.size(); }
   std::uint32_t home(std::size_t i) const { return home_[i]; }
+  const std::uint32_t* homes() const { return home_.data(); }  // home(i) of every grain of the reset
   real margin_from_sums(const std::vector<Vec3>& d, real skin, real range, [[maybe_unused]] int threads = 1) {
     nodes_from_sums();
     real e2 = 0;

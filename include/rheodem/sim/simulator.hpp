@@ -452,24 +452,39 @@ class Simulator {
         integrator_.kick_drift(s_, opt_.dt, i0, i1);
         if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
       }
-    // this thread's share of the per-node sums of d that the relative rule needs (one pass
-    // over the grains less when it is applied)
+    // This thread's share of the per-node sums of d, which the relative rule needs. It applies
+    // once the lab rule has fired, and then at every check until the rebuild: the sums are
+    // taken in this pass when the last check's lab rule fired (one pass over the grains less),
+    // and otherwise in a pass of their own should it fire now (once per rebuild). Integer sums:
+    // the same bits either way.
     CheckScratch& mine = check_scratch_[t];
     auto& sums = mine.v;
     sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
+    const bool sum_in_pass = sums_with_scan_;
     bool rb = false, nf = false;
     real w = 0;
     std::size_t wi = 0;
-    for (std::size_t i = i0; i < i1; ++i) {
-      // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
-      const Vec3 d = s_.x[i] - x_ref_[i];
-      const real raw2 = d.squaredNorm();
-      disp_[i] = d;
-      disp_check_.accumulate(sums[disp_check_.home(i)], d);
-      rb |= raw2 > lim2;
-      nf |= !std::isfinite(raw2);
-      if (raw2 > w) w = raw2, wi = i;
-    }
+    // raw pointers: the stores of d would otherwise make the compiler reload every array's
+    // address at every grain
+    const Vec3* const x = s_.x.data();
+    const Vec3* const x_ref = x_ref_.data();
+    Vec3* const disp = disp_.data();
+    const std::uint32_t* const home = disp_check_.homes();
+    const real inv_q = disp_check_.inv_quantum();
+    auto scan = [&]<bool kSums>() {
+      for (std::size_t i = i0; i < i1; ++i) {
+        // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
+        const Vec3 d = x[i] - x_ref[i];
+        const real raw2 = d.squaredNorm();
+        disp[i] = d;
+        if constexpr (kSums) neighbor::DisplacementCheck::accumulate(sums[home[i]], d, inv_q);
+        rb |= raw2 > lim2;
+        nf |= !std::isfinite(raw2);
+        if (raw2 > w) w = raw2, wi = i;
+      }
+    };
+    if (sum_in_pass) scan.template operator()<true>();
+    else scan.template operator()<false>();
     mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
     const double b = timing ? now_s() : 0;
     if (nt > 1) region_barrier_.wait(nt);
@@ -484,6 +499,10 @@ class Simulator {
     }
     f.relative = relative_check_needed(f.rebuild, f.non_finite, f.worst, lim2);
     if (f.relative) {
+      if (!sum_in_pass) {  // the lab rule fired first at this check: the sums now
+        for (std::size_t i = i0; i < i1; ++i) neighbor::DisplacementCheck::accumulate(sums[home[i]], disp[i], inv_q);
+        if (nt > 1) region_barrier_.wait(nt);
+      }
       if (t == 0) {
         auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
         u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
@@ -538,8 +557,9 @@ class Simulator {
                                 " m in one step at step " + std::to_string(steps_) +
                                 ": the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) + " s)",
                             steps_, time_, s_.id[f.worst_i]);
-    if (!f.relative) return force_rebuild_ || f.rebuild;
-    return disp_check_.margin_from_deviation(e2, opt_.skin, list_range_) > 0;
+    const bool rebuild = f.relative ? disp_check_.margin_from_deviation(e2, opt_.skin, list_range_) > 0 : force_rebuild_ || f.rebuild;
+    sums_with_scan_ = f.rebuild && !rebuild;  // the lab rule keeps firing until the rebuild (check_grains)
+    return rebuild;
   }
   // Whether needs_rebuild decides by the relative rule; otherwise (unless it reports a fault) it
   // rebuilds when asked to (invalidate()) or when the lab-frame rule says so.
@@ -1579,6 +1599,7 @@ class Simulator {
     real deviation2 = 0;                       // the relative rule's largest squared deviation
   };
   std::vector<CheckScratch> check_scratch_;  // per thread of the check's region
+  bool sums_with_scan_ = false;              // the next check takes the node sums in its scan (check_grains)
   SpinBarrier region_barrier_;               // the threads' barrier inside the check's region
   SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
   std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
