@@ -444,7 +444,8 @@ class Simulator {
   // largest deviation of its grains (CheckScratch::deviation2).
   CheckFindings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, real lim2, double& drift_time) {
     const std::size_t n = s_.size(), nm = s_.n_mobile(), nodes = disp_check_.node_count();
-    const auto [i0, i1] = grain_range(static_cast<int>(nt));
+    const auto range = grain_range(static_cast<int>(nt));
+    const std::size_t i0 = range.first, i1 = range.second;  // (not a structured binding: older clang cannot capture one)
     const bool timing = opt_.time_phases && nt > 1 && t < PhaseTimes::kMaxThreads;
     const double a = opt_.time_phases ? now_s() : 0;
     if constexpr (integrate::RangeIntegrator<Integ>)
