@@ -437,12 +437,17 @@ class Simulator {
   void prepare_check(int nthreads) {
     disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
     check_scratch_.resize(static_cast<std::size_t>(nthreads));
+    drift_done_.resize(static_cast<std::size_t>(nthreads));
+    ++check_epoch_;
   }
   // Thread t of the nt threads of a parallel region (or the caller alone: 0 of 1): the first
   // half step of its grains when drift (thread 0 adds its duration to drift_time), their
   // displacements, and the findings of all threads; when the relative rule applies, also the
-  // largest deviation of its grains (CheckScratch::deviation2).
-  CheckFindings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, real lim2, double& drift_time) {
+  // largest deviation of its grains (CheckScratch::deviation2). While it waits for the other
+  // threads, it calls idle() (SpinBarrier::wait).
+  template <class Idle = bool (*)()>
+  CheckFindings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, real lim2, double& drift_time,
+                             Idle&& idle = +[] { return false; }) {
     const std::size_t n = s_.size(), nm = s_.n_mobile(), nodes = disp_check_.node_count();
     const auto range = grain_range(static_cast<int>(nt));
     const std::size_t i0 = range.first, i1 = range.second;  // (not a structured binding: older clang cannot capture one)
@@ -451,6 +456,7 @@ class Simulator {
     if constexpr (integrate::RangeIntegrator<Integ>)
       if (drift) {
         integrator_.kick_drift(s_, opt_.dt, i0, i1);
+        if (nt > 1) drift_done_.arrive(t, check_epoch_);  // my grains' new positions are written
         if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
       }
     // This thread's share of the per-node sums of d, which the relative rule needs. It applies
@@ -487,9 +493,14 @@ class Simulator {
     if (sum_in_pass) scan.template operator()<true>();
     else scan.template operator()<false>();
     mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
-    const double b = timing ? now_s() : 0;
-    if (nt > 1) region_barrier_.wait(nt);
-    if (timing) times_.check_grains[t] += b - a, times_.check_wait[t] += now_s() - b;
+    // the check's barriers (their waits count as check_wait; idle's work is the caller's to move)
+    auto wait_all = [&] {
+      const double w0 = timing ? now_s() : 0;
+      region_barrier_.wait(nt, idle);
+      if (timing) times_.check_wait[t] += now_s() - w0;
+    };
+    if (timing) times_.check_grains[t] += now_s() - a;
+    if (nt > 1) wait_all();
     // every thread reduces the threads' findings in thread order, so all reach the same
     // decision without another barrier
     CheckFindings f;
@@ -502,7 +513,7 @@ class Simulator {
     if (f.relative) {
       if (!sum_in_pass) {  // the lab rule fired first at this check: the sums now
         for (std::size_t i = i0; i < i1; ++i) neighbor::DisplacementCheck::accumulate(sums[home[i]], disp[i], inv_q);
-        if (nt > 1) region_barrier_.wait(nt);
+        if (nt > 1) wait_all();
       }
       if (t == 0) {
         auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
@@ -512,7 +523,7 @@ class Simulator {
             for (int k = 0; k < 3; ++k) u[q][k] += check_scratch_[p].v[q][k];
         disp_check_.nodes_from_sums();
       }
-      if (nt > 1) region_barrier_.wait(nt);
+      if (nt > 1) wait_all();
       real e = disp_check_.max_deviation2(disp_, i0, i1);
       if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
       mine.deviation2 = e;
@@ -849,7 +860,13 @@ class Simulator {
         ts.beyond_wall = SIZE_MAX;  // set by wall_faults_of below, if the walls are done here
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
-        const std::size_t m = gather_contacts(g0, g1, ts.cp);
+        std::size_t m = 0;
+        if (ts.cp.early_region == epoch) {  // begun at the check's barrier
+          gather_flags(ts.cp, ts.cp.touching.size());
+          m = gather_compact(ts.cp);
+        } else {
+          m = gather_contacts(g0, g1, ts.cp);
+        }
         const double t1 = timing ? now_s() : 0;
         const Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
                           t > 0 ? receives_.data() : nullptr, &ts.deferred, ts.direct_lo, ts.direct_hi};
@@ -943,13 +960,39 @@ class Simulator {
         double start = fork_time;
         bool go = true;
         if (check) {
-          const CheckFindings f = check_grains(t, T, true, lim2, drift_time);
+          // While it waits for the others' checks, a thread flags its listed pairs (the first
+          // step of its pair pass), once every higher thread's grains have their new positions
+          // (its rows list no lower thread's grains). Useless only if the list is rebuilt now.
+          ThreadScratch& ts = scratch_[t];
+          double early = 0;  // seconds of it
+          bool began = false;
+          auto flag_pairs = [&]() -> bool {
+            if (!began) {
+              for (std::size_t u = t + 1; u < T; ++u)
+                if (!drift_done_.arrived(u, check_epoch_)) return detail::spin_pause(), true;
+              gather_begin(bounds_[t], bounds_[t + 1], ts.cp);
+              ts.cp.early_region = epoch;
+              began = true;
+            }
+            const std::size_t listed = ts.cp.touching.size();
+            if (ts.cp.flagged >= listed) return false;
+            const double e0 = opt_.time_phases ? now_s() : 0;
+            gather_flags(ts.cp, std::min(listed, ts.cp.flagged + kFlagChunk));
+            if (opt_.time_phases) early += now_s() - e0;
+            return true;
+          };
+          const CheckFindings f = check_grains(t, T, true, lim2, drift_time, flag_pairs);
+          const double early_in_check = early;  // (check_wait counted it; the wait below is the region's)
           real e2 = 0;
           if (f.relative) {
-            region_barrier_.wait(T);  // every thread's deviation is written
+            region_barrier_.wait(T, flag_pairs);  // every thread's deviation is written
             e2 = largest_deviation2();
           }
+          if (opt_.time_phases && t < PhaseTimes::kMaxThreads) times_.check_wait[t] -= early_in_check, times_.gather[t] += early;
           go = !check_fault(f, lim2) && !check_wants_rebuild(f, e2);  // the same for every thread
+          // no forces now: the early flags are not this list's next step (the next gather then
+          // clears the history of every pair not touching, which holds only zeros already)
+          if (!go && ts.cp.early_region == epoch) ts.cp.epoch = UINT64_MAX;
           start = now_s();
           if (t == 0) found = f, found_e2 = e2, forces_skipped = !go, check_time = start - fork_time;
         }
@@ -1114,6 +1157,7 @@ class Simulator {
     ++pair_epoch_;
   }
   static constexpr std::uint64_t kResplitSteps = 64;  // between rebuilds too: a static packing rarely rebuilds
+  static constexpr std::size_t kFlagChunk = 512;  // pairs flagged between looks at the check's barrier (about 1 us)
   static constexpr std::size_t kKickChunk = 256;  // grains kicked between looks at the other threads' arrival
 
   struct WorstOverlap {
@@ -1159,6 +1203,9 @@ class Simulator {
     std::vector<std::uint8_t, LineAllocator<std::uint8_t>> touching, prev;  // per listed pair: overlap flag, now and at the last step
     std::vector<std::uint32_t, LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
     std::size_t m = 0;
+    bool have_prev = false;              // prev holds the last step's flags of the same pairs (gather_begin)
+    std::size_t flagged = 0;             // pairs [0, flagged) have their flag (gather_flags)
+    std::uint64_t early_region = 0;      // the force region whose gather began at the check's barrier (compute_forces)
     std::size_t memory_bytes() const { return detail::capacity_bytes(touching, prev, l); }
   };
 
@@ -1202,31 +1249,39 @@ class Simulator {
   // split: pair_epoch_) only the contacts that just ended are cleared (a rare, well predicted
   // branch), and the histories of the others are not even read.
   std::size_t gather_contacts(std::size_t i0, std::size_t i1, CompactPairs& cp) {
+    gather_begin(i0, i1, cp);
+    gather_flags(cp, cp.touching.size());
+    return gather_compact(cp);
+  }
+  // gather_contacts in three steps, so that a thread can flag its pairs while it waits at the
+  // check's barrier (compute_forces): the flags need only the positions, and the last step,
+  // which clears ended contacts' histories, comes once the list is known to stay.
+  void gather_begin(std::size_t i0, std::size_t i1, CompactPairs& cp) {
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
-    const bool have_prev = cp.epoch == pair_epoch_ && cp.k0 == list_.offset[i0] && cp.touching.size() == listed;
+    cp.have_prev = cp.epoch == pair_epoch_ && cp.k0 == list_.offset[i0] && cp.touching.size() == listed;
     cp.touching.swap(cp.prev);  // the last step's flags
     cp.k0 = list_.offset[i0];
     cp.epoch = pair_epoch_;
     cp.l.resize(listed);
     cp.touching.resize(listed);
-    // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
-    std::uint32_t* const cl = cp.l.data();
+    cp.flagged = 0;
+  }
+  // (a) separations and overlap flags of the listed pairs [cp.flagged, l1), flat over the pairs:
+  // iterations are independent (uniform grains: one contact distance, and no loads of the radii)
+  void gather_flags(CompactPairs& cp, std::size_t l1) {
     std::uint8_t* const ct = cp.touching.data();
-    const std::uint8_t* const prev = cp.prev.data();
+    // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
     const Vec3* const x = s_.x.data();
     const real* const rad = s_.radius.data();
-    const std::uint32_t* const off = list_.offset.data();
     const std::uint32_t* const partner = list_.partner.data();
     const std::uint32_t* const owner = list_.owner.data();
     const std::uint8_t* const image = list_.image.data();
     const Vec3* const shift = image_shift_.data();
-    real* const hist = list_.hist.data();
-    const std::uint32_t k0 = off[i0];
-    // (a) separations and overlap flags, flat over the pairs: iterations are independent
-    // (uniform grains: one contact distance, and no loads of the radii)
+    const std::uint32_t k0 = cp.k0;
+    const std::size_t l0 = cp.flagged;
     auto flags = [&](auto uniform) {
       const real radsum0 = uniform_.r + uniform_.r;
-      for (std::size_t l = 0; l < listed; ++l) {
+      for (std::size_t l = l0; l < l1; ++l) {
         const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = owner[k], j = partner[k];
         const Vec3 d = separation(x[i], x[j], shift[image[k]]);
         const real radsum = uniform ? radsum0 : rad[i] + rad[j];
@@ -1237,11 +1292,20 @@ class Simulator {
       flags(std::true_type{});
     else
       flags(std::false_type{});
-    // (b) compaction: only the running count links iterations (not the flag's arithmetic). Two
-    // loops, not one testing have_prev inside: merged, pass 1 took 10 % longer (0.27-0.29 against
-    // 0.25 s in the development harness; g++ 12 did not split it).
+    cp.flagged = std::max(l0, l1);
+  }
+  // (b) compaction, once every pair is flagged: only the running count links iterations (not the
+  // flag's arithmetic). Two loops, not one testing have_prev inside: merged, pass 1 took 10 %
+  // longer (0.27-0.29 against 0.25 s in the development harness; g++ 12 did not split it).
+  std::size_t gather_compact(CompactPairs& cp) {
+    const std::size_t listed = cp.touching.size();
+    std::uint32_t* const cl = cp.l.data();
+    const std::uint8_t* const ct = cp.touching.data();
+    const std::uint8_t* const prev = cp.prev.data();
+    [[maybe_unused]] real* const hist = list_.hist.data();
+    [[maybe_unused]] const std::uint32_t k0 = cp.k0;
     std::size_t m = 0;
-    if (H == 0 || have_prev) {
+    if (H == 0 || cp.have_prev) {
       for (std::size_t l = 0; l < listed; ++l) {
         const bool touching = ct[l] != 0;
         cl[m] = static_cast<std::uint32_t>(l);
@@ -1602,6 +1666,8 @@ class Simulator {
   std::vector<CheckScratch> check_scratch_;  // per thread of the check's region
   bool sums_with_scan_ = false;              // the next check takes the node sums in its scan (check_grains)
   SpinBarrier region_barrier_;               // the threads' barrier inside the check's region
+  SpinFlags drift_done_;                     // per thread of the check's region: its first half step is done
+  std::uint64_t check_epoch_ = 0;            // check regions so far (drift_done_'s epoch)
   SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
   std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
   std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (compute_forces)
