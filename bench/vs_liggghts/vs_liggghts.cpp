@@ -429,6 +429,7 @@ int main(int argc, char** argv) {
   if (cores_seen == static_cast<std::size_t>(a.threads) && cores_seen > 1)
     std::printf("rheodem %d threads against the sum of the cores' single-thread medians: %.0f %%\n", a.threads,
                 100.0 * (ps / rn) / core_rate_sum);
+  double paired_eff = 0;  // the paired efficiency, a fraction (0: not measured)
   if (!pair_eff.empty()) {
     const double steps_per_core = static_cast<double>(a.paired) * static_cast<double>(seg);
     const double nmd = static_cast<double>(nm);
@@ -441,9 +442,10 @@ int main(int argc, char** argv) {
     }
     const double raten = nmd * steps_per_core * static_cast<double>(cores.size()) / pair_tn;
     std::printf(" %d threads %.3e p-steps/s; same bits: %s\n", a.threads, raten, pair_same_bits ? "yes" : "NO");
+    paired_eff = raten / (a.threads * sum1 / static_cast<double>(cores.size()));
     std::printf("paired parallel efficiency rheodem %d threads (against %d x the cores' mean 1-thread rate): %.0f %% "
                 "(per cycle, median %.0f %% [%.0f, %.0f])\n",
-                a.threads, a.threads, 100.0 * raten / (a.threads * sum1 / static_cast<double>(cores.size())), median(pair_eff),
+                a.threads, a.threads, 100.0 * paired_eff, median(pair_eff),
                 *std::min_element(pair_eff.begin(), pair_eff.end()), *std::max_element(pair_eff.begin(), pair_eff.end()));
   }
   if (!ind_alone.empty() && ind_alone[0] > 0) {
@@ -453,7 +455,14 @@ int main(int argc, char** argv) {
     for (std::size_t c = 0; c < cores.size(); ++c) std::printf(" %.3e", nmd * steps_per_core / ind_alone[c]), alone += 1 / ind_alone[c];
     std::printf(", all at once");
     for (std::size_t c = 0; c < cores.size(); ++c) std::printf(" %.3e", nmd * steps_per_core / ind_together[c]), together += 1 / ind_together[c];
-    std::printf(" p-steps/s: together %.0f %% of alone (the ceiling of a parallel efficiency on this machine)\n", 100 * together / alone);
+    const double ceiling = together / alone;
+    std::printf(" p-steps/s: together %.0f %% of alone (the ceiling of a parallel efficiency on this machine)\n", 100 * ceiling);
+    if (paired_eff > 0) std::printf("paired parallel efficiency against that ceiling: %.0f %%\n", 100 * paired_eff / ceiling);
+    // the project's 2-core virtual machine has been handed two hyperthreads of one core at times
+    // (41 ns handoff, independent runs at 59 % of alone; docs/performance.md)
+    if (ceiling < 0.9)
+      std::printf("note: runs on separate cores slow each other down here (shared physical core or memory?): a parallel "
+                  "efficiency measured now says more about the host than about the code\n");
   }
   if (cores.size() > 1)
     std::printf("cache-line handoff between cores %d and %d (one way): %.0f ns before the rounds, %.0f ns after the paired runs\n",
