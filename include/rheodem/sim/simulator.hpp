@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <span>
 #include <tuple>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -966,10 +967,15 @@ class Simulator {
           ThreadScratch& ts = scratch_[t];
           double early = 0;  // seconds of it
           bool began = false;
+          std::size_t polls = 0;
           auto flag_pairs = [&]() -> bool {
             if (!began) {
               for (std::size_t u = t + 1; u < T; ++u)
-                if (!drift_done_.arrived(u, check_epoch_)) return detail::spin_pause(), true;
+                if (!drift_done_.arrived(u, check_epoch_)) {  // as detail::spin_until: more threads than cores still progress
+                  if (++polls < detail::kSpinsBeforeYield) detail::spin_pause();
+                  else std::this_thread::yield();
+                  return true;
+                }
               gather_begin(bounds_[t], bounds_[t + 1], ts.cp);
               ts.cp.early_region = epoch;
               began = true;
