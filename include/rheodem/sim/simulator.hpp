@@ -380,10 +380,10 @@ class Simulator {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
     for (const auto& p : check_scratch_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, bounds_, share_, share_core_, cores_now_, receives_,
+                                law_params_, fric_params_, bounds_, share_, share_core_, cores_now_, receives_, sum_slot_,
                                 v_saved_, omega_saved_);
     b += scratch_.capacity() * sizeof(ThreadScratch);
-    for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records);
+    for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records, t.sum_grains, t.sum_f, t.sum_tq);
     return b;
   }
 
@@ -869,8 +869,14 @@ class Simulator {
           m = gather_contacts(g0, g1, ts.cp);
         }
         const double t1 = timing ? now_s() : 0;
-        const Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
-                          t > 0 ? receives_.data() : nullptr, &ts.deferred, ts.direct_lo, ts.direct_hi};
+        Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
+                    t > 0 ? receives_.data() : nullptr, &ts.deferred, ts.direct_lo, ts.direct_hi};
+        if (!ts.sum_grains.empty()) {
+          std::fill(ts.sum_f.begin(), ts.sum_f.end(), Vec3::Zero());
+          std::fill(ts.sum_tq.begin(), ts.sum_tq.end(), Vec3::Zero());
+          out.first_sender = receives_.data(), out.me = static_cast<std::uint8_t>(t + 1), out.nm = nm;
+          out.slot = sum_slot_.data(), out.sum_f = ts.sum_f.data(), out.sum_tq = ts.sum_tq.data();
+        }
         ts.worst = contact_forces(ts.cp, 0, m, update_history, out, record_ ? &ts.records : nullptr, ts.blk);
         // my grains' wall faults and overlaps now, so that after the barrier every thread knows
         // whether any found a fault (the kick below needs no second barrier); the wall forces
@@ -935,7 +941,16 @@ class Simulator {
             if (u != t) pair_done_.wait(u, epoch);
           t4 = now_s();
           // their records in list order: the lower threads' rows, then mine (no higher row
-          // lists a lower partner; the frozen grains' records are added after the region)
+          // lists a lower partner; the frozen grains' records are added after the region). A
+          // grain's first sender summed its records (Scatter::add): that sum comes first.
+          for (std::size_t u = 0; u < t; ++u) {
+            const ThreadScratch& o = scratch_[u];
+            for (std::size_t q = 0; q < o.sum_grains.size(); ++q)
+              if (out.own(o.sum_grains[q])) {
+                s_.force[o.sum_grains[q]] += o.sum_f[q];
+                s_.torque[o.sum_grains[q]] += o.sum_tq[q];
+              }
+          }
           for (std::size_t u = 0; u < t; ++u)
             for (const Foreign& r : scratch_[u].foreign)
               if (out.own(r.g)) {
@@ -1128,14 +1143,26 @@ class Simulator {
       if (same) return;
     }
     bounds_.swap(next);
-    // a mobile grain listed in a lower thread's row gets records from it
+    // a mobile grain listed in a lower thread's row gets records from it: receives_ holds the
+    // first (lowest) such thread + 1, whose records on it are summed (Scatter::add; 255: none
+    // summed, with 255 threads or more)
     receives_.assign(nm, 0);
     const std::uint32_t* const partner = list_.partner.data();
     for (std::size_t u = 0; u + 1 < T; ++u) {
       const std::size_t end = bounds_[u + 1];
+      const auto mark = static_cast<std::uint8_t>(std::min<std::size_t>(u + 1, 255));
       for (std::uint32_t k = list_.offset[bounds_[u]]; k < list_.offset[end]; ++k)
-        if (partner[k] >= end && partner[k] < nm) receives_[partner[k]] = 1;
+        if (partner[k] >= end && partner[k] < nm && receives_[partner[k]] == 0) receives_[partner[k]] = mark;
     }
+    sum_slot_.resize(nm);
+    for (std::size_t u = 0; u < T; ++u) scratch_[u].sum_grains.clear();
+    for (std::size_t j = 0; j < nm; ++j)
+      if (receives_[j] != 0 && receives_[j] != 255) {
+        auto& mine = scratch_[receives_[j] - 1u].sum_grains;
+        sum_slot_[j] = static_cast<std::uint32_t>(mine.size());
+        mine.push_back(static_cast<std::uint32_t>(j));
+      }
+    for (std::size_t u = 0; u < T; ++u) scratch_[u].sum_f.resize(scratch_[u].sum_grains.size()), scratch_[u].sum_tq.resize(scratch_[u].sum_grains.size());
     for (std::size_t t = 0; t < T; ++t) {  // past the last grain that gets records
       std::size_t late0 = bounds_[t];
       for (std::size_t i = bounds_[t]; i < bounds_[t + 1]; ++i)
@@ -1189,6 +1216,16 @@ class Simulator {
     std::vector<Foreign, LineAllocator<Foreign>>* deferred = nullptr;  // my contributions to those
     // rows [direct_lo, direct_hi) add every force of their pairs straight into the store
     std::size_t direct_lo = 0, direct_hi = SIZE_MAX;
+    // Another thread's mobile grain whose first records come from me (first_sender[g] == me,
+    // g < nm) gets my contributions summed into sum_f/sum_tq[slot[g]]: its force starts at zero
+    // and takes my records first, so their sum in my order is what one thread adds, bit for bit,
+    // and one sum crosses to its owner instead of a record per contact.
+    const std::uint8_t* first_sender = nullptr;
+    std::uint8_t me = 0;
+    std::size_t nm = 0;
+    const std::uint32_t* slot = nullptr;
+    Vec3* sum_f = nullptr;
+    Vec3* sum_tq = nullptr;
     bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
     // whether add(g, ...) writes straight into the store (no record)
     bool direct(std::size_t g) const { return !foreign || (own(g) && !(defer && defer[g])); }
@@ -1196,8 +1233,13 @@ class Simulator {
       if (direct(g)) {
         f[g] += df;
         tq[g] += dtq;
+      } else if (own(g)) {
+        deferred->push_back({g, df, dtq});
+      } else if (first_sender && g < nm && first_sender[g] == me) {
+        sum_f[slot[g]] += df;
+        sum_tq[slot[g]] += dtq;
       } else {
-        (own(g) ? deferred : foreign)->push_back({g, df, dtq});
+        foreign->push_back({g, df, dtq});
       }
     }
   };
@@ -1232,6 +1274,8 @@ class Simulator {
     CompactPairs cp;
     std::vector<Foreign, LineAllocator<Foreign>> foreign;   // forces on other threads' grains
     std::vector<Foreign, LineAllocator<Foreign>> deferred;  // forces on my grains that get records
+    std::vector<std::uint32_t> sum_grains;                  // other threads' grains whose first records are mine, summed
+    std::vector<Vec3> sum_f, sum_tq;                        // those sums (Scatter::add), per slot
     double busy = 0;                                        // seconds of pair passes (from the region's start) since the split
     double early_busy = 0, late_busy = 0;                   // and of the per-grain phases before and after the wait for records
     std::size_t work = 0;                                   // listed pairs done in that time
@@ -1690,7 +1734,8 @@ class Simulator {
   std::vector<real> share_;             // each thread's share of the listed pairs
   std::vector<int> share_core_, cores_now_;  // the core each share was measured on; the cores of the last region (follow_cores)
   UniformGrains uniform_;             // set at each rebuild (find_uniform)
-  std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread
+  std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread (the first one + 1)
+  std::vector<std::uint32_t> sum_slot_;  // per mobile grain that gets records: its slot in the first sender's sums
   bool bounds_stale_ = true;            // the list changed since the split
   std::uint64_t pair_epoch_ = 0;        // changes with the list and with the split (CompactPairs::epoch)
   std::uint64_t steps_since_split_ = 0;
