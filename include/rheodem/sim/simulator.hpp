@@ -861,13 +861,9 @@ class Simulator {
         ts.beyond_wall = SIZE_MAX;  // set by wall_faults_of below, if the walls are done here
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
-        std::size_t m = 0;
-        if (ts.cp.early_region == epoch) {  // begun at the check's barrier
-          gather_flags(ts.cp, ts.cp.touching.size());
-          m = gather_compact(ts.cp);
-        } else {
-          m = gather_contacts(g0, g1, ts.cp);
-        }
+        if (ts.cp.early_region != epoch) gather_begin(g0, g1, ts.cp);  // (else begun at the check's barrier)
+        gather_flags(ts.cp, ts.cp.touching.size());                     // the flags not yet done
+        const std::size_t m = gather_compact(ts.cp);
         const double t1 = timing ? now_s() : 0;
         Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
                     t > 0 ? receives_.data() : nullptr, &ts.deferred, ts.direct_lo, ts.direct_hi};
