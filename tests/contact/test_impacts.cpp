@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rheodem/rheodem.hpp"
+#include "rheodem/setup/incline.hpp"
 #include "support/approx.hpp"
 
 using rheodem_test::rel;
@@ -124,4 +125,17 @@ TEST_CASE("Frozen partner: m* is the mobile grain's mass (fix freeze) or m/2 (tw
   const double b = beta_from_restitution(e) / std::sqrt(2.0);
   const double e_two_body = std::exp(M_PI * b / std::sqrt(1 - b * b));
   CHECK(two_body.restitution == rel(e_two_body, 5e-3));
+}
+
+TEST_CASE("at the incline's refusal limit, dt = 20 % of the Rayleigh time, a Hertz impact keeps its restitution within 8 %") {
+  // the incline's grains and its fastest impacts (a fall through a 20 d layer plus 1 m/s);
+  // examples/timestep_scan measures up to 5.4 % over contact phases (docs/timestep.md)
+  contact::Hertz law;
+  const setup::GrainParams g;
+  const double dt = setup::time_step_limit(g, 1.63).refusal;
+  for (double e : {1.0, 0.5}) {
+    CAPTURE(e);
+    const ImpactResult r = head_on(law, e, 1.63, false, dt);
+    CHECK(r.restitution == rel(e, 0.08));
+  }
 }

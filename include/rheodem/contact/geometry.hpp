@@ -3,11 +3,12 @@
 // fixed order, as LIGGGHTS's contact_models.h runs them). No shared blackboard: each stage
 // reads the geometry and what the previous stage returned, nothing else.
 //
-// Conventions (LIGGGHTS surface_model_default.h, shared/contact-models.md section 0):
+// Conventions (LIGGGHTS-PUBLIC 3.8.0 src/surface_model_default.h):
 //   n      = (x_i - x_j)/|x_i - x_j|, from j to i (for a wall: from the wall to i)
 //   overlap= R_i + R_j - r > 0
 //   v_n    = (v_i - v_j).n            (negative when approaching)
-//   v_tr   = v_t - (c_i w_i + c_j w_j) x n, c = R - overlap/2   (relative velocity at the contact point)
+//   v_tr   = v_t - (c_i w_i + c_j w_j) x n, c = R - overlap/2   (relative velocity at the contact point;
+//            c = R when the friction asks for it, contact/lever_arm.hpp)
 //   force on i = F_n n + F_t; on j the opposite.
 #include "rheodem/core/vec.hpp"
 
@@ -20,7 +21,7 @@ struct ContactGeometry {
   real m_eff;          // m* (see Simulator options for the frozen-grain convention)
   real m_i, m_j;       // actual masses (epsd rolling inertia); m_j = 0 for a wall
   real r_i, r_j;       // radii; r_j = 0 for a wall
-  real c_i, c_j;       // lever arms R - overlap/2; c_j = 0 for a wall
+  real c_i, c_j;       // lever arms R - overlap/2 (or R: contact/lever_arm.hpp); c_j = 0 for a wall
   real v_n;            // m/s, normal relative velocity
   Vec3 v_tr;           // m/s, tangential relative velocity at the contact point
   Vec3 omega_rel;      // rad/s, w_i - w_j (w_i for a wall)

@@ -1,6 +1,6 @@
 #pragma once
 // Materials and their pairwise mixing, exactly as LIGGGHTS 3.8 mixes them
-// (src/global_properties.cpp; see shared/contact-models.md section 1):
+// (LIGGGHTS-PUBLIC 3.8.0 src/global_properties.cpp):
 //   Y* = [ (1-nu_i^2)/Y_i + (1-nu_j^2)/Y_j ]^-1
 //   G* = [ 2(2-nu_i)(1+nu_i)/Y_i + 2(2-nu_j)(1+nu_j)/Y_j ]^-1
 //   beta = ln(e) / sqrt(ln(e)^2 + pi^2)            (<= 0; 0 for e = 1)
@@ -17,13 +17,17 @@
 namespace rheodem {
 
 struct Material {
-  real youngs_modulus = 1.0e6;  // Y, Pa
+  real youngs_modulus = 1.0e6;  // Y, Pa; INFINITY for a rigid body (it drops out of Y* and G*)
   real poisson_ratio = 0.3;     // nu, dimensionless, [0, 0.5]
   real density = 2500.0;        // rho, kg/m^3
+
+  // A rigid wall: Y = infinity, so a grain of (Y, nu) meets it with Y* = Y/(1 - nu^2) and
+  // G* = Y/(2 (2 - nu)(1 + nu)) exactly. Its nu and density never enter a force.
+  static Material rigid() { return {INFINITY, 0.0, 1.0}; }
 };
 
 struct PairProps {
-  real restitution = 0.5;       // e, (0.05, 1] as LIGGGHTS checks
+  real restitution = 0.5;       // e, (0.05, 1] as LIGGGHTS checks (why not 0: validate below)
   real mu_s = 0.5;              // sliding friction coefficient (coefficientFriction)
   real mu_r = 0.01;             // rolling friction coefficient (coefficientRollingFriction)
   real eta_r = 0.0;             // rolling viscous damping ratio (epsd only; coefficientRollingViscousDamping)
@@ -43,12 +47,18 @@ inline real beta_from_restitution(real e) {
 }
 
 inline void validate(const Material& m, const std::string& where) {
-  require_positive(where + ".youngs_modulus", m.youngs_modulus, "Pa");
+  require_range(where + ".youngs_modulus", m.youngs_modulus, 0.0, INFINITY, true, false, "Pa");  // inf: rigid
   require_range(where + ".poisson_ratio", m.poisson_ratio, 0.0, 0.5);
   require_positive(where + ".density", m.density, "kg/m^3");
 }
 inline void validate(const PairProps& p, const std::string& where) {
-  require_range(where + ".restitution", p.restitution, 0.05, 1.0, true, false);
+  // LIGGGHTS's bound. e = 0 is only a limit of the damping: the critical ratio for LIGGGHTS's
+  // Hooke and Hertz (the overlap then closes ever more slowly), an infinite one once F_n is
+  // clamped at zero (contact/normal/hertz_clamped.hpp).
+  if (!(p.restitution > 0.05 && p.restitution <= 1.0))
+    throw ParameterError(where + ".restitution", detail::format_real(p.restitution),
+                         "(0.05, 1]; e = 0 is reached only at critical (LIGGGHTS Hooke, Hertz) or "
+                         "infinite (F_n clamped at zero) damping");
   require_range(where + ".mu_s", p.mu_s, 0.0, INFINITY, false, true);
   require_range(where + ".mu_r", p.mu_r, 0.0, INFINITY, false, true);
   require_range(where + ".eta_r", p.eta_r, 0.0, INFINITY, false, true);

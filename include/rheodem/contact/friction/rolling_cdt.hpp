@@ -1,6 +1,6 @@
 #pragma once
 // Rolling resistance as a constant directional torque: LIGGGHTS `rolling_friction cdt`
-// (src/rolling_model_cdt.h; Ai et al. 2011 model A; shared/contact-models.md section 5).
+// (LIGGGHTS-PUBLIC 3.8.0 src/rolling_model_cdt.h; Ai et al. 2011 model A).
 //   w_r = w_i - w_j (w_i for a wall);  if |w_r| > 0:
 //   M = mu_r (k_n d) R* w_r/|w_r|, then M -= (M.n) n (no torsion torque);  torque_i -= M, torque_j += M.
 // Uses the elastic normal force k_n d (no damping). No history. It chatters when w_r changes sign:

@@ -1,6 +1,6 @@
 #pragma once
 // Elastic-plastic spring-dashpot rolling resistance: LIGGGHTS `rolling_friction epsd`
-// (src/rolling_model_epsd.h; Ai et al. 2011 model C; shared/contact-models.md section 6).
+// (LIGGGHTS-PUBLIC 3.8.0 src/rolling_model_epsd.h; Ai et al. 2011 model C).
 // History: M_k (3 reals), the spring torque; zeroed at separation; not rotated with the contact;
 // sign flips when (i, j) is swapped.
 //   w_t = w_r - (w_r.n) n,  k_r = 2.25 k_n mu_r^2 R*^2

@@ -1,6 +1,6 @@
 #pragma once
 // Coulomb sliding friction with an incremental tangential spring: LIGGGHTS `tangential history`
-// (src/tangential_model_history.h; shared/contact-models.md section 4).
+// (LIGGGHTS-PUBLIC 3.8.0 src/tangential_model_history.h).
 // History: xi (3 reals), the accumulated tangential displacement of i relative to j at the contact;
 // zeroed when the pair separates; sign flips when (i, j) is swapped.
 // Each step:

@@ -2,6 +2,7 @@
 // Stack<First, Second>: two friction stages applied in order (e.g. sliding, then rolling) as one
 // FrictionModel. Histories are concatenated [First | Second]; nest stacks for more stages.
 #include "rheodem/contact/batch.hpp"
+#include "rheodem/contact/lever_arm.hpp"
 
 namespace rheodem::contact::friction {
 
@@ -13,6 +14,12 @@ struct Stack {
   static constexpr std::size_t history_size = First::history_size + Second::history_size;
   static constexpr bool uses_spin = First::uses_spin || Second::uses_spin;
   static constexpr std::string_view keyword = "stack";
+  // The lever arm of whichever stage names one (contact/lever_arm.hpp); both naming one must agree.
+  static constexpr bool first_names_lever = requires { First::lever_arm; };
+  static constexpr bool second_names_lever = requires { Second::lever_arm; };
+  static_assert(!(first_names_lever && second_names_lever) || lever_arm_of<First> == lever_arm_of<Second>,
+                "the stacked friction stages ask for different lever arms");
+  static constexpr LeverArm lever_arm = first_names_lever ? lever_arm_of<First> : lever_arm_of<Second>;
   static constexpr std::array<std::int8_t, history_size> history_parity = [] {
     std::array<std::int8_t, history_size> a{};
     std::size_t k = 0;

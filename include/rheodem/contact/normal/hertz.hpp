@@ -1,6 +1,6 @@
 #pragma once
 // Hertz normal contact with Tsuji-type damping: LIGGGHTS `model hertz`
-// (src/normal_model_hertz.h; shared/contact-models.md section 2).
+// (LIGGGHTS-PUBLIC 3.8.0 src/normal_model_hertz.h).
 //   S_n = 2 Y* sqrt(R* d),  S_t = 8 G* sqrt(R* d)
 //   k_n = 4/3 Y* sqrt(R* d), k_t = S_t
 //   gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),  gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)

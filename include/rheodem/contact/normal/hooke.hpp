@@ -1,5 +1,5 @@
 #pragma once
-// Linear spring-dashpot: LIGGGHTS `model hooke` (src/normal_model_hooke.h; shared/contact-models.md 3).
+// Linear spring-dashpot: LIGGGHTS `model hooke` (LIGGGHTS-PUBLIC 3.8.0 src/normal_model_hooke.h).
 //   k_n = 16/15 sqrt(R*) Y* [15 m* V_c^2 / (16 sqrt(R*) Y*)]^{1/5}   (V_c: characteristic velocity)
 //   k_t = k_n  (LIGGGHTS default; (2/7) k_n with kt_to_kn = true, `ktToKnUser on`)
 //   gamma_n = sqrt(4 m* k_n ln^2 e / (ln^2 e + pi^2)),  gamma_t = gamma_n (tangential_damping on)
