@@ -6,3 +6,6 @@ target_link_libraries(incline PRIVATE rheodem::rheodem rheodem_build_flags)
 target_compile_definitions(incline PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_subdirectory(paper_sweep)
+
+add_executable(timestep_scan timestep_scan.cpp)
+target_link_libraries(timestep_scan PRIVATE rheodem::rheodem rheodem_build_flags)

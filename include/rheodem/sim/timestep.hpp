@@ -1,6 +1,6 @@
 #pragma once
 // Time-step limits as LIGGGHTS's `fix check/timestep/gran` computes them
-// (doc/fix_check_timestep_gran.txt; shared/contact-models.md section 8):
+// (LIGGGHTS-PUBLIC 3.8.0 doc/fix_check_timestep_gran.txt):
 //   Rayleigh time T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766),  G = Y / (2 (1 + nu))
 //   Hertz time    T_H = 2.87 [m^2 / (R_eff Y*^2 v_max)]^{1/5}, a grain hitting its own copy:
 //                 m = the grain's mass, R_eff = R/2, Y* = Y / (2 (1 - nu^2)).
