@@ -10,7 +10,7 @@ seed=${FUZZ_SEED:-0}  # 0: libFuzzer picks one
 command -v clang++ >/dev/null || { echo "fuzz: clang++ missing (apt-get install clang)"; exit 1; }
 out=build-fuzz
 mkdir -p "$out"
-flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Iinclude -I/usr/include/eigen3)
+flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow -Iinclude -I/usr/include/eigen3)
 # a checkpoint seed for the corpus: written by a tiny program with the same composition
 mkdir -p tests/fuzz/corpus/checkpoint "$out/corpus-checkpoint" "$out/corpus-options"
 for h in checkpoint options; do

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Builds everything with AddressSanitizer + UndefinedBehaviorSanitizer and runs the whole test
-# suite under them (any report fails the run).
+# Builds everything with AddressSanitizer + UndefinedBehaviorSanitizer (with float-to-integer
+# overflow checks) and runs the whole test suite under them (any report fails the run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRHEODEM_BUILD_BENCH=OFF \
-  -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
+  -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Every test, except the example-driving ones (test_sweep drives the same example through Python;
@@ -14,4 +14,6 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^examples/'
 RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_incline \
   -tce='*short frictional flow*,*Kubo integral*'
+# the hostile-input cases, except the restart from every phase (ten runs; the restart above covers it)
+RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_incline_reliability -tce='*in any phase*'
 echo "sanitizers: clean"

@@ -29,9 +29,11 @@ endforeach()
 
 # The example tests run the real executables.
 if(RHEODEM_BUILD_EXAMPLES)
-  target_compile_definitions(examples_test_incline PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>")
-  add_dependencies(examples_test_incline incline)
-  set_tests_properties(examples/test_incline PROPERTIES TIMEOUT 900)
+  foreach(t test_incline test_incline_reliability)
+    target_compile_definitions(examples_${t} PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>")
+    add_dependencies(examples_${t} incline)
+    set_tests_properties(examples/${t} PROPERTIES TIMEOUT 900)
+  endforeach()
   add_test(NAME examples/test_sweep
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_sweep.py
                    --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>

@@ -7,6 +7,8 @@
 // simulator, the phase, the steady-state detector, the profile sums, the time series, the dump
 // length) goes into DIR/checkpoint.ckpt every --checkpoint-every seconds and on SIGINT/SIGTERM;
 // --restart continues bit-identically.
+#include <sched.h>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -15,9 +17,11 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <thread>
 
 #include "options.hpp"
 #include "rheodem/analysis/bagnold.hpp"
+#include "rheodem/analysis/block_average.hpp"
 #include "rheodem/analysis/cluster_length.hpp"
 #include "rheodem/analysis/correlator.hpp"
 #include "rheodem/analysis/kubo.hpp"
@@ -26,9 +30,12 @@
 #include "rheodem/analysis/msd.hpp"
 #include "rheodem/analysis/scaling_model.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
+#include "rheodem/io/atomic_file.hpp"
 #include "rheodem/io/checkpoint.hpp"
+#include "rheodem/io/directory_lock.hpp"
 #include "rheodem/io/json.hpp"
 #include "rheodem/io/lammps_dump.hpp"
+#include "rheodem/io/process.hpp"
 #include "rheodem/io/progress.hpp"
 #include "rheodem/setup/protocol.hpp"
 
@@ -38,10 +45,17 @@ using namespace rheodem;
 namespace {
 
 std::atomic<bool> g_interrupted{false};
-extern "C" void on_signal(int) { g_interrupted = true; }
+// The first Ctrl-C or SIGTERM asks for a checkpoint and a clean stop; a second one ends the
+// process at once (the last checkpoint on disk is intact).
+extern "C" void on_signal(int sig) {
+  g_interrupted = true;
+  std::signal(sig, SIG_DFL);
+}
 
 using FrictionalSim = Simulator<contact::Hertz, presets::FrictionalFriction, boundary::PeriodicXY>;
 using FrictionlessSim = Simulator<contact::Hertz, contact::friction::None, boundary::PeriodicXY>;
+using ConsistentFrictionalSim = presets::ConsistentHertz;
+using ConsistentFrictionlessSim = Simulator<contact::HertzClamped, contact::friction::None, boundary::PeriodicXY>;
 
 enum class Phase : std::int32_t { settle, tilt, transient, measure, done };
 const char* phase_name(Phase p) {
@@ -60,6 +74,27 @@ struct TsRow {
   double theta, vx, ke;
   std::int32_t state;
 };
+
+// The bulk numbers of one profile accumulation (the whole measurement or one block): the thickness
+// averages between 2 d above the base and 2 d below the profile's own free surface.
+struct BulkValues {
+  double h = NAN, phi = NAN, i = NAN, mu = NAN, gammadot = NAN, dvx2 = NAN, v_surface = NAN, dv_over_gammadot_d = NAN;
+};
+BulkValues bulk_values(const analysis::ProfileSnapshot& prof) {
+  BulkValues b;
+  if (prof.samples == 0) return b;
+  const double z_surface = prof.free_surface();
+  b.h = z_surface - prof.z_base;
+  b.phi = prof.bulk_average(prof.phi, z_surface);
+  b.mu = prof.bulk_average(prof.mu, z_surface);
+  b.i = prof.bulk_average(prof.inertial, z_surface);
+  b.gammadot = prof.bulk_average(prof.gammadot, z_surface);
+  b.dvx2 = prof.bulk_average(prof.dvx2, z_surface);
+  for (std::size_t k = 0; k < prof.size(); ++k)
+    if (prof.z[k] <= z_surface && std::isfinite(prof.vx[k])) b.v_surface = prof.vx[k];
+  b.dv_over_gammadot_d = analysis::cluster_length(prof, z_surface, 2 * prof.d).ratio_of_averages;
+  return b;
+}
 
 // Everything besides the simulator that a restart needs.
 struct RunState {
@@ -134,13 +169,16 @@ class InclineRun {
         bar_(o.quiet),
         detector_(o.protocol),
         binner_(make_binner()),
+        block_binners_(static_cast<std::size_t>(o.blocks), binner_),
         mobile_ids_(mobile_ids(sim)),
         msd_(mobile_ids_.size(), o.corr_every, analysis::msd_default_params, 8, micro_slabs()),
         vacf_(mobile_ids_.size(), o.corr_every, {}, 8, micro_slabs()) {}
 
-  static std::string kind() { return "rheodem-incline/2/" + Sim::kind(); }
+  // the version counts layouts of the checkpoint: an older one is refused, not misread
+  static std::string kind() { return "rheodem-incline/3/" + Sim::kind(); }
 
   void save_checkpoint() {
+    sync_dump();
     io::ByteWriter w;
     w.put<std::uint64_t>(o_.args.size());
     for (const auto& a : o_.args) w.put_string(a);
@@ -153,6 +191,7 @@ class InclineRun {
     binner_.write_state(w);
     msd_.write_state(w);
     vacf_.write_state(w);
+    for (const auto& b : block_binners_) b.write_state(w);
     sim_.write_state(w);
     io::write_file_atomic(out_ / "checkpoint.ckpt", io::frame_checkpoint(kind(), w.bytes()));
     last_checkpoint_ = clock::now();
@@ -165,21 +204,20 @@ class InclineRun {
     binner_.read_state(r);
     msd_.read_state(r);
     vacf_.read_state(r);
+    for (auto& b : block_binners_) b.read_state(r);
     sim_.read_state(r);
     r.expect_end();
   }
 
   // Runs the remaining phases; returns false if interrupted (a checkpoint has been written).
+  // A finished run writes a last checkpoint before its final outputs, so that a failed final
+  // write can be finished later with --restart; main() removes it once every output is on disk.
   bool run() {
-    dump_.open(out_ / "dump.lammpstrj", std::ios::in | std::ios::out | (st_.dump_bytes ? std::ios::openmode{} : std::ios::trunc));
-    if (!dump_) dump_.open(out_ / "dump.lammpstrj", std::ios::out | std::ios::trunc);
-    fs::resize_file(out_ / "dump.lammpstrj", st_.dump_bytes);  // drop frames written after the checkpoint
-    dump_.seekp(static_cast<std::streamoff>(st_.dump_bytes));
+    if (!sim_.is_set_up()) sim_.setup();  // what the first step would do: a checkpoint before it is then complete
+    open_dump();
     while (st_.phase != Phase::done) {
       if (stop_requested()) {
         bar_.finish(sim_.time(), "interrupted");
-        st_.dump_bytes = static_cast<std::uint64_t>(dump_.tellp());
-        dump_.flush();
         save_checkpoint();
         return false;
       }
@@ -191,14 +229,14 @@ class InclineRun {
         default: break;
       }
       if (o_.checkpoint_every > 0 && st_.phase != Phase::done &&
-          std::chrono::duration<double>(clock::now() - last_checkpoint_).count() > o_.checkpoint_every) {
-        st_.dump_bytes = static_cast<std::uint64_t>(dump_.tellp());
-        dump_.flush();
+          std::chrono::duration<double>(clock::now() - last_checkpoint_).count() > o_.checkpoint_every)
         save_checkpoint();
-      }
     }
+    save_checkpoint();
     write_dump_frame();
     dump_.close();
+    if (dump_.fail()) throw io::OutputError("cannot write " + dump_path().string() + ": close failed");
+    io::fsync_file(dump_path());  // on disk before the checkpoint can go
     return true;
   }
 
@@ -210,9 +248,11 @@ class InclineRun {
 
   void remake_accumulators() {
     binner_ = make_binner();
+    block_binners_.assign(static_cast<std::size_t>(o_.blocks), binner_);
     msd_ = analysis::MsdAccumulator(mobile_ids_.size(), o_.corr_every, analysis::msd_default_params, 8, micro_slabs());
     vacf_ = analysis::MultipleTauCorrelator(mobile_ids_.size(), o_.corr_every, {}, 8, micro_slabs());
   }
+  static constexpr std::uint64_t kSettleTestEvery = 200;  // steps between the settle phase's energy tests
   static constexpr int kStructureFrames = 5;  // frames of the measurement analysed for order
 
   analysis::StructureParams structure_params() const {
@@ -245,7 +285,7 @@ class InclineRun {
     a.q6 += sum.q6, a.qbar6 += sum.qbar6, a.crystal += sum.crystal_fraction;
     a.layering_upper += v.layering, a.crystal_upper += v.crystal_fraction;
     ++a.frames;
-    std::ofstream f(out_ / "layering.csv");  // the latest frame's windows
+    io::AtomicTextFile f(out_ / "layering.csv");  // the latest frame's windows
     f << "# layering parameter L of phi(z) (docs/structure.md), frame at t = " << sim_.time()
       << " s\nz_window_centre_m,z_over_d_from_base,L,wavelength_over_d,phi_window\n";
     for (std::size_t k = 0; k < lay.windows(); ++k) {
@@ -253,6 +293,7 @@ class InclineRun {
       f << zc << ',' << (zc - st_.base.top_z) / o_.grains.diameter << ',' << lay.amplitude[k] << ','
         << lay.wavelength[k] / o_.grains.diameter << ',' << lay.window_phi[k] << '\n';
     }
+    f.commit();
   }
 
   static std::vector<std::uint32_t> mobile_ids(const Sim& sim) {
@@ -293,7 +334,7 @@ class InclineRun {
                                       .width = o_.bin_width_d * d, .z_base = st_.base.top_z});
   }
   bool stop_requested() const {
-    return g_interrupted || (o_.stop_at_step > 0 && sim_.step_count() >= o_.stop_at_step);
+    return g_interrupted || sim_.step_count() >= o_.stop_at_step;
   }
   // Advances one step unless a stop was requested; the phases call only this.
   bool step() {
@@ -323,8 +364,11 @@ class InclineRun {
     bar_started_ = true;
     const double threshold = 1e-5 * o_.grains.mass() * setup::standard_gravity * o_.grains.diameter;
     const std::uint64_t max_steps = steps_of(2.0 + 0.05 * o_.geometry.h_i_d);
-    for (int k = 0; k < 200; ++k)
+    // the energy test falls on every 200th step of the phase, counted from its start, so a run
+    // resumed from a checkpoint at any step tests at the same steps as one that never stopped
+    do {
       if (!step()) return;
+    } while (st_.phase_steps % kSettleTestEvery != 0);
     bar_.update(st_.phase_steps, sim_.time());
     const double ke = sim_.kinetic_energy() / static_cast<double>(std::max<std::size_t>(1, sim_.particles().n_mobile()));
     if (ke < threshold || st_.phase_steps >= max_steps) {
@@ -397,6 +441,8 @@ class InclineRun {
       if (sample) {
         const auto& p = sim_.particles();
         binner_.add_sample(p.x, p.v, p.radius, p.mass, sim_.contacts());
+        block_binners_[analysis::block_index(st_.phase_steps - 1, total, block_binners_.size())].add_sample(
+            p.x, p.v, p.radius, p.mass, sim_.contacts());
       }
       if (st_.phase_steps % corr_steps == 0) micro_sample();
       if (st_.phase_steps % std::max<std::uint64_t>(1, total / kStructureFrames) == 0 &&
@@ -412,10 +458,44 @@ class InclineRun {
       st_.phase = Phase::done;
     }
   }
+  fs::path dump_path() const { return out_ / "dump.lammpstrj"; }
+  // A fresh run starts an empty dump; a restart keeps the frames written before its checkpoint
+  // and drops any written after it. A dump shorter than the checkpoint says (moved, truncated,
+  // another directory) is refused: padding it would put zeros into the user's trajectory.
+  void open_dump() {
+    const fs::path path = dump_path();
+    if (st_.dump_bytes > 0) {
+      std::error_code ec;
+      const auto size = fs::file_size(path, ec);
+      if (ec || size < st_.dump_bytes)
+        throw io::CheckpointError(path.string() + " holds " + (ec ? std::string("nothing") : std::to_string(size) + " bytes") +
+                                  ", but the checkpoint continues a dump of " + std::to_string(st_.dump_bytes) +
+                                  " bytes: restore the run's dump next to its checkpoint, or start the run afresh");
+      fs::resize_file(path, st_.dump_bytes, ec);
+      if (ec) throw io::OutputError("cannot truncate " + path.string() + " to its checkpointed length: " + ec.message());
+      dump_.open(path, std::ios::in | std::ios::out);
+    } else {
+      dump_.open(path, std::ios::out | std::ios::trunc);
+    }
+    if (!dump_) throw io::OutputError("cannot open " + path.string() + " for writing");
+    dump_.seekp(static_cast<std::streamoff>(st_.dump_bytes));
+    if (!dump_) throw io::OutputError("cannot seek in " + path.string());
+  }
+  // Flushes the dump and records its length for the checkpoint; a length that cannot be known
+  // is an error now, never a wrong length stored for the next restart.
+  void sync_dump() {
+    dump_.flush();
+    const auto pos = dump_.tellp();
+    if (!dump_ || pos < 0)
+      throw io::OutputError("cannot write " + dump_path().string() + ": the write or its length failed (disk full?)");
+    io::fsync_file(dump_path());  // the checkpoint about to record this length must find it after a crash
+    st_.dump_bytes = static_cast<std::uint64_t>(pos);
+  }
   void write_dump_frame() {
     const double z_hi = binner_.params().z_hi;
     io::write_lammps_dump_frame(dump_, sim_.particles(), sim_.boundary().domain(), 0.0, z_hi,
                                 static_cast<long>(sim_.step_count()), [&](std::uint32_t id) { return sim_.index_of(id); });
+    if (!dump_) throw io::OutputError("cannot write " + dump_path().string() + " (disk full?)");
   }
 
   const incline::Options& o_;
@@ -425,6 +505,7 @@ class InclineRun {
   io::ProgressBar bar_;
   setup::SteadyStateDetector detector_;
   analysis::ProfileBinner<> binner_;
+  std::vector<analysis::ProfileBinner<>> block_binners_;  // the same sums, one per block of the measurement
   std::vector<std::uint32_t> mobile_ids_;
   analysis::MsdAccumulator msd_;
   analysis::MultipleTauCorrelator vacf_;
@@ -452,23 +533,26 @@ int InclineRun<Sim>::write_outputs() const {
     z_over_d[k] = (prof.z[k] - st_.base.top_z) / g.diameter;
   }
   {
-    std::ofstream csv(out_ / "profiles.csv");
+    io::AtomicTextFile csv(out_ / "profiles.csv");
     csv << "# rheodem " << version << " incline profiles; z from the plate, base top at z_base = " << st_.base.top_z
         << " m; slab width " << prof.width << " m; " << prof.samples << " samples over " << o_.measure << " s\n";
     prof.write_csv(csv, {{"z_over_d_from_base", z_over_d}, {"P_hydrostatic_Pa", p_hyd}});
+    csv.commit();
   }
   {
-    std::ofstream b(out_ / "base.csv");
+    io::AtomicTextFile b(out_ / "base.csv");
     b << "x_m,y_m,z_m,radius_m\n";
     for (const auto& [x, r] : st_.base.grains) b << x[0] << ',' << x[1] << ',' << x[2] << ',' << r << '\n';
+    b.commit();
   }
   {
-    std::ofstream ts(out_ / "timeseries.csv");
+    io::AtomicTextFile ts(out_ / "timeseries.csv");
     ts << "t_s,phase,theta_deg,mean_vx_m_per_s,ke_per_grain_J,state\n";
     ts.precision(10);
     for (const auto& r : st_.timeseries)
       ts << r.t << ',' << phase_name(static_cast<Phase>(r.phase)) << ',' << r.theta << ',' << r.vx << ',' << r.ke << ','
          << setup::to_string(static_cast<setup::FlowState>(r.state)) << '\n';
+    ts.commit();
   }
   // Bagnold fit over the flowing layer, z from the base top
   analysis::BagnoldFit bag;
@@ -487,14 +571,26 @@ int InclineRun<Sim>::write_outputs() const {
       bag_error = e.what();
     }
   }
-  const double phi_bulk = prof.bulk_average(prof.phi, z_surface);
-  const double mu_bulk = prof.bulk_average(prof.mu, z_surface);
-  const double i_bulk = prof.bulk_average(prof.inertial, z_surface);
-  const double gd_bulk = prof.bulk_average(prof.gammadot, z_surface);
-  const double dv2_bulk = prof.bulk_average(prof.dvx2, z_surface);
-  double v_surface = NAN;
-  for (std::size_t k = 0; k < prof.size(); ++k)
-    if (prof.z[k] <= z_surface && std::isfinite(prof.vx[k])) v_surface = prof.vx[k];
+  const BulkValues whole = bulk_values(prof);
+  const double phi_bulk = whole.phi, mu_bulk = whole.mu, i_bulk = whole.i, gd_bulk = whole.gammadot;
+  const double dv2_bulk = whole.dvx2, v_surface = whole.v_surface;
+  // the same numbers per block of the measurement; their scatter gives the error bars
+  std::vector<BulkValues> blocks;
+  std::vector<double> block_samples;
+  for (const auto& b : block_binners_) {
+    const analysis::ProfileSnapshot s = b.snapshot();
+    blocks.push_back(bulk_values(s));
+    block_samples.push_back(static_cast<double>(s.samples));
+  }
+  auto block_column = [&](double BulkValues::*m) {
+    std::vector<double> v;
+    for (const auto& b : blocks) v.push_back(b.*m);
+    return v;
+  };
+  auto block_error = [&](double BulkValues::*m) { return analysis::block_estimate(block_column(m)).error; };
+  std::vector<double> block_dv;  // sqrt(dvx2) per block
+  for (const auto& b : blocks) block_dv.push_back(std::sqrt(b.dvx2));
+  const double dv_error = analysis::block_estimate(block_dv).error;
   // Microscopic analysis: MSD along z and D_z, velocity autocorrelation of w, tau, Kubo, l_c
   const analysis::MsdResult msd = msd_.result();
   const analysis::CorrelationResult vacf = vacf_.result();
@@ -513,17 +609,19 @@ int InclineRun<Sim>::write_outputs() const {
                                    ? analysis::predicted_correlation_time(lc.ratio_of_averages, gd_bulk)
                                    : NAN;
   {
-    std::ofstream m(out_ / "msd.csv");
+    io::AtomicTextFile m(out_ / "msd.csv");
     m << "# mean-square displacement of the mobile grains, " << msd.samples << " samples every " << o_.corr_every
       << " s (multiple-tau)\nt_s,msd_x_m2,msd_y_m2,msd_z_m2,pairs\n";
     m.precision(10);
     for (std::size_t k = 0; k < msd.t.size(); ++k)
       m << msd.t[k] << ',' << msd.total.x[k] << ',' << msd.total.y[k] << ',' << msd.total.z[k] << ',' << msd.total.pairs[k] << '\n';
-    std::ofstream c(out_ / "vacf.csv");
+    m.commit();
+    io::AtomicTextFile c(out_ / "vacf.csv");
     c << "# normalised autocorrelation of the normal velocity w, C(t) = <w(0) w(t)> / <w^2>\nt_s,C,pairs\n";
     c.precision(10);
     for (std::size_t k = 0; k < vacf.t.size(); ++k) c << vacf.t[k] << ',' << vacf.total.c[k] << ',' << vacf.total.pairs[k] << '\n';
-    std::ofstream sl(out_ / "slabs_microscopic.csv");
+    c.commit();
+    io::AtomicTextFile sl(out_ / "slabs_microscopic.csv");
     sl << "z_over_d_from_base,D_z_m2_per_s,D_z_error,diffusive,lc_over_d\n";
     for (std::size_t k = 0; k < dz_slabs.size() && k < msd.slab_z.size(); ++k) {
       double lck = NAN;
@@ -532,17 +630,18 @@ int InclineRun<Sim>::write_outputs() const {
       sl << (msd.slab_z[k] - st_.base.top_z) / g.diameter << ',' << dz_slabs[k].diffusion.value << ','
          << dz_slabs[k].diffusion.error << ',' << (dz_slabs[k].diffusive ? 1 : 0) << ',' << lck << '\n';
     }
+    sl.commit();
   }
   const std::size_t nm = sim_.particles().n_mobile();
   const double wall = st_.wall_before + wall_now();
   const double mobile_steps = static_cast<double>(nm) * static_cast<double>(sim_.step_count());
-  std::ofstream js(out_ / "summary.json");
+  io::AtomicTextFile js(out_ / "summary.json");
   io::JsonWriter w(js);
   w.begin_object();
   w.value("program", "rheodem incline").value("version", std::string(version));
   w.begin_object("parameters");
   w.value("theta_deg", o_.protocol.theta_deg).value("H_i_requested_d", o_.geometry.h_i_d);
-  w.value("lx_d", o_.geometry.lx_d).value("ly_d", o_.geometry.ly_d).value("friction", o_.friction);
+  w.value("lx_d", o_.geometry.lx_d).value("ly_d", o_.geometry.ly_d).value("friction", o_.friction).value("contact", o_.contact);
   w.value("diameter_m", g.diameter).value("density_kg_per_m3", g.density).value("youngs_modulus_Pa", g.youngs_modulus);
   w.value("poisson_ratio", g.poisson_ratio).value("restitution", g.restitution).value("mu_s", g.mu_s).value("mu_r", g.mu_r);
   w.value("polydispersity", g.polydispersity).value("polydispersity_shape", g.gaussian ? "gaussian" : "uniform");
@@ -550,7 +649,8 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("tilt_deg", o_.protocol.tilt_deg).value("tilt_duration_s", o_.protocol.tilt_duration);
   w.value("max_transient_s", o_.protocol.max_transient);
   w.value("measure_s", o_.measure).value("dt_s", o_.dt).value("seed", static_cast<long long>(o_.seed));
-  w.value("sample_every_s", o_.sample_every).value("bin_width_d", o_.bin_width_d).value("threads", o_.threads);
+  w.value("sample_every_s", o_.sample_every).value("bin_width_d", o_.bin_width_d).value("blocks", o_.blocks);
+  w.value("threads", o_.threads);
   w.end_object();
   w.begin_object("system");
   w.value("mobile_grains", nm).value("base_grains", st_.base.grains.size());
@@ -564,10 +664,27 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("sessions", st_.sessions);
   w.end_object();
   w.begin_object("results");
-  w.value("H_d", h / g.diameter).value("phi_bulk", phi_bulk).value("I_bulk", i_bulk);
-  w.value("mu_bulk", mu_bulk).value("tan_theta", std::tan(theta));
-  w.value("gammadot_bulk_per_s", gd_bulk).value("dvx2_bulk_m2_per_s2", dv2_bulk);
-  w.value("v_surface_m_per_s", v_surface).value("profile_samples", prof.samples);
+  // each <key>_error is the standard error of the mean of the block values (results.blocks)
+  w.value("H_d", h / g.diameter).value("H_d_error", block_error(&BulkValues::h) / g.diameter);
+  w.value("phi_bulk", phi_bulk).value("phi_bulk_error", block_error(&BulkValues::phi));
+  w.value("I_bulk", i_bulk).value("I_bulk_error", block_error(&BulkValues::i));
+  w.value("mu_bulk", mu_bulk).value("mu_bulk_error", block_error(&BulkValues::mu)).value("tan_theta", std::tan(theta));
+  w.value("gammadot_bulk_per_s", gd_bulk).value("gammadot_bulk_per_s_error", block_error(&BulkValues::gammadot));
+  w.value("dvx2_bulk_m2_per_s2", dv2_bulk).value("dvx2_bulk_m2_per_s2_error", block_error(&BulkValues::dvx2));
+  w.value("v_surface_m_per_s", v_surface).value("v_surface_m_per_s_error", block_error(&BulkValues::v_surface));
+  w.value("profile_samples", prof.samples);
+  {
+    w.begin_object("blocks");
+    w.value("count", blocks.size()).array("profile_samples", block_samples);
+    std::vector<double> h_d = block_column(&BulkValues::h);
+    for (auto& x : h_d) x /= g.diameter;
+    w.array("H_d", h_d).array("phi_bulk", block_column(&BulkValues::phi)).array("I_bulk", block_column(&BulkValues::i));
+    w.array("mu_bulk", block_column(&BulkValues::mu)).array("gammadot_bulk_per_s", block_column(&BulkValues::gammadot));
+    w.array("dvx2_bulk_m2_per_s2", block_column(&BulkValues::dvx2));
+    w.array("v_surface_m_per_s", block_column(&BulkValues::v_surface));
+    w.array("dv_over_gammadot_d", block_column(&BulkValues::dv_over_gammadot_d));
+    w.end_object();
+  }
   w.begin_object("bagnold");
   w.value("ok", bag_ok);
   if (bag_ok) {
@@ -601,9 +718,11 @@ int InclineRun<Sim>::write_outputs() const {
   }
   w.begin_object("microscopic");
   w.value("samples", msd.samples).value("sample_every_s", o_.corr_every);
-  w.value("lc_over_d", lc.ratio_of_averages).value("lc_over_d_average_of_slabs", lc.average_of_ratios);
-  w.value("dv_over_gammadot_d", lc.ratio_of_averages);
-  w.value("dv_bulk_m_per_s", std::sqrt(dv2_bulk));
+  const double lc_error = block_error(&BulkValues::dv_over_gammadot_d);
+  w.value("lc_over_d", lc.ratio_of_averages).value("lc_over_d_error", lc_error);
+  w.value("lc_over_d_average_of_slabs", lc.average_of_ratios);
+  w.value("dv_over_gammadot_d", lc.ratio_of_averages).value("dv_over_gammadot_d_error", lc_error);
+  w.value("dv_bulk_m_per_s", std::sqrt(dv2_bulk)).value("dv_bulk_m_per_s_error", dv_error);
   if (have_micro) {
     w.value("D_z_msd_m2_per_s", dz.diffusion.value).value("D_z_msd_error", dz.diffusion.error);
     w.value("D_z_msd_diffusive", dz.diffusive).value("D_z_fit_t_lo_s", dz.t_lo).value("D_z_fit_t_hi_s", dz.t_hi);
@@ -626,6 +745,7 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("neighbor_rebuilds", static_cast<long long>(sim_.rebuild_count()));
   w.end_object();
   w.end_object();
+  js.commit();  // last: a summary describes the outputs beside it
   std::fprintf(stderr,
                "%s: H = %.2f d, phi = %.4f, I = %.4f, mu = %.4f (tan theta = %.4f), Bagnold A = %.4g +- %.2g (rel. residual %.3f)\n",
                setup::to_string(st_.state).c_str(), h / g.diameter, phi_bulk, i_bulk, mu_bulk, std::tan(theta), bag.a,
@@ -684,12 +804,34 @@ int start(const incline::Options& o, const fs::path& out, io::ByteReader* restar
 
 }  // namespace
 
+namespace {
+// The interpreter for the plots: python3 from PATH when it has numpy and matplotlib, else
+// Debian's /usr/bin/python3 (often the one that has them); empty when neither has.
+std::string plotting_python() {
+  for (const char* py : {"python3", "/usr/bin/python3"})
+    if (io::run_program({py, "-c", "import numpy, matplotlib"}, true).exit_code == 0) return py;
+  return "";
+}
+
+// A fresh run may not write over another run's results or its resumable checkpoint.
+std::string refuse_fresh_run(const fs::path& out, bool overwrite) {
+  if (overwrite) return "";
+  if (fs::exists(out / "checkpoint.ckpt"))
+    return out.string() + " holds a resumable run (checkpoint.ckpt): continue it with --restart " +
+           (out / "checkpoint.ckpt").string() + ", or pass --overwrite to start afresh";
+  if (fs::exists(out / "summary.json"))
+    return out.string() + " already holds results (summary.json); choose another --out or pass --overwrite";
+  return "";
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   incline::Options o;
   std::vector<std::uint8_t> payload;
   std::optional<io::ByteReader> reader;
   std::size_t n = 0, nm = 0;
+  fs::path out;
   try {
     o = incline::parse(args);
     if (o.help) {
@@ -697,27 +839,46 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (!o.restart.empty()) {
-      // The stored arguments give the run's parameters; the kind check follows once the
-      // composition is known from them.
+      // Everything in the file is untrusted input: the stored arguments go through the same
+      // parser and checks as a command line, and every count is bounded by the bytes present.
       const auto file = io::read_file_bytes(o.restart);
-      // either composition may have written it; the stored arguments say which
-      const std::string kind_f = InclineRun<FrictionalSim>::kind(), kind_l = InclineRun<FrictionlessSim>::kind();
-      try {
-        payload = io::unframe_checkpoint(file, kind_f, o.restart);
-      } catch (const io::CheckpointError& e) {
-        if (std::string(e.what()).find("written by") == std::string::npos) throw;
-        payload = io::unframe_checkpoint(file, kind_l, o.restart);
+      // any composition may have written it; the stored arguments say which
+      const std::string kinds[] = {InclineRun<FrictionalSim>::kind(), InclineRun<FrictionlessSim>::kind(),
+                                   InclineRun<ConsistentFrictionalSim>::kind(),
+                                   InclineRun<ConsistentFrictionlessSim>::kind()};
+      for (std::size_t k = 0; payload.empty(); ++k) {
+        try {
+          payload = io::unframe_checkpoint(file, kinds[k], o.restart);
+        } catch (const io::CheckpointError& e) {
+          if (k + 1 == std::size(kinds) || std::string(e.what()).find("written by") == std::string::npos) throw;
+        }
       }
       reader.emplace(payload.data(), payload.size(), o.restart);
       const auto nargs = reader->get<std::uint64_t>();
-      if (nargs > 1000) throw io::CheckpointError(o.restart + ": corrupted argument list");
+      if (nargs > 1000 || nargs > reader->remaining() / sizeof(std::uint64_t))
+        throw io::CheckpointError(o.restart + ": corrupted argument list");
       std::vector<std::string> stored;
       for (std::uint64_t k = 0; k < nargs; ++k) stored.push_back(reader->get_string());
       o = incline::merge_restart(incline::parse(stored), o, args);
       o.args = stored;
       n = reader->get<std::uint64_t>();
       nm = reader->get<std::uint64_t>();
-      if (n > 100000000 || nm > n) throw io::CheckpointError(o.restart + ": corrupted grain counts");
+      // every grain takes far more than 64 bytes of the payload: a larger count is a forgery
+      if (nm > n || n > reader->remaining() / 64)
+        throw io::CheckpointError(o.restart + ": corrupted grain counts (" + std::to_string(n) + " grains in " +
+                                  std::to_string(reader->remaining()) + " bytes)");
+      // the run continues next to its checkpoint, whatever directory it was started from or
+      // the stored --out says: its dump and outputs are there
+      const fs::path ckpt = fs::weakly_canonical(fs::absolute(o.restart));
+      out = ckpt.parent_path();
+      // the run saves and finally removes DIR/checkpoint.ckpt: a checkpoint under another name
+      // would continue over whatever run owns that file
+      if (ckpt.filename() != "checkpoint.ckpt")
+        throw io::CheckpointError(o.restart + ": a run continues only from the checkpoint.ckpt in its own directory (it "
+                                  "writes and removes that file and appends to the dump there); move it to " +
+                                  (out / "checkpoint.ckpt").string() + " if it belongs with the outputs there");
+    } else {
+      out = o.out;  // (checked for another run's results under the lock, below)
     }
   } catch (const io::CheckpointError& e) {
     std::fprintf(stderr, "incline: error: %s\n", e.what());
@@ -726,11 +887,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "incline: error: %s\n(see incline --help)\n", e.what());
     return 2;
   }
-  const fs::path out(o.out);
-  if (o.restart.empty() && fs::exists(out / "summary.json") && !o.overwrite) {
-    std::fprintf(stderr, "incline: error: %s already holds results (summary.json); choose another --out or pass --overwrite\n",
-                 out.c_str());
-    return 2;
+  if (!o.dt_warning.empty()) std::fprintf(stderr, "incline: warning: %s\n", o.dt_warning.c_str());
+  // More threads than cores only take turns on them, waiting for each other at every step; the
+  // results are the same bits with any thread count, so the extra threads are simply dropped.
+  if (const int cores = static_cast<int>(detail::usable_cores()); o.threads > cores) {
+    std::fprintf(stderr, "incline: warning: --threads %d is more than the %d cores this process may use: running with %d\n",
+                 o.threads, cores, cores);
+    o.threads = cores;
   }
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -738,25 +901,63 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "incline: error: cannot create --out %s: %s\n", out.c_str(), ec.message().c_str());
     return 2;
   }
+  std::optional<io::DirectoryLock> lock;
+  try {
+    lock.emplace(out);
+  } catch (const io::OutputError& e) {
+    std::fprintf(stderr, "incline: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "incline: error: %s\n", e.what());
+    return 2;
+  }
+  if (o.restart.empty()) {
+    // under the lock, so no other run can write here between the check and this run's writes;
+    // a directory refused here already existed, and only its (empty) lock file was touched
+    if (const std::string why = refuse_fresh_run(out, o.overwrite); !why.empty()) {
+      std::fprintf(stderr, "incline: error: %s\n", why.c_str());
+      return 2;
+    }
+    // an overwritten run's checkpoint and summary go first: neither may pass for this run's
+    for (const char* f : {"checkpoint.ckpt", "summary.json"})
+      if (!fs::remove(out / f, ec) && ec) {
+        std::fprintf(stderr, "incline: error: cannot remove the previous %s: %s\n", (out / f).c_str(), ec.message().c_str());
+        return 1;
+      }
+  }
+  fs::remove(out / "checkpoint.ckpt.tmp", ec);  // left by a write that was killed; never a valid checkpoint
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   int rc = 0;
   try {
     io::ByteReader* r = reader ? &*reader : nullptr;
-    rc = o.friction == "frictional" ? start<FrictionalSim>(o, out, r, n, nm) : start<FrictionlessSim>(o, out, r, n, nm);
+    const bool frictional = o.friction == "frictional";
+    if (o.contact == "consistent")
+      rc = frictional ? start<ConsistentFrictionalSim>(o, out, r, n, nm) : start<ConsistentFrictionlessSim>(o, out, r, n, nm);
+    else
+      rc = frictional ? start<FrictionalSim>(o, out, r, n, nm) : start<FrictionlessSim>(o, out, r, n, nm);
+  } catch (const io::CheckpointError& e) {  // a checkpoint (or its dump) that cannot be continued: bad input
+    std::fprintf(stderr, "\nincline: error: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nincline: error: %s\n", e.what());
+    if (fs::exists(out / "checkpoint.ckpt"))
+      std::fprintf(stderr, "the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
     return 1;
   }
   if (rc != 0) return rc;
-  fs::remove(out / "checkpoint.ckpt", ec);  // the run is complete: its outputs supersede the checkpoint
+  // every output is on disk (a failed write threw above): the checkpoint is superseded
+  if (!fs::remove(out / "checkpoint.ckpt", ec) && ec)
+    std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
   std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj timeseries.csv base.csv\n", out.c_str());
   if (o.plots) {
     const fs::path script = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / "plot_incline.py";
-    const std::string cmd = "/usr/bin/python3 -c 'import matplotlib' 2>/dev/null && /usr/bin/python3 '" + script.string() +
-                            "' '" + out.string() + "'";
-    if (std::system(cmd.c_str()) != 0)
-      std::fprintf(stderr, "plots skipped: /usr/bin/python3 with matplotlib not found (apt-get install python3-matplotlib)\n");
+    const std::string py = plotting_python();
+    if (py.empty())
+      std::fprintf(stderr, "plots skipped: no python3 with numpy and matplotlib (apt-get install python3-matplotlib)\n");
+    else if (const auto p = io::run_program({py, script.string(), out.string()}); p.exit_code != 0)
+      std::fprintf(stderr, "incline: warning: the plot script exited with status %d; the other outputs are complete\n",
+                   p.exit_code);
   }
   return 0;
 }

@@ -1,9 +1,14 @@
 #pragma once
 // Command-line options of the incline example: parsing, defaults and validation. Every value is
 // checked before anything is written; errors name the flag, the value and the allowed range.
+#include <unistd.h>
+
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <map>
+#include <set>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -19,13 +24,16 @@ struct Options {
   rheodem::setup::Geometry geometry{20, 20, 10};
   rheodem::setup::ProtocolParams protocol;
   std::string friction = "frictional";  // or "frictionless"
+  std::string contact = "liggghts";     // or "consistent" (sim/presets.hpp)
   double measure = 1.0;                 // s of averaging in the steady state
-  double dt = 0;                        // s; 0 = default (half the stable limit)
+  double dt = 0;                        // s; 0 = default (half the 10 % Rayleigh-time guideline)
+  std::string dt_warning;               // set when dt is above the guideline (printed by main)
   double sample_every = 0.005;          // s between profile samples
   double base_size = 1.0;               // diameter of the glued grains relative to the flowing ones
   double corr_every = 0.0005;           // s between MSD / velocity-correlation samples
   double dump_every = 0.0;              // s between dump frames during measurement (0: final frame only)
   double bin_width_d = 1.0;             // slab width in d
+  int blocks = 5;                       // blocks of the measurement for the error bars
   std::uint64_t seed = 1;
   std::string out = "out/incline";
   int threads = 1;
@@ -35,7 +43,7 @@ struct Options {
   bool help = false;
   double checkpoint_every = 300;        // s of wall time between checkpoints (0: only on a signal)
   std::string restart;                  // checkpoint file to continue from
-  std::uint64_t stop_at_step = 0;       // stop (as if interrupted) after this many steps; 0: never
+  std::uint64_t stop_at_step = UINT64_MAX;  // stop (as if interrupted) once this many steps are done
   std::vector<std::string> args;        // the arguments parsed (stored in checkpoints)
 };
 
@@ -50,10 +58,13 @@ geometry and protocol
   --lx D, --ly D       base size, in grain diameters, >= 4                  (default 20 x 20)
   --tilt-angle DEG     start-up angle                                       (default 30)
   --tilt-duration S    time at the start-up angle, s                        (default 0.3)
-  --max-transient S    give up waiting for a steady state after S s         (default 20)
+  --max-transient S    give up waiting for a steady state after S s, (0, 1e5] (default 20)
   --measure S          averaging time once steady, s                        (default 1)
 grains (defaults: the paper's glass beads)
   --friction MODE      frictional (Hertz + history + cdt) | frictionless    (default frictional)
+  --contact LAW        liggghts: LIGGGHTS 3.8's Hertz-Mindlin, exactly | consistent: F_n clamped
+                       at zero, |F_t| <= mu_s F_n always, lever arm R (docs/contact-models.md)
+                                                                            (default liggghts)
   --mu-s X             sliding friction coefficient, [0, 10]                (default 0.5; 0 if frictionless)
   --mu-r X             rolling friction coefficient, [0, 1]                 (default 0.01; 0 if frictionless)
   --E PA               Young's modulus, Pa                                  (default 1e6)
@@ -66,22 +77,28 @@ grains (defaults: the paper's glass beads)
   --polydispersity-shape uniform|gaussian                                   (default uniform)
   --base-size X        diameter of the glued base grains / grain diameter, [0.5, 3] (default 1)
 numerics and output
-  --dt S               time step, s; refused above 10 % of the Rayleigh/Hertz time (default: half that limit)
+  --dt S               time step, s (default: 5 % of the Rayleigh/Hertz time); above the 10 % guideline
+                       it runs with a warning; refused above 20 %, where a collision's restitution is
+                       off by more than 5 % (docs/timestep.md)
   --seed N             random seed (base, insertion)                        (default 1)
   --sample-every S     time between profile samples, s                      (default 0.005)
   --bin-width D        profile slab width, in d                             (default 1)
+  --blocks N           split the measurement into N blocks for the error bars (the standard error
+                       of the block values) in summary.json, [2, 100]       (default 5)
   --corr-every S       time between MSD and velocity-autocorrelation samples, s (default 0.0005);
                        multiple-tau correlators: lags up to ~15 s of samples, memory ~6 kB/grain
   --dump-every S       dump a frame every S s while measuring (0: final frame only) (default 0)
   --out DIR            output directory                                     (default out/incline)
   --overwrite          allow writing into a DIR that already holds results
   --threads N          pair-loop threads (OpenMP), >= 1                      (default 1)
-                       (the results are bit-identical for any N)
+                       (the results are bit-identical for any N; at most the cores this
+                       process may use: more are reduced to that, with a warning)
   --checkpoint-every S write DIR/checkpoint.ckpt every S s of wall time, and on SIGINT/SIGTERM
                        (0: only on a signal)                                (default 300)
   --restart FILE       continue the run saved in FILE, bit-identically; only --quiet, --no-plots,
                        --threads, --checkpoint-every and --stop-at-step may be given with it
-  --stop-at-step N     stop after N steps in total, as if interrupted (writes a checkpoint)
+  --stop-at-step N     stop after N steps in total, as if interrupted (writes a checkpoint);
+                       0: before the first step
   --no-plots           do not call the plotting script
   --quiet              no progress bar
   --help               this text
@@ -109,6 +126,54 @@ inline long long parse_int(const std::string& flag, const std::string& s) {
     throw rheodem::ParameterError(flag, "'" + s + "'", "an integer");
   return v;
 }
+// The library names a parameter by its meaning ("youngs_modulus"); the user knows its flag.
+template <class F>
+void with_flag_names(F&& validate) {
+  static const std::map<std::string, std::string> flag = {
+      {"diameter", "--diameter"}, {"density", "--density"}, {"youngs_modulus", "--E"}, {"poisson_ratio", "--nu"},
+      {"restitution", "--restitution"}, {"mu_s", "--mu-s"}, {"mu_r", "--mu-r"}, {"polydispersity", "--polydispersity"},
+      {"lx", "--lx"}, {"ly", "--ly"}, {"H_i", "--H"}, {"theta", "--theta"}, {"tilt angle", "--tilt-angle"},
+      {"tilt duration", "--tilt-duration"}, {"max transient", "--max-transient"}, {"dt", "--dt"}};
+  try {
+    validate();
+  } catch (const rheodem::ParameterError& e) {
+    const auto it = flag.find(e.parameter());
+    if (it == flag.end()) throw;
+    throw e.renamed(it->second);
+  }
+}
+
+// Values within their own ranges can still make a run absurd together: a grain mass that
+// underflows, more steps than any machine can do (or than an integer counts), or more grains than
+// this machine's memory holds. Each is refused with the flags that cause it.
+inline void check_run_size(const Options& o) {
+  using rheodem::ParameterError;
+  using rheodem::detail::format_real;
+  const auto& g = o.grains;
+  if (!std::isnormal(g.mass()) || !std::isnormal(0.1 * g.mass() * g.radius() * g.radius()))
+    throw ParameterError("--diameter", format_real(g.diameter) + " m (with --density " + format_real(g.density) + ")",
+                         "a diameter and density whose grain mass and moment of inertia are normal doubles");
+  constexpr double kMaxSteps = 1e12;
+  const double seconds = 2.0 + 0.05 * o.geometry.h_i_d  // the settle phase's longest
+                         + o.protocol.tilt_duration + o.protocol.max_transient + o.measure;
+  const double min_dt = seconds / kMaxSteps;  // tested as printed, so the printed value passes
+  if (!(o.dt >= min_dt)) {
+    const bool given = std::find(o.args.begin(), o.args.end(), "--dt") != o.args.end();
+    throw ParameterError(given ? "--dt" : "the time step set by --E, --diameter and --density", format_real(o.dt) + " s",
+                         ">= " + format_real(min_dt) + " s, so that the run's " + format_real(seconds) +
+                             " s take at most 1e12 steps");
+  }
+  // about 1 kB per grain in the simulator and 6 kB in the correlators (--corr-every)
+  const double grains = 0.6 * o.geometry.lx_d * o.geometry.ly_d * o.geometry.h_i_d / (M_PI / 6.0) +
+                        2.0 * o.geometry.lx_d * o.geometry.ly_d;
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (memory > 0 && grains * 8e3 > memory)
+    throw ParameterError("--lx x --ly x --H",
+                         format_real(o.geometry.lx_d) + " x " + format_real(o.geometry.ly_d) + " x " +
+                             format_real(o.geometry.h_i_d) + " d (about " + rheodem::detail::format_short(grains) + " grains)",
+                         "a layer of at most " + rheodem::detail::format_short(memory / 8e3) +
+                             " grains, which this machine's memory holds at about 8 kB per grain");
+}
 }  // namespace detail
 
 // Parses argv; throws rheodem::ParameterError on any unknown flag, missing value or bad value.
@@ -119,8 +184,11 @@ inline Options parse(const std::vector<std::string>& args) {
   Options o;
   o.args = args;
   std::optional<double> mu_s, mu_r;
+  std::set<std::string> seen;
   for (std::size_t k = 0; k < args.size(); ++k) {
     const std::string& a = args[k];
+    if (a.rfind("--", 0) == 0 && !seen.insert(a).second)
+      throw ParameterError(a, "given twice", "each flag at most once");
     auto next = [&]() -> std::string {
       if (k + 1 >= args.size()) throw ParameterError(a, "(missing)", "a value after " + a);
       return args[++k];
@@ -138,6 +206,11 @@ inline Options parse(const std::vector<std::string>& args) {
     else if (a == "--max-transient") o.protocol.max_transient = parse_double(a, next());
     else if (a == "--measure") o.measure = parse_double(a, next());
     else if (a == "--friction") o.friction = next();
+    else if (a == "--contact") {
+      o.contact = next();
+      if (o.contact != "liggghts" && o.contact != "consistent")
+        throw ParameterError(a, "'" + o.contact + "'", "liggghts or consistent");
+    }
     else if (a == "--mu-s") mu_s = parse_double(a, next());
     else if (a == "--mu-r") mu_r = parse_double(a, next());
     else if (a == "--E") o.grains.youngs_modulus = parse_double(a, next());
@@ -162,13 +235,20 @@ inline Options parse(const std::vector<std::string>& args) {
     else if (a == "--dump-every") o.dump_every = parse_double(a, next());
     else if (a == "--out") o.out = next();
     else if (a == "--checkpoint-every") o.checkpoint_every = parse_double(a, next());
-    else if (a == "--restart") o.restart = next();
+    else if (a == "--restart") {
+      o.restart = next();
+      if (o.restart.empty()) throw ParameterError(a, "''", "the path of a checkpoint file");
+    }
     else if (a == "--stop-at-step") {
       const long long n = detail::parse_int(a, next());
-      if (n < 1) throw ParameterError(a, std::to_string(n), ">= 1");
+      if (n < 0) throw ParameterError(a, std::to_string(n), ">= 0");
       o.stop_at_step = static_cast<std::uint64_t>(n);
     }
-    else if (a == "--threads") {
+    else if (a == "--blocks") {
+      const long long b = detail::parse_int(a, next());
+      if (b < 2 || b > 100) throw ParameterError(a, std::to_string(b), "[2, 100]");
+      o.blocks = static_cast<int>(b);
+    } else if (a == "--threads") {
       const long long t = detail::parse_int(a, next());
       if (t < 1 || t > 1024) throw ParameterError(a, std::to_string(t), "[1, 1024]");
       o.threads = static_cast<int>(t);
@@ -187,10 +267,13 @@ inline Options parse(const std::vector<std::string>& args) {
   } else {
     throw ParameterError("--friction", "'" + o.friction + "'", "frictional or frictionless");
   }
-  o.grains.validate();
-  o.geometry.validate();
-  o.protocol.validate();
+  detail::with_flag_names([&] {
+    o.grains.validate();
+    o.geometry.validate();
+    o.protocol.validate();
+  });
   require_range("--measure", o.measure, 0.0, 1e5, true, false, "s");
+  require_range("--max-transient", o.protocol.max_transient, 0.0, 1e5, true, false, "s");
   require_range("--sample-every", o.sample_every, 0.0, o.measure, true, false, "s (at most --measure)");
   require_range("--bin-width", o.bin_width_d, 0.05, 10.0, false, false, "d");
   require_range("--base-size", o.base_size, 0.5, 3.0, false, false, "(ratio)");
@@ -202,7 +285,20 @@ inline Options parse(const std::vector<std::string>& args) {
   // the time step against the stable limit, at the largest speed expected (a free fall through
   // the layer thickness); checked here so a bad --dt is refused before anything is written
   const double v_max = std::sqrt(2 * rheodem::setup::standard_gravity * o.geometry.h_i_d * o.grains.diameter) + 1.0;
-  o.dt = rheodem::setup::checked_time_step(o.grains, o.dt, v_max);
+  detail::with_flag_names([&] {
+    const rheodem::setup::TimeStep ts = rheodem::setup::check_time_step(o.grains, o.dt, v_max);
+    o.dt = ts.dt;
+    o.dt_warning = ts.warning;
+  });
+  detail::check_run_size(o);
+  // every block needs a profile sample: at most one block per sample (the step counts as main.cpp's)
+  // (in double: a tiny --dt must not overflow an integer)
+  const auto steps = [&](double t) { return std::floor(t / o.dt + 0.5); };
+  const double samples = std::floor(steps(o.measure) / std::max(1.0, steps(o.sample_every)));
+  if (o.blocks > samples)
+    throw ParameterError("--blocks", std::to_string(o.blocks),
+                         "[2, " + rheodem::detail::format_real(std::min(100.0, samples)) + "] (at most the " +
+                             rheodem::detail::format_real(samples) + " profile samples of --measure / --sample-every)");
   return o;
 }
 

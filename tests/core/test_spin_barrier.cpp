@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <time.h>
+
 #include <chrono>
 #include <cstddef>
 #include <thread>
@@ -50,7 +52,8 @@ TEST_CASE("spin barrier: every thread sees every other thread's write of the sam
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   CHECK(stale_reads(2, 20000) == 0);
   CHECK(stale_reads(cores, 20000) == 0);
-  CHECK(stale_reads(2 * cores + 1, 300) == 0);  // more threads than cores: waits end by yielding
+  CHECK(stale_reads(2 * cores + 1, 300) == 0);  // more threads than cores: waits end by sleeping
+  CHECK(stale_reads(cores + 2, 1000) == 0);      // many sleeps and wakes: a lost wake-up would hang here
 }
 
 TEST_CASE("spin barrier: one thread passes at once; a copy is a fresh barrier") {
@@ -151,4 +154,42 @@ TEST_CASE("spin barrier with idle work: done only while waiting, never by the la
   CHECK(arrived.load());
   CHECK(calls > 0);
   other.join();
+}
+
+namespace {
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
+TEST_CASE("a team larger than the cores sleeps while it waits: the waiters leave the cores to the late thread") {
+  // One thread arrives 300 ms late; the others wait at the barrier, then at its flag. Spinning
+  // or yielding there would burn their whole wait on the cores the late thread needs; sleeping
+  // costs the short spin only.
+  const std::size_t team = rheodem::detail::usable_cores() + 1;
+  rheodem::SpinBarrier barrier;
+  rheodem::SpinFlags flags;
+  flags.resize(team);
+  std::vector<double> cpu(team, 0.0);
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < team; ++t)
+    threads.emplace_back([&, t] {
+      const double c0 = thread_cpu_seconds();
+      if (t == 0) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      barrier.wait(team);
+      if (t == 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        flags.arrive(0, 1);
+      } else {
+        flags.wait(0, 1);
+      }
+      cpu[t] = thread_cpu_seconds() - c0;
+    });
+  for (auto& th : threads) th.join();
+  for (std::size_t t = 1; t < team; ++t) {
+    CAPTURE(t);
+    CHECK(cpu[t] < 0.06);  // of 0.6 s waiting; the spins before sleeping take about 0.3 ms each
+  }
 }

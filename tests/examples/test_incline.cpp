@@ -7,7 +7,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
+#include "rheodem/io/checkpoint.hpp"
+#include "rheodem/rheodem.hpp"
 #include "support/run_command.hpp"
 
 using namespace rheodem_test;
@@ -19,6 +22,7 @@ std::string workdir() {
   return std::string(w ? w : "/tmp/rheodem_test_work") + "/incline";
 }
 const std::string exe = RHEODEM_INCLINE_EXE;
+using FrictionalKind = rheodem::Simulator<rheodem::contact::Hertz, rheodem::presets::FrictionalFriction, rheodem::boundary::PeriodicXY>;
 }  // namespace
 
 TEST_CASE("a short frictional flow at 24 deg is steady, dense, Bagnold-like, with mu = tan(theta)") {
@@ -43,6 +47,20 @@ TEST_CASE("a short frictional flow at 24 deg is steady, dense, Bagnold-like, wit
   CHECK(h > 9.0);
   CHECK(h < 13.0);
   for (const char* f : {"profiles.csv", "dump.lammpstrj", "timeseries.csv", "base.csv"}) CHECK(fs::exists(out + "/" + f));
+  // block error bars (5 blocks of 0.1 s): finite and positive, and small against the value for
+  // a steady flow (a block-to-block scatter of tens of percent would mean it is not steady)
+  CHECK(json_number(js, {"results", "blocks", "count"}) == 5);
+  for (const char* key : {"phi_bulk", "I_bulk", "mu_bulk", "gammadot_bulk_per_s", "v_surface_m_per_s"}) {
+    CAPTURE(key);
+    const double v = json_number(js, {"results", key});
+    const double e = json_number(js, {"results", std::string(key) + "_error"});
+    CHECK(std::isfinite(e));
+    CHECK(e > 0);
+    CHECK(e < 0.2 * std::abs(v));
+  }
+  const double lc_error = json_number(js, {"microscopic", "dv_over_gammadot_d_error"});
+  CHECK(std::isfinite(lc_error));
+  CHECK(lc_error > 0);
   // the profiles CSV has a unit header and one row per slab
   const std::string csv = read_file(out + "/profiles.csv");
   CHECK(csv.find("z_m,phi,vx_m_per_s") != std::string::npos);
@@ -57,14 +75,30 @@ TEST_CASE("bad flags and values give a clear error, exit code 2, and write nothi
       {"--theta 95", "theta"},
       {"--theta abc", "--theta"},
       {"--restitution 0", "restitution"},
-      {"--H -3", "H_i"},
+      {"--H -3", "--H ="},
       {"--lx 2", "lx"},
       {"--friction sticky", "--friction"},
       {"--friction frictionless --mu-s 0.5", "--mu-s"},
       {"--bogus 1", "--bogus"},
-      {"--dt 1e-3", "Rayleigh"},  // above the stable limit: the message gives the computed limit
+      {"--dt 1e-3", "Rayleigh"},  // above the refusal limit: the message gives the computed limit
+      {"--dt 3e-5", "Rayleigh"},  // 22 % of the Rayleigh time of the default grains
+      {"--blocks 1", "--blocks"},
+      {"--blocks 101", "--blocks"},
+      {"--blocks 30 --measure 0.1", "--blocks"},  // 0.1 s gives 19 profile samples: fewer than the blocks
       {"--threads 0", "--threads"},
       {"--measure", "--measure"},  // missing value
+      // each within its own range, absurd together: a mass that underflows, over 1e12 steps,
+      // a layer beyond the machine's memory
+      {"--diameter 1e-300", "--diameter"},
+      {"--E 1e300", "--E"},
+      {"--max-transient 1e300", "--max-transient"},
+      {"--dt 1e-300", "--dt"},
+      {"--lx 10000 --ly 10000 --H 10000", "--lx"},
+      // the user's flag in the message, not the library's name
+      {"--E -1", "--E ="},
+      {"--nu 0.7", "--nu ="},
+      {"--theta 20 --theta 30", "given twice"},
+      {"--restart ''", "--restart"},
   };
   for (const auto& c : cases) {
     const std::string out = workdir() + "/bad";
@@ -77,6 +111,19 @@ TEST_CASE("bad flags and values give a clear error, exit code 2, and write nothi
     CHECK(r.output.find("allowed") != std::string::npos);
     CHECK_FALSE(fs::exists(out));
   }
+}
+
+TEST_CASE("a dt between the 10 % guideline and the 20 % refusal limit runs, with a warning giving dt and its % of T_R") {
+  const std::string out = workdir() + "/dt_warned";
+  fs::remove_all(out);
+  // 2.5e-5 s is 18.3 % of the Rayleigh time 1.368e-4 s of the default grains
+  const auto r = run_command(exe + " --lx 4 --ly 4 --H 2 --dt 2.5e-5 --stop-at-step 10 --quiet --no-plots --out " + out);
+  INFO(r.output);
+  CHECK(r.exit_code == 130);  // stopped as asked, not refused
+  CHECK(r.output.find("warning: dt = 2.5e-05 s is 18.") != std::string::npos);
+  CHECK(r.output.find("Rayleigh time") != std::string::npos);
+  const auto quiet = run_command(exe + " --lx 4 --ly 4 --H 2 --dt 1e-5 --stop-at-step 10 --quiet --no-plots --overwrite --out " + out);
+  CHECK(quiet.output.find("warning") == std::string::npos);
 }
 
 TEST_CASE("an output directory holding results is not overwritten without --overwrite") {
@@ -94,6 +141,8 @@ TEST_CASE("--help lists the flags with units") {
   CHECK(r.exit_code == 0);
   CHECK(r.output.find("--theta DEG") != std::string::npos);
   CHECK(r.output.find("--restitution") != std::string::npos);
+  CHECK(r.output.find("--blocks N") != std::string::npos);
+  CHECK(r.output.find("refused above 20 %") != std::string::npos);
 }
 
 TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint, on 2 threads, gives identical outputs") {
@@ -119,10 +168,46 @@ TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint, on 2
   CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
   CHECK(read_file(a + "/dump.lammpstrj") == read_file(b + "/dump.lammpstrj"));
   CHECK(read_file(a + "/timeseries.csv") == read_file(b + "/timeseries.csv"));
-  CHECK(json_raw(read_file(a + "/summary.json"), {"results", "mu_bulk"}) ==
-        json_raw(read_file(b + "/summary.json"), {"results", "mu_bulk"}));
+  // the summary (block error bars included) is the same apart from the wall time, the session
+  // count and the thread count
+  auto run_independent = [](const std::string& json) {
+    std::string kept, line;
+    std::istringstream in(json);
+    while (std::getline(in, line))
+      if (line.find("wall_time_s") == std::string::npos && line.find("steps_per_s") == std::string::npos &&
+          line.find("\"sessions\"") == std::string::npos && line.find("\"threads\"") == std::string::npos)
+        kept += line + '\n';
+    return kept;
+  };
+  const std::string sa = read_file(a + "/summary.json"), sb = read_file(b + "/summary.json");
+  CHECK(run_independent(sa) == run_independent(sb));
+  CHECK(sa.find("\"mu_bulk_error\"") != std::string::npos);
   CHECK(json_raw(read_file(b + "/summary.json"), {"protocol", "sessions"}) == "2");
   CHECK_FALSE(fs::exists(b + "/checkpoint.ckpt"));  // a finished run removes its checkpoint
+}
+
+TEST_CASE("--contact consistent runs the consistent composition, says so, and restarts from its own checkpoint") {
+  const std::string common =
+      " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 --no-plots --quiet --overwrite";
+  const std::string l = workdir() + "/contact_liggghts", c = workdir() + "/contact_consistent",
+                    r = workdir() + "/contact_restarted";
+  REQUIRE(run_command(exe + common + " --out " + l).exit_code == 0);
+  REQUIRE(run_command(exe + common + " --contact consistent --out " + c).exit_code == 0);
+  CHECK(json_raw(read_file(l + "/summary.json"), {"parameters", "contact"}) == "liggghts");
+  CHECK(json_raw(read_file(c + "/summary.json"), {"parameters", "contact"}) == "consistent");
+  // the same base and fill, another force law: the trajectories part
+  CHECK(read_file(l + "/profiles.csv") != read_file(c + "/profiles.csv"));
+  // its checkpoint is found among the compositions' kinds and continues it, not the LIGGGHTS one
+  fs::remove_all(r);
+  CHECK(run_command(exe + common + " --contact consistent --out " + r + " --stop-at-step 60000").exit_code == 130);
+  const auto resumed = run_command(exe + " --restart " + r + "/checkpoint.ckpt --quiet --no-plots");
+  INFO(resumed.output);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(read_file(c + "/profiles.csv") == read_file(r + "/profiles.csv"));
+  const auto bad = run_command(exe + common + " --contact hooke --out " + workdir() + "/contact_bad");
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.output.find("--contact") != std::string::npos);
+  CHECK(bad.output.find("liggghts or consistent") != std::string::npos);
 }
 
 TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
@@ -132,6 +217,15 @@ TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
   const auto r = run_command(exe + " --restart " + dir + "/junk.ckpt --quiet");
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("not a rheodem checkpoint") != std::string::npos);
+  // a checkpoint of the previous layout (no block sums) is refused by its kind, not misread
+  {
+    const auto framed = rheodem::io::frame_checkpoint("rheodem-incline/2/" + FrictionalKind::kind(), {1, 2, 3});
+    std::ofstream(dir + "/old.ckpt", std::ios::binary).write(reinterpret_cast<const char*>(framed.data()),
+                                                           static_cast<std::streamsize>(framed.size()));
+  }
+  const auto old = run_command(exe + " --restart " + dir + "/old.ckpt --quiet");
+  CHECK(old.exit_code == 2);
+  CHECK(old.output.find("written by 'rheodem-incline/2/") != std::string::npos);
   const auto missing = run_command(exe + " --restart " + dir + "/nothing.ckpt --quiet");
   CHECK(missing.exit_code == 2);
   CHECK(missing.output.find("cannot open") != std::string::npos);

@@ -71,16 +71,37 @@ TEST_CASE("a decelerating flow is arrested") {
   CHECK(det.state() == FlowState::arrested);
 }
 
-TEST_CASE("the time-step guard refuses a dt above 10 % of the Rayleigh time with the limit in the message") {
+TEST_CASE("the time-step check: default 5 %, a warning above the 10 % guideline, a refusal above 20 %") {
   GrainParams g;
   const TimeStepLimit lim = time_step_limit(g, 2.0);
-  CHECK(lim.limit == doctest::Approx(0.1 * std::min(lim.rayleigh, lim.hertz)).epsilon(1e-12).scale(0));
-  CHECK(checked_time_step(g, 0.0, 2.0) == doctest::Approx(0.5 * lim.limit).epsilon(1e-12).scale(0));
+  const double t = std::min(lim.rayleigh, lim.hertz);
+  CHECK(lim.guideline == doctest::Approx(0.1 * t).epsilon(1e-12).scale(0));
+  CHECK(lim.refusal == doctest::Approx(0.2 * t).epsilon(1e-12).scale(0));
+  CHECK(checked_time_step(g, 0.0, 2.0) == doctest::Approx(0.05 * t).epsilon(1e-12).scale(0));
+  // at or below the guideline: no warning
+  const TimeStep ok = check_time_step(g, lim.guideline, 2.0);
+  CHECK(ok.dt == lim.guideline);
+  CHECK_FALSE(ok.above_guideline);
+  CHECK(ok.warning.empty());
+  // the guideline as printed (6 digits, rounded up) and typed back as a --dt is the guideline
+  const double typed = std::stod(rheodem::detail::format_real(lim.guideline * (1 + 4e-6)));
+  CHECK_FALSE(check_time_step(g, typed, 2.0).above_guideline);
+  // between guideline and refusal: accepted, with a warning giving dt and its % of T_R
+  const TimeStep warned = check_time_step(g, 0.15 * t, 2.0);
+  CHECK(warned.dt == 0.15 * t);
+  CHECK(warned.above_guideline);
+  CHECK(warned.percent_of_limiting_time == doctest::Approx(15.0).epsilon(1e-9));
+  CHECK(warned.warning.find("15 %") != std::string::npos);
+  CHECK(warned.warning.find(rheodem::detail::format_real(0.15 * t)) != std::string::npos);
+  CHECK(warned.warning.find("Rayleigh time") != std::string::npos);
+  // above the refusal limit: refused, with the limit in the message
   try {
-    checked_time_step(g, 2 * lim.limit, 2.0);
+    check_time_step(g, 1.01 * lim.refusal, 2.0);
     CHECK(false);
   } catch (const ParameterError& e) {
     CHECK(std::string(e.what()).find("Rayleigh time") != std::string::npos);
+    CHECK(std::string(e.what()).find(rheodem::detail::format_real(lim.refusal)) != std::string::npos);
     CHECK(std::string(e.what()).find("dt") != std::string::npos);
   }
+  CHECK_NOTHROW(check_time_step(g, lim.refusal, 2.0));
 }

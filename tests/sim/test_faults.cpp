@@ -124,3 +124,48 @@ TEST_CASE("with 2 threads a fault of the rebuild check stops before the forces, 
     CHECK(same_bits(f[0], f[1]));
   }
 }
+
+TEST_CASE("a fault's advice names its likely cause: the input placed overlapping, a non-finite input, or dt") {
+  // grains placed overlapping by 60 % of a radius: the fault comes in setup(), before any step
+  ParticleStore s;
+  s.add({.x = Vec3(-0.2e-3, 0, 0)});
+  s.add({.x = Vec3(0.2e-3, 0, 0)});
+  presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), box(),
+                               SimulatorOptions{.dt = 1e-6, .skin = 0.2e-3});
+  const std::string placed = fault_of([&] { sim.run(1); });
+  CHECK(placed.find("placed overlapping") != std::string::npos);
+  CHECK(placed.find("reduce dt") == std::string::npos);
+  // a NaN velocity set between steps
+  ParticleStore s2;
+  s2.add({.x = Vec3(0, 0, 1e-3)});
+  presets::FrictionalHertz nan_sim(std::move(s2), MaterialTable(Material{}, PairProps{}), box(),
+                                   SimulatorOptions{.dt = 1e-6, .skin = 0.2e-3});
+  nan_sim.run(5);
+  nan_sim.particles().v[0][0] = std::numeric_limits<double>::quiet_NaN();
+  CHECK(fault_of([&] { nan_sim.run(5); }).find("non-finite input") != std::string::npos);
+}
+
+TEST_CASE("non-finite gravity, and a radius whose mass underflows, are refused") {
+  auto b = box();
+  CHECK_THROWS_AS(b.set_gravity(Vec3(0, 0, std::numeric_limits<double>::quiet_NaN())), ParameterError);
+  CHECK_THROWS_AS(b.set_incline(9.81, std::numeric_limits<double>::quiet_NaN()), ParameterError);
+  CHECK_THROWS_AS(b.set_incline(std::numeric_limits<double>::infinity(), 0.3), ParameterError);
+  CHECK(b.gravity() == Vec3::Zero());  // a refused value changes nothing
+  b.set_incline(9.81, 0.3);
+  CHECK(b.gravity()[0] == doctest::Approx(9.81 * std::sin(0.3)));
+  ParticleStore s;
+  CHECK_THROWS_AS(s.add({.radius = 1e-110}), ParameterError);  // mass ~ 1e-327 kg: below the doubles
+  CHECK(s.size() == 0);
+  CHECK_NOTHROW(s.add({.radius = 1e-9}));
+}
+
+TEST_CASE("a state is saved only once set up: before it a checkpoint could not be read back") {
+  ParticleStore s;
+  s.add({.x = Vec3(0, 0, 1e-3)});
+  presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), box(),
+                               SimulatorOptions{.dt = 1e-6, .skin = 0.2e-3});
+  io::ByteWriter w;
+  CHECK_THROWS_AS(sim.write_state(w), std::logic_error);
+  sim.setup();
+  CHECK_NOTHROW(sim.write_state(w));
+}

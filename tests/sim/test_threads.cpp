@@ -17,19 +17,22 @@
 using namespace rheodem;
 
 namespace {
-presets::FrictionalHertz make(int threads, bool balance) {
+// A dense frictional gas of 343 grains in a periodic box, for any composition of the simulator.
+template <class Sim>
+Sim make_gas(int threads, bool balance, unsigned seed) {
   ParticleStore s;
-  std::mt19937_64 rng(3);
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int a = 0; a < 7; ++a)
     for (int b = 0; b < 7; ++b)
       for (int c = 0; c < 7; ++c)
         s.add({.x = Vec3(a + 0.5, b + 0.5, c + 0.5) * 0.995e-3, .v = Vec3(u(rng), u(rng), u(rng)) * 0.3,
                .omega = Vec3(u(rng), u(rng), u(rng)) * 100});
-  return presets::FrictionalHertz(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}),
-                                  boundary::PeriodicXY(Vec3::Zero(), Vec3(7e-3, 7e-3, 7e-3), true),
-                                  SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads, .balance_threads = balance});
+  return Sim(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}),
+             boundary::PeriodicXY(Vec3::Zero(), Vec3(7e-3, 7e-3, 7e-3), true),
+             SimulatorOptions{.dt = 2e-6, .skin = 0.05e-3, .threads = threads, .balance_threads = balance});
 }
+presets::FrictionalHertz make(int threads, bool balance) { return make_gas<presets::FrictionalHertz>(threads, balance, 3); }
 
 // Runs make(1, true) and make(T, balance) for T = 2, 3, 4 with and without balancing, `steps`
 // steps each; checks every run is bit-identical to the 1-thread run (positions, velocities,
@@ -64,6 +67,14 @@ TEST_CASE("pair loop: 2, 3 and 4 threads are bit-identical with 1") {
   const auto c = compare_threads(make, 300);
   CHECK(c.pairs > 900);  // 343 grains, ~3 listed pairs each
   CHECK(c.rebuilds >= 2);
+}
+
+TEST_CASE("the consistent composition (scalar kernels, lever R) is bit-identical over threads too") {
+  auto make_consistent = [](int threads, bool balance) {
+    return make_gas<presets::ConsistentHertz>(threads, balance, 5);
+  };
+  const auto c = compare_threads(make_consistent, 300);
+  CHECK(c.pairs > 900);
 }
 
 namespace {

@@ -39,7 +39,7 @@ class PeriodicXY {
         if (!box_.periodic[k]) continue;
         const real shift = std::floor((s.x[i][k] - box_.lo[k]) * inv_len_[k]);
         if (!(std::abs(shift) < 1e9))  // also NaN: no image count can represent it
-          throw std::range_error("grain " + std::to_string(s.id[i]) + " is " + detail::format_real(shift) +
+          throw std::range_error("grain " + std::to_string(s.id[i]) + " is " + detail::format_short(shift) +
                                  " box lengths outside the periodic box");
         if (shift != 0.0) {
           // image counts are int: a count pushed past its range (only a corrupt or absurd state
@@ -47,7 +47,7 @@ class PeriodicXY {
           const double count = static_cast<double>(s.image[i][k]) + shift;
           if (!(std::abs(count) < 2.0e9))
             throw std::range_error("grain " + std::to_string(s.id[i]) + ": periodic image count " +
-                                   detail::format_real(count) + " along " + "xyz"[k] + " is out of range");
+                                   detail::format_short(count) + " along " + "xyz"[k] + " is out of range");
           s.x[i][k] -= shift * len[k];
           s.image[i][k] = static_cast<int>(count);
           if (s.x[i][k] >= box_.hi[k]) s.x[i][k] = box_.lo[k];  // rounding guard
@@ -64,9 +64,14 @@ class PeriodicXY {
   Box domain() const { return box_; }
 
   const Vec3& gravity() const { return gravity_; }
-  void set_gravity(const Vec3& g) { gravity_ = g; }
+  void set_gravity(const Vec3& g) {
+    if (!g.allFinite()) throw ParameterError("gravity", "non-finite", "finite components, m/s^2");
+    gravity_ = g;
+  }
   // Gravity of magnitude g tilted by theta about y: the flow goes along +x, z is the bed normal.
   void set_incline(real g, real theta_rad) {
+    require_range("gravity magnitude", g, 0.0, INFINITY, false, true, "m/s^2");
+    require_range("incline angle", theta_rad, -INFINITY, INFINITY, true, true, "rad");
     gravity_ = Vec3(g * std::sin(theta_rad), 0.0, -g * std::cos(theta_rad));
   }
 

@@ -1,8 +1,9 @@
 #pragma once
 // ParameterError: the one exception type for bad user input. Its message always names the
 // parameter, the value given and the allowed range, so a user can fix the input without reading code.
+#include <charconv>
 #include <cmath>
-#include <sstream>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -12,19 +13,30 @@ class ParameterError : public std::invalid_argument {
  public:
   ParameterError(const std::string& parameter, const std::string& value, const std::string& allowed)
       : std::invalid_argument(parameter + " = " + value + " is out of range; allowed: " + allowed),
-        parameter_(parameter) {}
+        parameter_(parameter),
+        value_(value),
+        allowed_(allowed) {}
   const std::string& parameter() const noexcept { return parameter_; }
+  // The same error under the name the user knows (a program's flag for the library's name).
+  ParameterError renamed(const std::string& name) const { return ParameterError(name, value_, allowed_); }
 
  private:
-  std::string parameter_;
+  std::string parameter_, value_, allowed_;
 };
 
 namespace detail {
+// The shortest text that reads back as exactly v, so a limit printed in a message can be passed
+// back as the value and is accepted.
 inline std::string format_real(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+// Six significant digits, for numbers a message reports but nobody passes back.
+inline std::string format_short(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
 }
 }  // namespace detail
 

@@ -1,6 +1,7 @@
 #pragma once
-// Checkpoint files: the whole state of a run, written atomically (temporary file, fsync, rename)
-// so a crash or kill during the write never destroys the previous checkpoint.
+// Checkpoint files: the whole state of a run, written atomically (io/atomic_file.hpp: temporary
+// file, fsync, rename) so a crash or kill during the write never destroys the previous checkpoint.
+// A checkpoint is data, never code: every length and value read from it is checked.
 //
 // Layout (little-endian, as the machine writes it):
 //   magic "RHEODEMCKPT\0" (12 bytes) | format version u32 | kind string (what wrote it, e.g. the
@@ -8,20 +9,17 @@
 // The reader checks every field and throws CheckpointError naming the problem (not a checkpoint,
 // wrong version, other composition, truncated, checksum mismatch, trailing bytes); it never reads
 // past the buffer, and every length read is bounded by the bytes that remain.
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "rheodem/core/vec.hpp"
+#include "rheodem/io/atomic_file.hpp"
 
 namespace rheodem::io {
 
@@ -159,36 +157,10 @@ inline std::vector<std::uint8_t> unframe_checkpoint(const std::vector<std::uint8
   return payload;
 }
 
-// Atomic write: path.tmp, fsync, rename over path, fsync the directory.
-inline void write_file_atomic(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw CheckpointError("cannot write " + tmp.string() + ": " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t k = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (k < 0) {
-      if (errno == EINTR) continue;
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      throw CheckpointError("write failed for " + tmp.string() + ": " + err);
-    }
-    done += static_cast<std::size_t>(k);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw CheckpointError("fsync/close failed for " + tmp.string());
-  std::filesystem::rename(tmp, path);
-  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-}
-
-inline std::vector<std::uint8_t> read_file_bytes(const std::filesystem::path& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw CheckpointError("cannot open checkpoint " + path.string());
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(f), {});
+// A checkpoint file's bytes; a directory, FIFO or device is refused at once with its name.
+inline std::vector<std::uint8_t> read_file_bytes(const std::filesystem::path& path,
+                                                 std::uint64_t max_bytes = std::uint64_t{1} << 40) {
+  return read_regular_file<CheckpointError>(path, max_bytes, "checkpoint");
 }
 
 }  // namespace rheodem::io

@@ -48,6 +48,10 @@ class ParticleStore {
         throw ParameterError("v/omega", "non-finite", "finite values");
     }
     const real m = 4.0 / 3.0 * std::numbers::pi * g.radius * g.radius * g.radius * g.density;
+    // a mass or moment of inertia that under- or overflows would turn every force into inf or NaN
+    if (!std::isnormal(m) || !std::isnormal(0.4 * m * g.radius * g.radius))
+      throw ParameterError("radius", detail::format_real(g.radius) + " m (with density " + detail::format_real(g.density) + " kg/m^3)",
+                           "a radius and density whose mass and moment of inertia are normal, finite doubles");
     const std::uint32_t new_id = static_cast<std::uint32_t>(size());
     const std::size_t at = g.frozen ? size() : n_mobile_;
     auto ins = [at](auto& vec, auto val) { vec.insert(vec.begin() + static_cast<std::ptrdiff_t>(at), val); };

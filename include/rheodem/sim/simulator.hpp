@@ -22,6 +22,7 @@
 #include "rheodem/boundary/concepts.hpp"
 #include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
+#include "rheodem/contact/lever_arm.hpp"
 #include "rheodem/core/cache_line.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/material.hpp"
@@ -162,6 +163,8 @@ class Simulator {
   using friction_type = Friction;
   using boundary_type = Bnd;
   static constexpr std::size_t H = Friction::history_size;
+  // Lever arms c = R - lever_share * overlap (contact/lever_arm.hpp: 0.5 unless the friction picks R).
+  static constexpr real lever_share = contact::lever_overlap_share<Friction>;
   // Whether the pair forces can take the batched (SIMD) path: every contact stage has a kernel.
   static constexpr bool batched = contact::BatchedLaw<Law, H> && contact::BatchedFriction<Friction, H>;
 
@@ -205,7 +208,9 @@ class Simulator {
 
   // --- running ---------------------------------------------------------------------------
   // Initial neighbour list and forces, without advancing contact history (LIGGGHTS `setup`).
+  bool is_set_up() const { return set_up_; }
   void setup() {
+    steps_at_setup_ = steps_;
     timed(times_.rebuild, [&] { rebuild(); });
     timed(times_.forces, [&] { compute_forces(false); });  // (its threads' phases are counted too)
     set_up_ = true;
@@ -282,7 +287,10 @@ class Simulator {
   // neighbour list with its histories and reference positions, wall histories, time, counters
   // and gravity. Materials and options are not stored: the restarting program passes the same
   // ones (a restart with other parameters is the caller's choice, e.g. a new angle).
+  // The whole dynamic state, after setup() (or a first step): before it there is no neighbour
+  // list or reference state to save, and a file without them could not be read back.
   void write_state(io::ByteWriter& w) const {
+    if (!set_up_) throw std::logic_error("Simulator::write_state before setup(): call setup() or step() first");
     w.put<std::uint64_t>(s_.size());
     w.put<std::uint64_t>(s_.n_mobile());
     w.put_vector(s_.x); w.put_vector(s_.v); w.put_vector(s_.omega); w.put_vector(s_.force); w.put_vector(s_.torque);
@@ -321,7 +329,11 @@ class Simulator {
     index_of_id_ = r.get_vector<std::uint32_t>();
     time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
     set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
-    boundary_.set_gravity(r.get<Vec3>());
+    try {
+      boundary_.set_gravity(r.get<Vec3>());
+    } catch (const ParameterError&) {
+      throw io::CheckpointError("checkpoint: non-finite gravity");
+    }
     list_range_ = range();
     disp_check_.reset(x_ref_, list_range_);  // derived from the reference positions only
     find_uniform();                      // derived from the radii and masses just read
@@ -566,9 +578,9 @@ class Simulator {
     // (a rebuild is forced there, which also keeps the periodic wrap regular); 50 skins now means
     // one step moved a grain absurdly far: the integration has diverged.
     if (check_fault(f, lim2))
-      throw SimulationFault("grain " + std::to_string(s_.id[f.worst_i]) + " moved " + detail::format_real(std::sqrt(f.worst)) +
+      throw SimulationFault("grain " + std::to_string(s_.id[f.worst_i]) + " moved " + detail::format_short(std::sqrt(f.worst)) +
                                 " m in one step at step " + std::to_string(steps_) +
-                                ": the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) + " s)",
+                                ": the integration diverged; " + fault_advice(false),
                             steps_, time_, s_.id[f.worst_i]);
     const bool rebuild = f.relative ? disp_check_.margin_from_deviation(e2, opt_.skin, list_range_) > 0 : force_rebuild_ || f.rebuild;
     sums_with_scan_ = f.rebuild && !rebuild;  // the lab rule keeps firing until the rebuild (check_grains)
@@ -637,11 +649,26 @@ class Simulator {
 
   real range() const { return 2.0 * s_.max_radius() + opt_.skin; }
 
+  // The likely cause of a fault, for its message. A diverging integration grows an overlap or
+  // a jump before any value turns non-finite, so a NaN or inf is most likely an input. A fault
+  // in setup() itself, before any step, is the input too (grains placed overlapping or beyond a
+  // wall); in the first step, absurd input speeds or the time step; later, the time step.
+  std::string fault_advice(bool non_finite) const {
+    const std::string dt = "dt (now " + detail::format_short(opt_.dt) + " s)";
+    if (non_finite)
+      return "most likely a non-finite input (a position, velocity, radius, force or gravity set to NaN or inf); "
+             "if none was, reduce " + dt;
+    if (steps_ == steps_at_setup_ && !set_up_)
+      return "before the first step, so the input: grains placed overlapping or beyond a wall (check the positions "
+             "and radii)";
+    if (steps_ == steps_at_setup_ + 1)
+      return "in the first step: reduce " + dt + ", or check the initial velocities for absurd speeds";
+    return "reduce " + dt + ", or raise the stiffness, or lower the impact speeds";
+  }
   [[noreturn]] void fault_nan(std::size_t i) const {
     throw SimulationFault("grain " + std::to_string(s_.id[i]) + " has a non-finite position at step " +
-                              std::to_string(steps_) + " (t = " + detail::format_real(time_) +
-                              " s): the integration diverged; reduce dt (now " + detail::format_real(opt_.dt) +
-                              " s) or check the input velocities and forces",
+                              std::to_string(steps_) + " (t = " + detail::format_short(time_) +
+                              " s): " + fault_advice(true),
                           steps_, time_, s_.id[i]);
   }
   // Called after the forces: an overlap beyond max_overlap_fraction of the smaller radius means
@@ -650,11 +677,10 @@ class Simulator {
     if (worst_.ratio <= opt_.max_overlap_fraction) return;
     throw SimulationFault("overlap of grains " + std::to_string(s_.id[worst_.i]) + " and " +
                               (worst_.j == UINT32_MAX ? std::string("a wall") : std::to_string(s_.id[worst_.j])) +
-                              " reached " + detail::format_real(100 * worst_.ratio) + " % of the smaller radius at step " +
-                              std::to_string(steps_) + " (t = " + detail::format_real(time_) +
-                              " s), above the limit of " + detail::format_real(100 * opt_.max_overlap_fraction) +
-                              " %: reduce dt (now " + detail::format_real(opt_.dt) +
-                              " s), or raise the stiffness, or lower the impact speeds",
+                              " reached " + detail::format_short(100 * worst_.ratio) + " % of the smaller radius at step " +
+                              std::to_string(steps_) + " (t = " + detail::format_short(time_) +
+                              " s), above the limit of " + detail::format_short(100 * opt_.max_overlap_fraction) +
+                              " %: " + fault_advice(false),
                           steps_, time_, s_.id[worst_.i]);
   }
 
@@ -982,8 +1008,12 @@ class Simulator {
           auto flag_pairs = [&]() -> bool {
             if (!began) {
               for (std::size_t u = t + 1; u < T; ++u)
-                if (!drift_done_.arrived(u, check_epoch_)) {  // as detail::spin_until: more threads than cores still progress
+                if (!drift_done_.arrived(u, check_epoch_)) {
+                  // as spin_then_wait: with a core per thread, spin, then yield; in a team larger
+                  // than the cores, a thread long away is off its core: stop polling and let the
+                  // barrier sleep (the force phase flags the pairs then)
                   if (++polls < detail::kSpinsBeforeYield) detail::spin_pause();
+                  else if (T > detail::usable_cores()) return false;
                   else std::this_thread::yield();
                   return true;
                 }
@@ -1410,8 +1440,8 @@ class Simulator {
       g.m_eff = (j >= nm && !two_body) ? mi : mi * mj / (mi + mj);
       g.m_j = mj;
       g.r_j = rj;
-      g.c_i = ri - 0.5 * g.overlap;
-      g.c_j = rj - 0.5 * g.overlap;
+      g.c_i = ri - lever_share * g.overlap;
+      g.c_j = rj - lever_share * g.overlap;
       g.is_wall = false;
       const real ratio = g.overlap / std::min(ri, rj);
       if (ratio > worst.ratio) worst = {ratio, i, j};
@@ -1536,7 +1566,7 @@ class Simulator {
         const real mi = blk.mi[c], mj = blk.mj[c];
         b.m_eff[c] = blk.mobile_mass[c] > 0 ? mi : mi * mj / (mi + mj);
       }
-      const real ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+      const real ci = ri - lever_share * overlap, cj = rj - lever_share * overlap;
       b.c_i[c] = ci, b.c_j[c] = cj;
       blk.ratio[c] = overlap / std::min(ri, rj);
       const real vn = blk.vx[c] * nx + blk.vy[c] * ny + blk.vz[c] * nz;
@@ -1620,8 +1650,8 @@ class Simulator {
 
   [[noreturn]] void fault_through_wall(std::size_t i, std::size_t wall) const {
     throw SimulationFault("grain " + std::to_string(s_.id[i]) + " passed through the wall z = " +
-                              detail::format_real(boundary_.walls()[wall].z0) + " m at step " + std::to_string(steps_) +
-                              ": reduce dt (now " + detail::format_real(opt_.dt) + " s)",
+                              detail::format_short(boundary_.walls()[wall].z0) + " m at step " + std::to_string(steps_) +
+                              ": " + fault_advice(false),
                           steps_, time_, s_.id[i]);
   }
 
@@ -1668,7 +1698,7 @@ class Simulator {
     g.m_eff = s_.mass[i];
     g.m_j = 0;
     g.r_j = 0;
-    g.c_i = s_.radius[i] - 0.5 * overlap;
+    g.c_i = s_.radius[i] - lever_share * overlap;
     g.c_j = 0;
     g.is_wall = true;
     const Vec3 vr = s_.v[i];
@@ -1738,7 +1768,7 @@ class Simulator {
   WorstOverlap worst_;
   PhaseTimes times_;
   real time_ = 0;
-  std::uint64_t steps_ = 0, rebuilds_ = 0;
+  std::uint64_t steps_ = 0, rebuilds_ = 0, steps_at_setup_ = 0;
   real list_range_ = 0;                 // 2 R_max + skin of the last list build (the rebuild check's)
   bool set_up_ = false, force_rebuild_ = false, record_ = false;
 };
