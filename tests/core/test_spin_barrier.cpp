@@ -126,36 +126,6 @@ TEST_CASE("spin flags: wait returns only after the arrival; copies keep the epoc
   CHECK(done.load());
 }
 
-TEST_CASE("spin barrier with idle work: done only while waiting, never by the last to arrive") {
-  rheodem::SpinBarrier b;
-  int late_write = 0;   // written by the late thread before its arrival (plain: TSan sees a race if unordered)
-  int idle_calls = 0;   // the early thread's idle work
-  bool last_idled = false;
-  std::thread late([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));
-    late_write = 7;
-    b.wait(2, [&] { return last_idled = true; });  // arrives last: must not call idle
-  });
-  // arrives first: works in pieces while the other sleeps, and stops once there is nothing left
-  b.wait(2, [&] { return ++idle_calls < 5; });
-  CHECK(late_write == 7);
-  late.join();
-  CHECK(idle_calls == 5);  // 30 ms is far longer than five calls: all of them happened, then it spun
-  CHECK_FALSE(last_idled);
-  // work that never runs out ends at the release: the waiter goes on once the other arrives
-  std::atomic<bool> arrived{false};
-  std::thread other([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    arrived = true;
-    b.wait(2);
-  });
-  long calls = 0;
-  b.wait(2, [&] { return ++calls > 0; });
-  CHECK(arrived.load());
-  CHECK(calls > 0);
-  other.join();
-}
-
 namespace {
 double thread_cpu_seconds() {
   timespec ts{};

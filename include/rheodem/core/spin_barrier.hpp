@@ -98,12 +98,6 @@ class SpinBarrier {
   // Blocks until `threads` threads (the same number at every call of one passage) have called it.
   // Everything a thread wrote before its call is visible to every thread after theirs.
   void wait(std::size_t threads) {
-    wait(threads, [] { return false; });
-  }
-  // The same, and while the others have not all arrived, calls idle() (work that needs nothing
-  // from them, in small pieces) until it returns false: nothing left to do.
-  template <class Idle>
-  void wait(std::size_t threads, Idle&& idle) {
     const unsigned gen = generation_.load(std::memory_order_relaxed);
     if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads) {
       arrived_.store(0, std::memory_order_relaxed);  // before the release: the next passage starts at 0
@@ -114,8 +108,6 @@ class SpinBarrier {
       return;
     }
     auto released = [&] { return generation_.load(std::memory_order_acquire) != gen; };
-    while (!released())
-      if (!idle()) break;
     detail::spin_then_wait(generation_, threads, released);
   }
 

@@ -38,47 +38,8 @@
 #ifdef RHEODEM_HAVE_OPENMP
 #include <omp.h>
 #endif
-#ifdef __linux__
-#include <sched.h>  // sched_getcpu
-#endif
 
 namespace rheodem {
-
-namespace detail {
-// The core the calling thread runs on, -1 where the system does not say (glibc reads it from
-// memory the kernel keeps up to date: no system call).
-inline int current_core() {
-#ifdef __linux__
-  return sched_getcpu();
-#else
-  return -1;
-#endif
-}
-
-// The threads' shares of the pair work follow the cores they were measured on: when every
-// thread now runs on a core that another thread's share was measured on (the team came back on
-// the same cores, permuted), thread t takes that core's share. Returns whether the shares were
-// permuted; share_core becomes now either way. The shares measure a core's speed, and an OS (or
-// a caller that pins its own thread between runs) can swap the team's threads between cores
-// that differ by tens of percent (docs/performance.md, "Two threads on this machine").
-template <class Real>
-bool follow_cores(std::vector<Real>& share, std::vector<int>& share_core, const std::vector<int>& now) {
-  const std::size_t T = share.size();
-  if (share_core == now) return false;  // every step but a move: no allocation
-  bool permuted = share_core.size() == T && now.size() == T;
-  std::vector<Real> next(T);
-  std::vector<bool> taken(T, false);
-  for (std::size_t t = 0; t < T && permuted; ++t) {
-    std::size_t u = 0;
-    while (u < T && (taken[u] || share_core[u] != now[t] || now[t] < 0)) ++u;
-    if (u == T) permuted = false;  // a core without a measured share: keep the shares
-    else taken[u] = true, next[t] = share[u];
-  }
-  if (permuted) share.swap(next);
-  share_core = now;
-  return permuted;
-}
-}  // namespace detail
 
 // A run that cannot continue: a NaN, an overlap far beyond the small-overlap regime of the
 // contact laws, a grain through a wall. The message says which grain, when, and what to change.
@@ -392,7 +353,7 @@ class Simulator {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
     for (const auto& p : check_scratch_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, bounds_, share_, share_core_, cores_now_, receives_, sum_slot_,
+                                law_params_, fric_params_, bounds_, share_, receives_, sum_slot_,
                                 v_saved_, omega_saved_);
     b += scratch_.capacity() * sizeof(ThreadScratch);
     for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records, t.sum_grains, t.sum_f, t.sum_tq);
@@ -450,17 +411,12 @@ class Simulator {
   void prepare_check(int nthreads) {
     disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
     check_scratch_.resize(static_cast<std::size_t>(nthreads));
-    drift_done_.resize(static_cast<std::size_t>(nthreads));
-    ++check_epoch_;
   }
   // Thread t of the nt threads of a parallel region (or the caller alone: 0 of 1): the first
   // half step of its grains when drift (thread 0 adds its duration to drift_time), their
   // displacements, and the findings of all threads; when the relative rule applies, also the
-  // largest deviation of its grains (CheckScratch::deviation2). While it waits for the other
-  // threads, it calls idle() (SpinBarrier::wait).
-  template <class Idle = bool (*)()>
-  CheckFindings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, real lim2, double& drift_time,
-                             Idle&& idle = +[] { return false; }) {
+  // largest deviation of its grains (CheckScratch::deviation2).
+  CheckFindings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, real lim2, double& drift_time) {
     const std::size_t n = s_.size(), nm = s_.n_mobile(), nodes = disp_check_.node_count();
     const auto range = grain_range(static_cast<int>(nt));
     const std::size_t i0 = range.first, i1 = range.second;  // (not a structured binding: older clang cannot capture one)
@@ -469,7 +425,6 @@ class Simulator {
     if constexpr (integrate::RangeIntegrator<Integ>)
       if (drift) {
         integrator_.kick_drift(s_, opt_.dt, i0, i1);
-        if (nt > 1) drift_done_.arrive(t, check_epoch_);  // my grains' new positions are written
         if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
       }
     // This thread's share of the per-node sums of d, which the relative rule needs. It applies
@@ -506,10 +461,10 @@ class Simulator {
     if (sum_in_pass) scan.template operator()<true>();
     else scan.template operator()<false>();
     mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
-    // the check's barriers (their waits count as check_wait; idle's work is the caller's to move)
+    // the check's barriers (their waits count as check_wait)
     auto wait_all = [&] {
       const double w0 = timing ? now_s() : 0;
-      region_barrier_.wait(nt, idle);
+      region_barrier_.wait(nt);
       if (timing) times_.check_wait[t] += now_s() - w0;
     };
     if (timing) times_.check_grains[t] += now_s() - a;
@@ -887,9 +842,7 @@ class Simulator {
         ts.beyond_wall = SIZE_MAX;  // set by wall_faults_of below, if the walls are done here
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
-        if (ts.cp.early_region != epoch) gather_begin(g0, g1, ts.cp);  // (else begun at the check's barrier)
-        gather_flags(ts.cp, ts.cp.touching.size());                     // the flags not yet done
-        const std::size_t m = gather_compact(ts.cp);
+        const std::size_t m = gather_contacts(g0, g1, ts.cp);
         const double t1 = timing ? now_s() : 0;
         Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
                     t > 0 ? receives_.data() : nullptr, &ts.deferred, ts.direct_lo, ts.direct_hi};
@@ -994,52 +947,16 @@ class Simulator {
 #pragma omp parallel num_threads(nthreads)
       {
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        scratch_[t].core = detail::current_core();
         double start = fork_time;
         bool go = true;
         if (check) {
-          // While it waits for the others' checks, a thread flags its listed pairs (the first
-          // step of its pair pass), once every higher thread's grains have their new positions
-          // (its rows list no lower thread's grains). Useless only if the list is rebuilt now.
-          ThreadScratch& ts = scratch_[t];
-          double early = 0;  // seconds of it
-          bool began = false;
-          std::size_t polls = 0;
-          auto flag_pairs = [&]() -> bool {
-            if (!began) {
-              for (std::size_t u = t + 1; u < T; ++u)
-                if (!drift_done_.arrived(u, check_epoch_)) {
-                  // as spin_then_wait: with a core per thread, spin, then yield; in a team larger
-                  // than the cores, a thread long away is off its core: stop polling and let the
-                  // barrier sleep (the force phase flags the pairs then)
-                  if (++polls < detail::kSpinsBeforeYield) detail::spin_pause();
-                  else if (T > detail::usable_cores()) return false;
-                  else std::this_thread::yield();
-                  return true;
-                }
-              gather_begin(bounds_[t], bounds_[t + 1], ts.cp);
-              ts.cp.early_region = epoch;
-              began = true;
-            }
-            const std::size_t listed = ts.cp.touching.size();
-            if (ts.cp.flagged >= listed) return false;
-            const double e0 = opt_.time_phases ? now_s() : 0;
-            gather_flags(ts.cp, std::min(listed, ts.cp.flagged + kFlagChunk));
-            if (opt_.time_phases) early += now_s() - e0;
-            return true;
-          };
-          const CheckFindings f = check_grains(t, T, true, lim2, drift_time, flag_pairs);
-          const double early_in_check = early;  // (check_wait counted it; the wait below is the region's)
+          const CheckFindings f = check_grains(t, T, true, lim2, drift_time);
           real e2 = 0;
           if (f.relative) {
-            region_barrier_.wait(T, flag_pairs);  // every thread's deviation is written
+            region_barrier_.wait(T);  // every thread's deviation is written
             e2 = largest_deviation2();
           }
-          if (opt_.time_phases && t < PhaseTimes::kMaxThreads) times_.check_wait[t] -= early_in_check, times_.gather[t] += early;
           go = !check_fault(f, lim2) && !check_wants_rebuild(f, e2);  // the same for every thread
-          // no forces now: the early flags are not this list's next step (the next gather then
-          // clears the history of every pair not touching, which holds only zeros already)
-          if (!go && ts.cp.early_region == epoch) ts.cp.epoch = UINT64_MAX;
           start = now_s();
           if (t == 0) found = f, found_e2 = e2, forces_skipped = !go, check_time = start - fork_time;
         }
@@ -1059,16 +976,6 @@ class Simulator {
         for (std::size_t t = 0; t < T && t < PhaseTimes::kMaxThreads; ++t) times_.grain_wait[t] += joined - scratch_[t].end_time;
       }
       if (opt_.time_phases) times_.integrate += kick_time, times_.forces -= kick_time;
-      // A team that came back on its cores permuted takes their shares along and splits anew at
-      // the next step (this interval's timings mix both placements: they are dropped).
-      if (opt_.balance_threads) {
-        cores_now_.resize(T);
-        for (std::size_t t = 0; t < T; ++t) cores_now_[t] = scratch_[t].core;
-        if (detail::follow_cores(share_, share_core_, cores_now_)) {
-          for (auto& ts : scratch_) ts.busy = 0, ts.early_busy = 0, ts.late_busy = 0, ts.work = 0;
-          steps_since_split_ = kResplitSteps;
-        }
-      }
       // the frozen grains' records, in thread order after thread 0's own contributions
       for (std::size_t u = 1; u < T; ++u)
         for (const Foreign& r : scratch_[u].foreign)
@@ -1216,7 +1123,6 @@ class Simulator {
     ++pair_epoch_;
   }
   static constexpr std::uint64_t kResplitSteps = 64;  // between rebuilds too: a static packing rarely rebuilds
-  static constexpr std::size_t kFlagChunk = 512;  // pairs flagged between looks at the check's barrier (about 1 us)
   static constexpr std::size_t kKickChunk = 256;  // grains kicked between looks at the other threads' arrival
 
   struct WorstOverlap {
@@ -1278,8 +1184,6 @@ class Simulator {
     std::vector<std::uint32_t, LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
     std::size_t m = 0;
     bool have_prev = false;              // prev holds the last step's flags of the same pairs (gather_begin)
-    std::size_t flagged = 0;             // pairs [0, flagged) have their flag (gather_flags)
-    std::uint64_t early_region = 0;      // the force region whose gather began at the check's barrier (compute_forces)
     std::size_t memory_bytes() const { return detail::capacity_bytes(touching, prev, l); }
   };
 
@@ -1306,7 +1210,6 @@ class Simulator {
     double early_busy = 0, late_busy = 0;                   // and of the per-grain phases before and after the wait for records
     std::size_t work = 0;                                   // listed pairs done in that time
     double end_time = 0;                                    // when the thread left the force region (time_phases)
-    int core = -1;                                          // the core it ran its last force region on
     std::size_t direct_lo = 0, direct_hi = 0;               // rows whose forces all go straight into the store
     std::size_t late0 = 0;                                  // my grains from here on get no records (choose_bounds)
     std::size_t saved0 = SIZE_MAX, saved1 = 0;              // grains whose velocities I saved before a kick (compute_forces)
@@ -1326,12 +1229,11 @@ class Simulator {
   // branch), and the histories of the others are not even read.
   std::size_t gather_contacts(std::size_t i0, std::size_t i1, CompactPairs& cp) {
     gather_begin(i0, i1, cp);
-    gather_flags(cp, cp.touching.size());
+    gather_flags(cp);
     return gather_compact(cp);
   }
-  // gather_contacts in three steps, so that a thread can flag its pairs while it waits at the
-  // check's barrier (compute_forces): the flags need only the positions, and the last step,
-  // which clears ended contacts' histories, comes once the list is known to stay.
+  // gather_contacts' three steps: the list's rows for this range, the overlap flags (positions
+  // only), and the compaction, which also clears ended contacts' histories.
   void gather_begin(std::size_t i0, std::size_t i1, CompactPairs& cp) {
     const std::size_t listed = list_.offset[i1] - list_.offset[i0];
     cp.have_prev = cp.epoch == pair_epoch_ && cp.k0 == list_.offset[i0] && cp.touching.size() == listed;
@@ -1340,11 +1242,10 @@ class Simulator {
     cp.epoch = pair_epoch_;
     cp.l.resize(listed);
     cp.touching.resize(listed);
-    cp.flagged = 0;
   }
-  // (a) separations and overlap flags of the listed pairs [cp.flagged, l1), flat over the pairs:
-  // iterations are independent (uniform grains: one contact distance, and no loads of the radii)
-  void gather_flags(CompactPairs& cp, std::size_t l1) {
+  // (a) separations and overlap flags of the listed pairs, flat over the pairs: iterations are
+  // independent (uniform grains: one contact distance, and no loads of the radii)
+  void gather_flags(CompactPairs& cp) {
     std::uint8_t* const ct = cp.touching.data();
     // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
     const Vec3* const x = s_.x.data();
@@ -1354,10 +1255,10 @@ class Simulator {
     const std::uint8_t* const image = list_.image.data();
     const Vec3* const shift = image_shift_.data();
     const std::uint32_t k0 = cp.k0;
-    const std::size_t l0 = cp.flagged;
+    const std::size_t listed = cp.touching.size();
     auto flags = [&](auto uniform) {
       const real radsum0 = uniform_.r + uniform_.r;
-      for (std::size_t l = l0; l < l1; ++l) {
+      for (std::size_t l = 0; l < listed; ++l) {
         const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = owner[k], j = partner[k];
         const Vec3 d = separation(x[i], x[j], shift[image[k]]);
         const real radsum = uniform ? radsum0 : rad[i] + rad[j];
@@ -1368,9 +1269,8 @@ class Simulator {
       flags(std::true_type{});
     else
       flags(std::false_type{});
-    cp.flagged = std::max(l0, l1);
   }
-  // (b) compaction, once every pair is flagged: only the running count links iterations (not the
+  // (b) compaction: only the running count links iterations (not the
   // flag's arithmetic). Two loops, not one testing have_prev inside: merged, pass 1 took 10 %
   // longer (0.27-0.29 against 0.25 s in the development harness; g++ 12 did not split it).
   std::size_t gather_compact(CompactPairs& cp) {
@@ -1742,8 +1642,6 @@ class Simulator {
   std::vector<CheckScratch> check_scratch_;  // per thread of the check's region
   bool sums_with_scan_ = false;              // the next check takes the node sums in its scan (check_grains)
   SpinBarrier region_barrier_;               // the threads' barrier inside the check's region
-  SpinFlags drift_done_;                     // per thread of the check's region: its first half step is done
-  std::uint64_t check_epoch_ = 0;            // check regions so far (drift_done_'s epoch)
   SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
   std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
   std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (compute_forces)
@@ -1758,7 +1656,6 @@ class Simulator {
   std::vector<std::size_t> bounds_;     // owner ranges of the threads (choose_bounds)
   std::vector<std::size_t> next_bounds_;  // choose_bounds' scratch
   std::vector<real> share_;             // each thread's share of the listed pairs
-  std::vector<int> share_core_, cores_now_;  // the core each share was measured on; the cores of the last region (follow_cores)
   UniformGrains uniform_;             // set at each rebuild (find_uniform)
   std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread (the first one + 1)
   std::vector<std::uint32_t> sum_slot_;  // per mobile grain that gets records: its slot in the first sender's sums
