@@ -1,10 +1,9 @@
 #pragma once
 // Keeping threads off each other's cache lines. Data that one thread writes inside a parallel
 // region must not share a cache line with data another thread reads or writes there: each such
-// write makes the other core fetch the line again ("false sharing"). On this project's machine
-// the per-thread scratch of the pair loop sat in adjacent objects, and the second thread's
-// contact pass ran 30-60 % slower than alone (docs/performance-history.md). The span is two lines
-// because cores prefetch lines in pairs.
+// write makes the other core fetch the line again ("false sharing"): per-thread scratch in
+// adjacent objects slows every thread's pass over it. The span is two lines because cores
+// prefetch lines in pairs.
 #include <cstddef>
 #include <cstdint>
 #include <new>

@@ -714,8 +714,8 @@ class Simulator {
     ++rebuilds_;
     // Two serial tasks that do not depend on each other: with several threads, one thread resets
     // the displacement check while another indexes the ids and splits the grains for the pair
-    // loop (which compute_forces would do next); 4-7 ms less per 2000 steps of the 9167-grain
-    // flow on 2 threads (docs/performance-history.md, thirteenth session)
+    // loop (which compute_forces would do next), so the rebuild's serial part takes the longer of
+    // the two instead of their sum
     const int T = thread_count();
     if (T > 1) {
 #pragma omp parallel sections num_threads(2)
@@ -912,8 +912,8 @@ class Simulator {
         // for my grains past the last one that gets records, [late0, g1) (thread 0: all of its
         // grains, since rows list only higher partners): those come first, while the lower
         // threads may still be in their pair passes. (Not also the grains between the receiving
-        // ones: they share cache lines with them, which a lower thread's pass is reading; kicking
-        // them early made both threads' pair passes 12-15 % slower, docs/performance-history.md.)
+        // ones: they share cache lines with them, which a lower thread's pass is reading, and
+        // writing those lines early makes that pass fetch them again.)
         // The kick must not be applied if any thread found a fault; before all have arrived it
         // saves the velocities it overwrites, and they are put back after the region if one did
         // (the run stops with the state before the kick).
