@@ -159,7 +159,8 @@ class SteadyStateDetector {
  public:
   // After max_transient without a steady state: accelerating if <v_x> grew, over the last two
   // stretches, by more than the tolerance and clearly more than the window-to-window scatter
-  // (a 2 s stretch averages bursts of about a second out; measured near arrest, see docs/sweep.md).
+  // (a 2 s stretch averages bursts of about a second out; measured near arrest, see
+  // docs/reproduction.md).
   FlowState verdict_after_timeout() const {
     if (state_ == FlowState::steady || state_ == FlowState::arrested) return state_;
     const auto m = std::min<std::size_t>(windows_.size(), 2 * static_cast<std::size_t>(p_.steady_windows));
