@@ -103,8 +103,8 @@ struct RunState {
   std::uint64_t phase_steps = 0;
   double settled_top = 0, settle_time = 0, t_tilt_end = 0, t_steady = -1, t_measure_start = -1;
   setup::FlowState state = setup::FlowState::transient;
-  double wall_before = 0;  // wall time of the previous sessions of this run, s
-  int sessions = 1;
+  double wall_before = 0;  // wall time of this run before its last restart, s
+  int sessions = 1;        // processes that ran it: 1 + its restarts from a checkpoint
   std::vector<TsRow> timeseries;
   std::uint64_t dump_bytes = 0;
   // structure, summed over the frames analysed during the measurement (docs/structure.md)
@@ -661,7 +661,7 @@ int InclineRun<Sim>::write_outputs() const {
   w.begin_object("protocol");
   w.value("state", setup::to_string(st_.state)).value("interrupted", st_.phase != Phase::done);
   w.value("tilt_end_s", st_.t_tilt_end).value("steady_since_s", st_.t_steady);
-  w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("sessions", st_.sessions);
+  w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("restarts", st_.sessions - 1);
   w.end_object();
   w.begin_object("results");
   // each <key>_error is the standard error of the mean of the block values (results.blocks)

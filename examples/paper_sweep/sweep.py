@@ -498,9 +498,17 @@ COLUMNS = [
     "bagnold_relative_residual", "lc_over_d", "dv_bulk_m_per_s", "D_z_msd_m2_per_s", "D_z_msd_error", "D_z_msd_diffusive",
     "D_z_kubo_m2_per_s", "D_z_kubo_error", "tau_exp_s", "tau_exp_error", "tau_integral_s",
     "tau_predicted_0.26_d_over_lc_gammadot_s", "q6_mean", "layering_above_5d", "crystal_fraction_above_5d",
-    "ordered", "steady_since_s", "end_s", "sessions", "steps", "wall_time_s",
+    "ordered", "steady_since_s", "end_s", "restarts", "steps", "wall_time_s",
     "mobile_particle_steps_per_s", "diameter_m", "density_kg_per_m3", "note",
 ]
+
+
+def restarts(protocol: dict):
+    """How often the run was continued from a checkpoint; summaries of older binaries count the
+    processes that ran it instead ("sessions" = restarts + 1)."""
+    if "restarts" in protocol:
+        return protocol["restarts"]
+    return protocol["sessions"] - 1 if isinstance(protocol.get("sessions"), int) else None
 
 
 def row_from_summary(s: dict) -> dict:
@@ -513,7 +521,7 @@ def row_from_summary(s: dict) -> dict:
         "max_transient_s": p.get("max_transient_s"), "seed": p.get("seed"), "polydispersity": p.get("polydispersity"),
         "diameter_m": p.get("diameter_m"), "density_kg_per_m3": p.get("density_kg_per_m3"),
         "state": pr.get("state"), "interrupted": pr.get("interrupted"), "steady_since_s": pr.get("steady_since_s"),
-        "end_s": pr.get("end_s"), "sessions": pr.get("sessions"), "mobile_grains": sy.get("mobile_grains"), "H_i_settled_d": sy.get("H_i_settled_d"),
+        "end_s": pr.get("end_s"), "restarts": restarts(pr), "mobile_grains": sy.get("mobile_grains"), "H_i_settled_d": sy.get("H_i_settled_d"),
         **{k: re.get(k) for k in ("H_d", "phi_bulk", "I_bulk", "mu_bulk", "tan_theta", "gammadot_bulk_per_s",
                                   "dvx2_bulk_m2_per_s2", "v_surface_m_per_s")},
         "bagnold_A_dimensionless": bag.get("A_dimensionless"), "bagnold_relative_residual": bag.get("relative_residual"),

@@ -4,7 +4,7 @@
     test_sweep.py [--incline PATH] [--fit-tool PATH] [--work DIR] [--keep]
 
 1. `run --stop-at-step`: every run is interrupted and leaves a checkpoint (exit 130);
-2. `run`: each run continues from its checkpoint (log says so, summary.json has sessions = 2);
+2. `run`: each run continues from its checkpoint (log says so, summary.json has restarts = 1);
 3. `run` again: nothing is recomputed (no summary.json rewritten);
 4. `collect`: results.csv has the 3 runs, finished, with their state;
 5. `figures`: every figure PNG and its CSV exist, fits.json too;
@@ -144,7 +144,7 @@ def main():
         check(len(rows) == 3 and {r["name"] for r in rows} == set(first), "results.csv has one row per run")
         check(all(r["status"] == "done" and r["interrupted"] == "False" and r["state"] for r in rows),
               "results.csv: finished runs with their state")
-        check(all(r["sessions"] == "2" for r in rows), "the restarted runs report 2 sessions")
+        check(all(r["restarts"] == "1" for r in rows), "the restarted runs report 1 restart")
         check(all(r["in_fits"] == str(r["state"] == "steady") for r in rows), "only steady runs are used in fits")
         check("excluded" in p.stdout, "collect says which runs are excluded from the fits")
         check((d / "steady_ranges.csv").is_file(), "steady_ranges.csv written")

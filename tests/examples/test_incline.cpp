@@ -168,21 +168,21 @@ TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint, on 2
   CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
   CHECK(read_file(a + "/dump.lammpstrj") == read_file(b + "/dump.lammpstrj"));
   CHECK(read_file(a + "/timeseries.csv") == read_file(b + "/timeseries.csv"));
-  // the summary (block error bars included) is the same apart from the wall time, the session
-  // count and the thread count
+  // the summary (block error bars included) is the same apart from the wall time, the count of
+  // restarts and the thread count
   auto run_independent = [](const std::string& json) {
     std::string kept, line;
     std::istringstream in(json);
     while (std::getline(in, line))
       if (line.find("wall_time_s") == std::string::npos && line.find("steps_per_s") == std::string::npos &&
-          line.find("\"sessions\"") == std::string::npos && line.find("\"threads\"") == std::string::npos)
+          line.find("\"restarts\"") == std::string::npos && line.find("\"threads\"") == std::string::npos)
         kept += line + '\n';
     return kept;
   };
   const std::string sa = read_file(a + "/summary.json"), sb = read_file(b + "/summary.json");
   CHECK(run_independent(sa) == run_independent(sb));
   CHECK(sa.find("\"mu_bulk_error\"") != std::string::npos);
-  CHECK(json_raw(read_file(b + "/summary.json"), {"protocol", "sessions"}) == "2");
+  CHECK(json_raw(read_file(b + "/summary.json"), {"protocol", "restarts"}) == "1");
   CHECK_FALSE(fs::exists(b + "/checkpoint.ckpt"));  // a finished run removes its checkpoint
 }
 
