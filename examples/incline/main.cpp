@@ -171,8 +171,8 @@ class InclineRun {
         binner_(make_binner()),
         block_binners_(static_cast<std::size_t>(o.blocks), binner_),
         mobile_ids_(mobile_ids(sim)),
-        msd_(mobile_ids_.size(), o.corr_every, analysis::msd_default_params, 8, micro_slabs()),
-        vacf_(mobile_ids_.size(), o.corr_every, {}, 8, micro_slabs()) {}
+        msd_(mobile_ids_.size(), corr_interval(), analysis::msd_default_params, 8, micro_slabs()),
+        vacf_(mobile_ids_.size(), corr_interval(), {}, 8, micro_slabs()) {}
 
   // the version counts layouts of the checkpoint: an older one is refused, not misread
   static std::string kind() { return "rheodem-incline/3/" + Sim::kind(); }
@@ -249,8 +249,8 @@ class InclineRun {
   void remake_accumulators() {
     binner_ = make_binner();
     block_binners_.assign(static_cast<std::size_t>(o_.blocks), binner_);
-    msd_ = analysis::MsdAccumulator(mobile_ids_.size(), o_.corr_every, analysis::msd_default_params, 8, micro_slabs());
-    vacf_ = analysis::MultipleTauCorrelator(mobile_ids_.size(), o_.corr_every, {}, 8, micro_slabs());
+    msd_ = analysis::MsdAccumulator(mobile_ids_.size(), corr_interval(), analysis::msd_default_params, 8, micro_slabs());
+    vacf_ = analysis::MultipleTauCorrelator(mobile_ids_.size(), corr_interval(), {}, 8, micro_slabs());
   }
   static constexpr std::uint64_t kSettleTestEvery = 200;  // steps between the settle phase's energy tests
   static constexpr int kStructureFrames = 5;  // frames of the measurement analysed for order
@@ -358,6 +358,11 @@ class InclineRun {
     bar_.begin(phase_name(st_.phase), total, sim_.particles().n_mobile(), st_.phase_steps);
   }
   std::uint64_t steps_of(double seconds) const { return static_cast<std::uint64_t>(seconds / o_.dt + 0.5); }
+  // Steps between MSD/correlation samples, and the time they span: --corr-every rounded to whole
+  // steps. The correlators' lag times are in this interval, not the requested one (they differ
+  // by up to half a step: 1.4 % at 15 % of T_R).
+  std::uint64_t corr_steps() const { return std::max<std::uint64_t>(1, steps_of(o_.corr_every)); }
+  double corr_interval() const { return static_cast<double>(corr_steps()) * o_.dt; }
 
   void settle_chunk() {
     if (st_.phase_steps == 0 && !bar_started_) begin_bar(0);
@@ -433,7 +438,6 @@ class InclineRun {
     bar_started_ = true;
     const auto sample_steps = std::max<std::uint64_t>(1, steps_of(o_.sample_every));
     const auto dump_steps = o_.dump_every > 0 ? std::max<std::uint64_t>(1, steps_of(o_.dump_every)) : 0;
-    const auto corr_steps = std::max<std::uint64_t>(1, steps_of(o_.corr_every));
     for (int k = 0; k < 200 && st_.phase_steps < total; ++k) {
       const bool sample = (st_.phase_steps + 1) % sample_steps == 0;
       sim_.record_contacts(sample);  // contacts are recorded only on sampled steps
@@ -444,7 +448,7 @@ class InclineRun {
         block_binners_[analysis::block_index(st_.phase_steps - 1, total, block_binners_.size())].add_sample(
             p.x, p.v, p.radius, p.mass, sim_.contacts());
       }
-      if (st_.phase_steps % corr_steps == 0) micro_sample();
+      if (st_.phase_steps % corr_steps() == 0) micro_sample();
       if (st_.phase_steps % std::max<std::uint64_t>(1, total / kStructureFrames) == 0 &&
           st_.structure.frames < kStructureFrames)
         structure_frame();
@@ -610,7 +614,7 @@ int InclineRun<Sim>::write_outputs() const {
                                    : NAN;
   {
     io::AtomicTextFile m(out_ / "msd.csv");
-    m << "# mean-square displacement of the mobile grains, " << msd.samples << " samples every " << o_.corr_every
+    m << "# mean-square displacement of the mobile grains, " << msd.samples << " samples every " << corr_interval()
       << " s (multiple-tau)\nt_s,msd_x_m2,msd_y_m2,msd_z_m2,pairs\n";
     m.precision(10);
     for (std::size_t k = 0; k < msd.t.size(); ++k)
@@ -649,7 +653,7 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("tilt_deg", o_.protocol.tilt_deg).value("tilt_duration_s", o_.protocol.tilt_duration);
   w.value("max_transient_s", o_.protocol.max_transient);
   w.value("measure_s", o_.measure).value("dt_s", o_.dt).value("seed", static_cast<long long>(o_.seed));
-  w.value("sample_every_s", o_.sample_every).value("bin_width_d", o_.bin_width_d).value("blocks", o_.blocks);
+  w.value("sample_every_s", o_.sample_every).value("corr_every_s", o_.corr_every).value("bin_width_d", o_.bin_width_d).value("blocks", o_.blocks);
   w.value("threads", o_.threads);
   w.end_object();
   w.begin_object("system");
@@ -717,7 +721,7 @@ int InclineRun<Sim>::write_outputs() const {
     w.end_object();
   }
   w.begin_object("microscopic");
-  w.value("samples", msd.samples).value("sample_every_s", o_.corr_every);
+  w.value("samples", msd.samples).value("sample_every_s", corr_interval());
   const double lc_error = block_error(&BulkValues::dv_over_gammadot_d);
   w.value("lc_over_d", lc.ratio_of_averages).value("lc_over_d_error", lc_error);
   w.value("lc_over_d_average_of_slabs", lc.average_of_ratios);

@@ -38,13 +38,26 @@ def log(msg):
     print(time.strftime("%Y-%m-%d %H:%M:%S ") + msg, flush=True)
 
 
+def sampled_interval_ok(js):
+    """Whether the run's MSD and correlation lags are in the interval it sampled at: --corr-every
+    in whole steps of dt. Summaries of older binaries give the requested interval instead (their
+    D_z and tau are off by the rounding, up to 1.4 %): such runs are done again."""
+    p, m = js["parameters"], js.get("microscopic", {})
+    requested, dt, got = p.get("corr_every_s"), p.get("dt_s"), m.get("sample_every_s")
+    if not all(isinstance(v, (int, float)) for v in (requested, dt, got)):
+        return False
+    return abs(got - max(1, math.floor(requested / dt + 0.5)) * dt) <= 1e-9 * got
+
+
 def finished(run_dir):
     s = os.path.join(run_dir, "summary.json")
     if not os.path.exists(s) or os.path.exists(os.path.join(run_dir, "checkpoint.ckpt")):
         return None
     with open(s) as f:
         js = json.load(f)
-    return None if js["protocol"]["interrupted"] else js
+    if js["protocol"]["interrupted"] or not sampled_interval_ok(js):
+        return None
+    return js
 
 
 def family_runs(family, seed, polydisperse):

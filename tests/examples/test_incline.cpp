@@ -210,6 +210,34 @@ TEST_CASE("--contact consistent runs the consistent composition, says so, and re
   CHECK(bad.output.find("liggghts or consistent") != std::string::npos);
 }
 
+TEST_CASE("the MSD and correlation lag times are in the sampling interval actually used: --corr-every in whole steps") {
+  // 5e-5 s is 7.31 steps of the default dt: sampled every 7 steps, 4 % less than requested
+  const std::string out = workdir() + "/corr_interval";
+  const auto r = run_command(exe + " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 " +
+                             "--corr-every 5e-5 --no-plots --quiet --overwrite --out " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string js = read_file(out + "/summary.json");
+  const double dt = json_number(js, {"parameters", "dt_s"});
+  const double interval = json_number(js, {"microscopic", "sample_every_s"});
+  REQUIRE(std::floor(5e-5 / dt + 0.5) == 7);
+  CHECK(interval == doctest::Approx(7 * dt).epsilon(1e-12));
+  // msd.csv: the first rows are lags of 1, 2, 3 ... samples
+  std::istringstream msd(read_file(out + "/msd.csv"));
+  std::string line;
+  std::getline(msd, line);
+  std::getline(msd, line);  // header
+  std::vector<double> t;
+  while (std::getline(msd, line) && t.size() < 4) t.push_back(std::stod(line.substr(0, line.find(','))));
+  REQUIRE(t.size() == 4);
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    CAPTURE(k);
+    if (t[k] > 0) CHECK(std::fmod(t[k] / interval + 0.5, 1.0) == doctest::Approx(0.5).epsilon(1e-9));
+  }
+  CHECK(t.back() > 0);
+  CHECK(t.back() == doctest::Approx(std::floor(t.back() / interval + 0.5) * 7 * dt).epsilon(1e-12));
+}
+
 TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
   const std::string dir = workdir() + "/badckpt";
   fs::create_directories(dir);
