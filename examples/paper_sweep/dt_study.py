@@ -49,13 +49,15 @@ def sampled_interval_ok(js):
     return abs(got - max(1, math.floor(requested / dt + 0.5)) * dt) <= 1e-9 * got
 
 
-def finished(run_dir):
+def finished(run_dir, any_binary=False):
+    """The summary of a finished run in run_dir, or None; any_binary: also one whose correlation
+    lags are in the requested interval (its structure and bulk values are valid)."""
     s = os.path.join(run_dir, "summary.json")
     if not os.path.exists(s) or os.path.exists(os.path.join(run_dir, "checkpoint.ckpt")):
         return None
     with open(s) as f:
         js = json.load(f)
-    if js["protocol"]["interrupted"] or not sampled_interval_ok(js):
+    if js["protocol"]["interrupted"] or not (any_binary or sampled_interval_ok(js)):
         return None
     return js
 
@@ -85,7 +87,7 @@ def frictionless_ordered(out, docs):
             continue
         for name in sorted(os.listdir(top)):
             if name.startswith("fless_t16_"):
-                js = finished(os.path.join(top, name))
+                js = finished(os.path.join(top, name), any_binary=True)
                 if js and js["structure"]["ordered"]:
                     return True
     return False
