@@ -13,6 +13,9 @@ import os
 import re
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dt_study import sampled_interval_ok  # noqa: E402
+
 # (column, section, key, error key, format)
 QUANTITIES = [
     ("phi", "results", "phi_bulk", "phi_bulk_error", "%.4f"),
@@ -47,6 +50,10 @@ def load(root):
             js = json.load(f)
         if js["protocol"]["interrupted"]:
             continue
+        if not sampled_interval_ok(js):  # lags in the requested, not the sampled, interval: D_z, tau off
+            for _, sec, key, ekey, _ in QUANTITIES:
+                if key in ("D_z_msd_m2_per_s", "tau_exp_s"):
+                    js[sec][key] = js[sec][ekey] = math.nan
         runs[(m["family"], int(m["seed"]), int(m["pct"]))] = js
     return runs
 
@@ -123,8 +130,10 @@ def main():
         out.append("| " + " | ".join(row) + " |")
     if not runs:
         out.append("| (no finished runs yet) |" + " |" * (len(head) - 1))
-    out += ["", "wall: seconds of wall time of the run (one thread, under nice 19 on a shared machine: a",
-            "cost indication only; steps is the exact cost)."]
+    out += ["", "wall: seconds of wall time of the run (one thread, at idle priority on a shared machine: a",
+            "cost indication only; steps is the exact cost). D_z and tau are nan for runs whose summary",
+            "does not give the sampled correlation interval (binaries whose lag times were in the",
+            "requested --corr-every instead, off by its rounding to whole steps); dt_study.py redoes them."]
     out += across_seeds(runs)
     with open(os.path.join(root, "table.md"), "w", encoding="utf-8") as f:
         f.write("\n".join(out) + "\n")
