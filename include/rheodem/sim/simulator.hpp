@@ -15,7 +15,6 @@
 #include <cstdint>
 #include <span>
 #include <tuple>
-#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -34,87 +33,16 @@
 #include "rheodem/neighbor/displacement_check.hpp"
 #include "rheodem/neighbor/verlet_list.hpp"
 #include "rheodem/particles/particle_store.hpp"
+#include "rheodem/sim/contact_record.hpp"
+#include "rheodem/sim/fault.hpp"
+#include "rheodem/sim/options.hpp"
+#include "rheodem/sim/phase_times.hpp"
 
 #ifdef RHEODEM_HAVE_OPENMP
 #include <omp.h>
 #endif
 
 namespace rheodem {
-
-// A run that cannot continue: a NaN, an overlap far beyond the small-overlap regime of the
-// contact laws, a grain through a wall. The message says which grain, when, and what to change.
-class SimulationFault : public std::runtime_error {
- public:
-  SimulationFault(const std::string& what, std::uint64_t step, real time, std::uint32_t grain_id)
-      : std::runtime_error(what), step_(step), time_(time), grain_id_(grain_id) {}
-  std::uint64_t step() const { return step_; }
-  real time() const { return time_; }
-  std::uint32_t grain_id() const { return grain_id_; }
-
- private:
-  std::uint64_t step_;
-  real time_;
-  std::uint32_t grain_id_;
-};
-
-// How a frozen grain counts in the effective mass m* of a contact with a mobile grain.
-enum class FrozenMass {
-  mobile_mass,  // m* = m of the mobile grain: LIGGGHTS with the base in a `fix freeze` group
-  two_body,     // m* = m_i m_j / (m_i + m_j): LIGGGHTS when the base is merely not integrated
-};
-
-struct SimulatorOptions {
-  real dt = 1e-6;                              // time step, s
-  real skin = 0.1e-3;                          // neighbour skin, m
-  FrozenMass frozen_mass = FrozenMass::mobile_mass;
-  bool sort_on_rebuild = true;                 // re-sort grains in cell order at each rebuild
-  bool relative_rebuild = true;                // rebuild on displacements relative to the mean flow
-                                               // (false: lab-frame "moved > skin/2", as LIGGGHTS)
-  int threads = 1;                             // pair-loop threads (OpenMP); 0 = OpenMP's default
-  bool batch_kernels = true;                   // SIMD contact kernels over blocks of contacts where the
-                                               // law and friction provide them (contact/batch.hpp);
-                                               // false: the scalar kernels (the reference path)
-  bool balance_threads = true;                 // split the grains between threads by their measured speed
-                                               // (false: equal listed pairs); the results are the
-                                               // same either way, bit for bit
-  bool time_phases = false;                    // accumulate wall-clock seconds per phase (phase_times())
-  real max_overlap_fraction = 0.3;             // fault when an overlap exceeds this fraction of the smaller radius
-                                               // (E = 1 MPa grains meeting at 1 m/s reach 0.17)
-};
-
-// Wall-clock seconds spent in each phase of the steps so far (SimulatorOptions::time_phases).
-// The arrays are per thread (index = thread), so an imbalance shows: gather and contacts are the
-// pair passes; with several threads, pair_wait is the wait for the other threads' pair passes
-// (their records and faults), grains the force region's per-grain phases (records, walls,
-// gravity and last half step), grain_wait the wait for the other threads at that region's end,
-// check_grains the check region's per-grain phases (first half step and displacements) and
-// check_wait the wait at its barrier.
-struct PhaseTimes {
-  static constexpr std::size_t kMaxThreads = 64;
-  double integrate = 0, rebuild_check = 0, rebuild = 0;
-  double forces = 0;            // the whole force computation: pairs, thread reduction, walls, body forces
-  double walls = 0, body = 0;   // parts of forces
-  std::array<double, kMaxThreads> gather{}, contacts{};
-  std::array<double, kMaxThreads> pair_wait{}, grains{}, grain_wait{};  // several threads only
-  std::array<double, kMaxThreads> check_grains{}, check_wait{};          // several threads only
-};
-
-// One contact, as the pair loop saw it in the last force computation (for analysis: stress etc.).
-struct ContactRecord {
-  std::uint32_t i, j;   // store indices; j == UINT32_MAX for a wall contact
-  Vec3 branch;          // x_i - x_j (minimum image), m
-  Vec3 force;           // total contact force on i, N
-};
-
-// A readable name of a friction composition, e.g. "history+cdt" (checkpoints record it).
-template <class F>
-struct FrictionName {
-  static std::string get() { return std::string(F::keyword); }
-};
-template <class A, class B>
-struct FrictionName<contact::friction::Stack<A, B>> {
-  static std::string get() { return FrictionName<A>::get() + "+" + FrictionName<B>::get(); }
-};
 
 template <contact::ContactLaw Law, contact::FrictionModel Friction, boundary::Boundary Bnd,
           integrate::Integrator Integ = integrate::VelocityVerlet>

@@ -1,6 +1,8 @@
 #pragma once
 // Stack<First, Second>: two friction stages applied in order (e.g. sliding, then rolling) as one
 // FrictionModel. Histories are concatenated [First | Second]; nest stacks for more stages.
+#include <string>
+
 #include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/lever_arm.hpp"
 
@@ -55,3 +57,15 @@ struct Stack {
 };
 
 }  // namespace rheodem::contact::friction
+
+namespace rheodem {
+// A readable name of a friction composition, e.g. "history+cdt" (checkpoints record it).
+template <class F>
+struct FrictionName {
+  static std::string get() { return std::string(F::keyword); }
+};
+template <class A, class B>
+struct FrictionName<contact::friction::Stack<A, B>> {
+  static std::string get() { return FrictionName<A>::get() + "+" + FrictionName<B>::get(); }
+};
+}  // namespace rheodem
