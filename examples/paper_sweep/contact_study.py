@@ -112,6 +112,8 @@ def main():
         if not a.incline or not os.access(a.incline, os.X_OK):
             sys.exit("contact_study.py: --incline %s is not an executable" % a.incline)
         os.makedirs(a.out, exist_ok=True)
+        print("contact study at low priority: %s" % (", ".join(dt_study.yield_to_foreground()) or "not available"),
+              flush=True)
         for s in a.seeds:
             dt_study.run_one(a.incline, a.out, a.docs, name(s), ["--theta", "24", "--contact", "consistent", "--seed", str(s)],
                              a.dry_run)

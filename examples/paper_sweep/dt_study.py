@@ -21,6 +21,9 @@ import subprocess
 import sys
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from background import yield_to_foreground  # noqa: E402
+
 SMALL_OUTPUTS = ["summary.json", "profiles.csv", "slabs_microscopic.csv", "timeseries.csv"]
 FRACTIONS = [0.05, 0.10, 0.15]  # of the Rayleigh time
 COMMON = ["--H", "20", "--lx", "20", "--ly", "20", "--measure", "2", "--blocks", "8", "--max-transient", "10",
@@ -148,6 +151,7 @@ def main():
     if not os.access(a.incline, os.X_OK):
         sys.exit("dt_study.py: --incline %s is not an executable" % a.incline)
     os.makedirs(a.out, exist_ok=True)
+    log("dt study at low priority: %s" % (", ".join(yield_to_foreground()) or "not available"))
     log("dt study: T_R = %.6g s, dt = %s s" % (rayleigh_time(), ", ".join("%.4g" % (f * rayleigh_time()) for f in FRACTIONS)))
     for seed in a.seeds:
         for name, args in family_runs("frictional", seed, False):

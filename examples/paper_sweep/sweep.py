@@ -27,6 +27,9 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from background import yield_to_foreground  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 
@@ -334,6 +337,8 @@ def prepare(args):
 
 def cmd_run(args):
     d, g, exe = prepare(args)
+    if args.idle:
+        print("run: low priority: %s" % (", ".join(yield_to_foreground()) or "not available"), flush=True)
     runs = g["runs"]
     if args.only:
         runs = [r for r in runs if any(o in r.name for o in args.only)]
@@ -1235,6 +1240,9 @@ def main(argv=None):
     pr = sub.add_parser("run", parents=[common], help="run the missing runs (resumable)")
     pr.add_argument("--only", nargs="+", help="only runs whose name contains one of these strings")
     pr.add_argument("--retry-failed", action="store_true", help="rerun the runs that stopped on an error")
+    pr.add_argument("--idle", action="store_true",
+                    help="run at the lowest priority (SCHED_IDLE; started under setsid, also the session's autogroup at "
+                         "nice 19), so that builds and timings beside it are not slowed")
     pr.add_argument("--stop-at-step", type=int, default=0, help=argparse.SUPPRESS)  # tests: interrupt every run
     sub.add_parser("joblist", parents=[common], help="write jobs.txt and a SLURM array script")
     sub.add_parser("collect", parents=[common], help="merge the summaries into results.csv")
