@@ -10,7 +10,8 @@ option(RHEODEM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(RHEODEM_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(RHEODEM_USE_OPENMP "Use OpenMP when it is found" ON)
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# Our own build defaults to Release; a project that adds rheodem with add_subdirectory keeps its own.
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -47,9 +48,15 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rheodemConfig.cmake ${CMAKE_CURRENT_BI
 # vectorise sqrt and changes no computed value.
 add_library(rheodem_build_flags INTERFACE)
 target_compile_options(rheodem_build_flags INTERFACE -Wall -Wextra -fno-math-errno)
+# -march=native only for our own executables (tests, examples, benchmarks): the installed package
+# adds no machine flag, so a consumer's binaries run on any CPU of their target.
 option(RHEODEM_NATIVE "Tune our own executables for this CPU (-march=native)" ON)
 if(RHEODEM_NATIVE)
   target_compile_options(rheodem_build_flags INTERFACE -march=native)
+endif()
+option(RHEODEM_WERROR "Treat warnings in our own executables as errors (CI)" OFF)
+if(RHEODEM_WERROR)
+  target_compile_options(rheodem_build_flags INTERFACE -Werror)
 endif()
 
 if(RHEODEM_BUILD_EXAMPLES)
