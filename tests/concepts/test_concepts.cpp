@@ -30,7 +30,6 @@ struct NoCollisionTime {  // broken: no collision_time
 };
 struct FrictionWithoutParity {  // broken: no history_parity
   static constexpr std::size_t history_size = 1;
-  static constexpr bool uses_spin = false;
   static constexpr std::string_view keyword = "broken";
   struct Params {};
   Params mix(const Material&, const Material&, const PairProps&) const { return {}; }

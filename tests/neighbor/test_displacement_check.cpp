@@ -131,8 +131,8 @@ TEST_CASE("the per-node sums are integers: any split of the grains gives the sam
   for (std::size_t cut : {std::size_t{1}, std::size_t{17}, std::size_t{31}, std::size_t{59}}) {
     // two "threads": [cut, n) summed first, then [0, cut), each into its own partial sums
     std::vector<neighbor::DisplacementCheck::FixedSum> low(c.node_count()), high(c.node_count());
-    for (std::size_t i = cut; i < d.size(); ++i) c.accumulate(high[c.home(i)], d[i]);
-    for (std::size_t i = 0; i < cut; ++i) c.accumulate(low[c.home(i)], d[i]);
+    for (std::size_t i = cut; i < d.size(); ++i) c.accumulate(high[c.homes()[i]], d[i]);
+    for (std::size_t i = 0; i < cut; ++i) c.accumulate(low[c.homes()[i]], d[i]);
     auto& sums = c.node_sums();
     for (std::size_t a = 0; a < sums.size(); ++a)
       for (int k = 0; k < 3; ++k) sums[a][k] = high[a][k] + low[a][k];

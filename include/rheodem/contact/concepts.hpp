@@ -37,7 +37,6 @@ concept FrictionModel = requires(const F& f, const typename F::Params& p, const 
   requires std::is_trivially_copyable_v<typename F::Params>;
   { F::history_size } -> std::convertible_to<std::size_t>;
   { F::history_parity } -> std::convertible_to<std::array<std::int8_t, F::history_size>>;
-  { F::uses_spin } -> std::convertible_to<bool>;
   { F::keyword } -> std::convertible_to<std::string_view>;
   { f.mix(a, b, ab) } -> std::same_as<typename F::Params>;
   { f.apply(p, g, nf, hist, out) } -> std::same_as<void>;

@@ -112,11 +112,10 @@ class DisplacementCheck {
     return margin_from_sums(d, skin, range, threads);
   }
   // The same, with the per-node sums of d already in node_sums() (filled by the caller, e.g.
-  // while it computed d: accumulate(node_sums()[home(i)], d[i])), which saves a pass over d.
+  // while it computed d: accumulate(node_sums()[homes()[i]], d[i])), which saves a pass over d.
   std::vector<FixedSum>& node_sums() { return sums_; }
   std::size_t node_count() const { return node_z_.size(); }
-  std::uint32_t home(std::size_t i) const { return home_[i]; }
-  const std::uint32_t* homes() const { return home_.data(); }  // home(i) of every grain of the reset
+  const std::uint32_t* homes() const { return home_.data(); }  // the node of every grain of the reset
   real margin_from_sums(const std::vector<Vec3>& d, real skin, real range, [[maybe_unused]] int threads = 1) {
     nodes_from_sums();
     real e2 = 0;

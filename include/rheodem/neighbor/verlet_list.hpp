@@ -45,7 +45,6 @@ class VerletList {
   bool scan_ranges = true;
 
   std::size_t pair_count() const { return partner.size(); }
-  std::span<real> history(std::size_t k) { return {hist.data() + k * H, H}; }
 
   // Builds the list for interaction range r_i + r_j + skin, using the boundary's min_image, with
   // `threads` threads over owner ranges (the result does not depend on the thread count, nor on

@@ -151,7 +151,6 @@ class Simulator {
   Bnd& boundary() { return boundary_; }      // e.g. tilt gravity during a run
   const MaterialTable& materials() const { return materials_; }
   const SimulatorOptions& options() const { return opt_; }
-  const Law& law() const { return law_; }
   real time() const { return time_; }
   std::uint64_t step_count() const { return steps_; }
   std::uint64_t rebuild_count() const { return rebuilds_; }

@@ -8,7 +8,6 @@ struct None {
   static constexpr std::string_view keyword = "off";
   static constexpr std::size_t history_size = 0;
   static constexpr std::array<std::int8_t, 0> history_parity{};
-  static constexpr bool uses_spin = false;
   struct Params {};
   Params mix(const Material&, const Material&, const PairProps&) const { return {}; }
   void apply(const Params&, const ContactGeometry&, const NormalForce&, std::span<real>, PairForce&) const {}

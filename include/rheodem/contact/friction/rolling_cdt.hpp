@@ -15,7 +15,6 @@ struct RollingCdt {
   static constexpr std::string_view keyword = "cdt";
   static constexpr std::size_t history_size = 0;
   static constexpr std::array<std::int8_t, 0> history_parity{};
-  static constexpr bool uses_spin = true;
 
   struct Params {
     real mu_r;

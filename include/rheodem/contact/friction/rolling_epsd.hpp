@@ -19,7 +19,6 @@ struct RollingEpsd {
   static constexpr std::string_view keyword = "epsd";
   static constexpr std::size_t history_size = 3;
   static constexpr std::array<std::int8_t, 3> history_parity{-1, -1, -1};
-  static constexpr bool uses_spin = true;
 
   struct Params {
     real mu_r;

@@ -29,7 +29,6 @@ struct SlidingCapped {
   static constexpr std::string_view keyword = "history/capped";
   static constexpr std::size_t history_size = 3;
   static constexpr std::array<std::int8_t, 3> history_parity{-1, -1, -1};
-  static constexpr bool uses_spin = true;
   static constexpr LeverArm lever_arm = Lever;
 
   struct Params {

@@ -14,7 +14,6 @@ struct Stack {
   Second second{};
 
   static constexpr std::size_t history_size = First::history_size + Second::history_size;
-  static constexpr bool uses_spin = First::uses_spin || Second::uses_spin;
   static constexpr std::string_view keyword = "stack";
   // The lever arm of whichever stage names one (contact/lever_arm.hpp); both naming one must agree.
   static constexpr bool first_names_lever = requires { First::lever_arm; };
