@@ -27,6 +27,11 @@ foreach(src ${test_sources})
   rheodem_add_test(${src})
 endforeach()
 
+# The golden hashes hold for one compiler, build type, set of flags and CPU tuning: the test
+# compares them only in the build that recorded them (tests/sim/test_golden.cpp).
+get_property(golden_defs TARGET rheodem PROPERTY INTERFACE_COMPILE_DEFINITIONS)
+target_compile_definitions(sim_test_golden PRIVATE RHEODEM_BUILD_SIGNATURE="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} native=${RHEODEM_NATIVE} flags=[${CMAKE_CXX_FLAGS}] defs=[${golden_defs}]")
+
 # The example tests run the real executables.
 if(RHEODEM_BUILD_EXAMPLES)
   foreach(t test_incline test_incline_reliability)

@@ -1,6 +1,6 @@
 // SpinBarrier: no thread leaves a passage before all have arrived, and what each wrote before
 // the barrier is what the others read after it, over many passages, with as many threads as
-// cores and with more (the yielding path). SpinFlags: a thread that waits for another's arrival
+// cores and with more (the path that sleeps on a futex). SpinFlags: a thread that waits for another's arrival
 // sees what that one wrote before arriving. scripts/tsan.sh runs this too, where the plain
 // (non-atomic) slots make any missing synchronisation a reported race.
 #include <doctest/doctest.h>

@@ -1,5 +1,5 @@
 // Golden state: a hash of every grain's position, velocity, spin, force and torque after a fixed
-// run of three configurations, on 1 and on 2 threads. The hashes were recorded on the engine
+// run of four configurations, on 1 and on 2 threads. The hashes were recorded on the engine
 // whose results the incline runs in docs/ were computed with; a change of the engine that is meant
 // to keep every bit (a refactor, a faster kernel) must leave them unchanged. A change meant to
 // alter results (a new default, a fixed bug) updates them in the same commit and says so.
@@ -68,7 +68,7 @@ Sim make_incline(bool frictional, int threads) {
   b.set_incline(setup::standard_gravity, 24 * M_PI / 180);
   b.add_wall({0.0, +1, 0});
   return Sim(setup::make_layer(g, setup::Geometry{6, 6, 6}, base, 7), MaterialTable(g.material(), g.pair()), b,
-             SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads});
+             SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter, .threads = threads, .time_phases = true});
 }
 
 // 288 grains of radii 0.45-0.55 mm on a square lattice between a floor and a ceiling 7 mm apart,
@@ -87,19 +87,13 @@ presets::FrictionalHertz make_walled(int threads) {
   b.add_wall({0.0, +1, 0});
   b.add_wall({9.5e-3, -1, 0});
   return presets::FrictionalHertz(std::move(s), MaterialTable(Material{}, PairProps{0.5, 0.5, 0.01, 0}), b,
-                                  SimulatorOptions{.dt = 5e-6, .skin = 0.05e-3, .threads = threads});
+                                  SimulatorOptions{.dt = 5e-6, .skin = 0.05e-3, .threads = threads, .time_phases = true});
 }
 
+// What decides the bits: compiler, build type, flags (tests/CMakeLists.txt) and the vector
+// instructions -march=native gave.
 std::string build_signature() {
-  std::string s;
-#if defined(__clang__)
-  s += "clang" + std::to_string(__clang_major__);
-#elif defined(__GNUC__)
-  s += "gcc" + std::to_string(__GNUC__);
-#endif
-#if defined(__OPTIMIZE__)
-  s += " optimised";
-#endif
+  std::string s = RHEODEM_BUILD_SIGNATURE;
 #if defined(__AVX512F__)
   s += " avx512";
 #elif defined(__AVX2__)
@@ -108,9 +102,12 @@ std::string build_signature() {
 #if defined(__FMA__)
   s += " fma";
 #endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  s += " sanitized";
+#endif
   return s;
 }
-const std::string recorded_signature = "gcc12 optimised avx512 fma";
+const std::string recorded_signature = "GNU 12.2.0 Release native=ON flags=[] defs=[RHEODEM_HAVE_OPENMP=1] avx512 fma";
 
 // Runs `make(threads)` for 1 and 2 threads, `steps` steps each; both must give the same bits,
 // and those the recorded ones where this build can reproduce them.
@@ -130,6 +127,12 @@ void check_golden(Make make, std::size_t steps, std::uint64_t expected, const st
     // a dense packing by then: the hash covers the contact forces, not a free fall
     CHECK(sim.contacts().size() > sim.particles().n_mobile());
     if (threads == 1) one_thread = h;
+#ifdef RHEODEM_HAVE_OPENMP
+    // the second thread did its share of the pair passes (time_phases only times: same bits)
+    if (threads == 2) CHECK(sim.phase_times().gather[1] > 0);
+#else
+    if (threads == 2) MESSAGE("built without OpenMP: the 2-thread run is a 1-thread run");
+#endif
     CHECK(h == one_thread);
     if (build_signature() == recorded_signature) CHECK(h == expected);
   }

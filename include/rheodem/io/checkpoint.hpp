@@ -138,8 +138,11 @@ inline std::vector<std::uint8_t> frame_checkpoint(const std::string& kind, const
 }
 
 // Checks the header and checksum of a framed checkpoint; returns the payload.
-inline std::vector<std::uint8_t> unframe_checkpoint(const std::vector<std::uint8_t>& file, const std::string& kind,
-                                                    const std::string& name = "checkpoint") {
+// The payload of a checkpoint written by any of `kinds`; *matched (if given) becomes the index
+// of the one it was written by. Anything else is refused, naming what it was written by.
+inline std::vector<std::uint8_t> unframe_checkpoint(const std::vector<std::uint8_t>& file,
+                                                    const std::vector<std::string>& kinds, const std::string& name,
+                                                    std::size_t* matched) {
   if (file.size() < sizeof(checkpoint_magic) || std::memcmp(file.data(), checkpoint_magic, sizeof(checkpoint_magic)) != 0)
     throw CheckpointError(name + ": not a rheodem checkpoint (bad magic)");
   ByteReader r(file.data() + sizeof(checkpoint_magic), file.size() - sizeof(checkpoint_magic), name);
@@ -148,13 +151,24 @@ inline std::vector<std::uint8_t> unframe_checkpoint(const std::vector<std::uint8
     throw CheckpointError(name + ": format version " + std::to_string(version) + ", this build reads version " +
                           std::to_string(checkpoint_version));
   const std::string got_kind = r.get_string();
-  if (got_kind != kind)
-    throw CheckpointError(name + ": written by '" + got_kind + "', expected '" + kind + "' (another composition or program)");
+  std::size_t k = 0;
+  while (k < kinds.size() && kinds[k] != got_kind) ++k;
+  if (k == kinds.size()) {
+    std::string expected;
+    for (const auto& e : kinds) expected += (expected.empty() ? "'" : ", '") + e + "'";
+    throw CheckpointError(name + ": written by '" + got_kind + "', expected " + (kinds.size() > 1 ? "one of " : "") +
+                          expected + " (another composition or program)");
+  }
+  if (matched) *matched = k;
   std::vector<std::uint8_t> payload = r.get_vector<std::uint8_t>();
   const auto sum = r.get<std::uint64_t>();
   r.expect_end();
   if (sum != fnv1a64(payload.data(), payload.size())) throw CheckpointError(name + ": checksum mismatch (corrupted)");
   return payload;
+}
+inline std::vector<std::uint8_t> unframe_checkpoint(const std::vector<std::uint8_t>& file, const std::string& kind,
+                                                    const std::string& name = "checkpoint") {
+  return unframe_checkpoint(file, std::vector<std::string>{kind}, name, nullptr);
 }
 
 // A checkpoint file's bytes; a directory, FIFO or device is refused at once with its name.

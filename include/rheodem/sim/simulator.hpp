@@ -1199,7 +1199,7 @@ class Simulator {
   }
   // (b) compaction: only the running count links iterations (not the
   // flag's arithmetic). Two loops, not one testing have_prev inside: merged, pass 1 took 10 %
-  // longer (0.27-0.29 against 0.25 s in the development harness; g++ 12 did not split it).
+  // longer (g++ 12 did not split it).
   std::size_t gather_compact(CompactPairs& cp) {
     const std::size_t listed = cp.touching.size();
     std::uint32_t* const cl = cp.l.data();
