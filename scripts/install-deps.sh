@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs the Debian packages rheodem needs, only those that are missing.
-#   scripts/install-deps.sh            build + test dependencies (compiler, cmake, Eigen, doctest, LIGGGHTS)
+#   scripts/install-deps.sh            build + test dependencies (compiler, cmake, Eigen, doctest, LIGGGHTS,
+#                                      meshio to read the ParaView frames back)
 #   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots
 #   scripts/install-deps.sh --ci       also clang + its sanitizer/fuzzer runtime (CI's extra stages)
 set -euo pipefail
-pkgs=(g++ cmake ninja-build libeigen3-dev doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib)
+pkgs=(g++ cmake ninja-build libeigen3-dev doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio)
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;

@@ -1,7 +1,7 @@
 // incline: the main job. A layer of grains on a rough base of glued grains, periodic in x and y,
 // tilted briefly to 30 deg to start the flow, then held at theta until the flow is steady, then
 // measured: depth profiles (phi, velocity, fluctuations, stress, mu, I), the layer thickness,
-// the Bagnold fit, a dump for OVITO/ParaView and plots. See docs/incline.md.
+// the Bagnold fit, frames for OVITO (LAMMPS dump) and ParaView (.vtu/.pvd) and plots. See docs/incline.md.
 //
 // The run is a sequence of phases (settle, tilt, transient, measure). Its whole state (the
 // simulator, the phase, the steady-state detector, the profile sums, the time series, the dump
@@ -37,6 +37,7 @@
 #include "rheodem/io/lammps_dump.hpp"
 #include "rheodem/io/process.hpp"
 #include "rheodem/io/progress.hpp"
+#include "rheodem/io/vtu.hpp"
 #include "rheodem/setup/protocol.hpp"
 
 namespace fs = std::filesystem;
@@ -233,7 +234,7 @@ class InclineRun {
         save_checkpoint();
     }
     save_checkpoint();
-    write_dump_frame();
+    write_dump_frame(true);
     dump_.close();
     if (dump_.fail()) throw io::OutputError("cannot write " + dump_path().string() + ": close failed");
     io::fsync_file(dump_path());  // on disk before the checkpoint can go
@@ -440,8 +441,10 @@ class InclineRun {
     const auto dump_steps = o_.dump_every > 0 ? std::max<std::uint64_t>(1, steps_of(o_.dump_every)) : 0;
     for (int k = 0; k < 200 && st_.phase_steps < total; ++k) {
       const bool sample = (st_.phase_steps + 1) % sample_steps == 0;
-      sim_.record_contacts(sample);  // contacts are recorded only on sampled steps
+      const bool frame = (dump_steps && (st_.phase_steps + 1) % dump_steps == 0) || st_.phase_steps + 1 == total;
+      sim_.record_contacts(sample || frame);  // contacts only where the profiles or a frame use them
       if (!step()) return;
+      if (sample || frame) contacts_step_ = sim_.step_count();
       if (sample) {
         const auto& p = sim_.particles();
         binner_.add_sample(p.x, p.v, p.radius, p.mass, sim_.contacts());
@@ -453,7 +456,7 @@ class InclineRun {
           st_.structure.frames < kStructureFrames)
         structure_frame();
       log_ts(o_.protocol.theta_deg);
-      if (dump_steps && st_.phase_steps % dump_steps == 0) write_dump_frame();
+      if (dump_steps && st_.phase_steps % dump_steps == 0) write_dump_frame(false);
     }
     sim_.record_contacts(false);
     bar_.update(st_.phase_steps, sim_.time());
@@ -495,12 +498,44 @@ class InclineRun {
     io::fsync_file(dump_path());  // the checkpoint about to record this length must find it after a crash
     st_.dump_bytes = static_cast<std::uint64_t>(pos);
   }
-  void write_dump_frame() {
+  // The frame of this step in the LAMMPS dump (OVITO) and as frames/step_N.vtu with the
+  // frames.pvd collection (ParaView); final: the run's last frame.
+  void write_dump_frame(bool final) {
     const double z_hi = binner_.params().z_hi;
     io::write_lammps_dump_frame(dump_, sim_.particles(), sim_.boundary().domain(), 0.0, z_hi,
                                 static_cast<long>(sim_.step_count()), [&](std::uint32_t id) { return sim_.index_of(id); });
     if (!dump_) throw io::OutputError("cannot write " + dump_path().string() + " (disk full?)");
+    std::error_code ec;
+    fs::create_directories(out_ / "frames", ec);
+    if (ec) throw io::OutputError("cannot create " + (out_ / "frames").string() + ": " + ec.message());
+    const auto& p = sim_.particles();
+    // the contacts of this step, where it recorded them (not in a frame written right after a
+    // restart from the final checkpoint: that frame has no contact counts)
+    const auto counts = contacts_step_ == sim_.step_count() ? io::contact_counts(p.size(), sim_.contacts())
+                                                            : std::vector<std::int32_t>{};
+    io::write_file_atomic(out_ / frame_name(sim_.step_count()), io::vtu_frame(p, sim_.time(), sim_.step_count(), counts));
+    io::write_file_atomic(out_ / "frames.pvd", io::pvd_collection(frame_list(final)));
   }
+  static std::string frame_name(std::uint64_t step) { return "frames/step_" + std::to_string(step) + ".vtu"; }
+  // The frames written so far, (time, file), from the schedule alone (so a restarted run lists
+  // the same): every dump_steps-th step of the measurement, and the last one for the final frame.
+  // Their time in the collection is the measurement's start + its steps x dt.
+  std::vector<std::pair<double, std::string>> frame_list(bool final) const {
+    std::vector<std::pair<double, std::string>> f;
+    if (st_.phase != Phase::measure && st_.phase != Phase::done) return f;
+    const std::uint64_t start = sim_.step_count() - st_.phase_steps;
+    const auto at = [&](std::uint64_t k) {
+      return std::pair{st_.t_measure_start + static_cast<double>(k) * o_.dt, frame_name(start + k)};
+    };
+    if (o_.dump_every > 0) {
+      const std::uint64_t every = std::max<std::uint64_t>(1, steps_of(o_.dump_every));
+      for (std::uint64_t k = every; k <= st_.phase_steps; k += every) f.push_back(at(k));
+    }
+    if (final && (f.empty() || f.back().second != frame_name(sim_.step_count()))) f.push_back(at(st_.phase_steps));
+    return f;
+  }
+
+  std::uint64_t contacts_step_ = UINT64_MAX;  // the step whose contacts sim_.contacts() holds
 
   const incline::Options& o_;
   Sim& sim_;
@@ -817,6 +852,17 @@ std::string plotting_python() {
   return "";
 }
 
+// The checkpoint kinds of the four compositions, in the order of composition_index.
+const std::vector<std::string>& composition_kinds() {
+  static const std::vector<std::string> kinds = {
+      InclineRun<FrictionalSim>::kind(), InclineRun<FrictionlessSim>::kind(), InclineRun<ConsistentFrictionalSim>::kind(),
+      InclineRun<ConsistentFrictionlessSim>::kind()};
+  return kinds;
+}
+std::size_t composition_index(const incline::Options& o) {
+  return (o.contact == "consistent" ? 2 : 0) + (o.friction == "frictional" ? 0 : 1);
+}
+
 // A fresh run may not write over another run's results or its resumable checkpoint.
 std::string refuse_fresh_run(const fs::path& out, bool overwrite) {
   if (overwrite) return "";
@@ -834,7 +880,7 @@ int main(int argc, char** argv) {
   incline::Options o;
   std::vector<std::uint8_t> payload;
   std::optional<io::ByteReader> reader;
-  std::size_t n = 0, nm = 0;
+  std::size_t n = 0, nm = 0, written_by = 0;
   fs::path out;
   try {
     o = incline::parse(args);
@@ -847,16 +893,7 @@ int main(int argc, char** argv) {
       // parser and checks as a command line, and every count is bounded by the bytes present.
       const auto file = io::read_file_bytes(o.restart);
       // any composition may have written it; the stored arguments say which
-      const std::string kinds[] = {InclineRun<FrictionalSim>::kind(), InclineRun<FrictionlessSim>::kind(),
-                                   InclineRun<ConsistentFrictionalSim>::kind(),
-                                   InclineRun<ConsistentFrictionlessSim>::kind()};
-      for (std::size_t k = 0; payload.empty(); ++k) {
-        try {
-          payload = io::unframe_checkpoint(file, kinds[k], o.restart);
-        } catch (const io::CheckpointError& e) {
-          if (k + 1 == std::size(kinds) || std::string(e.what()).find("written by") == std::string::npos) throw;
-        }
-      }
+      payload = io::unframe_checkpoint(file, composition_kinds(), o.restart, &written_by);
       reader.emplace(payload.data(), payload.size(), o.restart);
       const auto nargs = reader->get<std::uint64_t>();
       if (nargs > 1000 || nargs > reader->remaining() / sizeof(std::uint64_t))
@@ -865,6 +902,12 @@ int main(int argc, char** argv) {
       for (std::uint64_t k = 0; k < nargs; ++k) stored.push_back(reader->get_string());
       o = incline::merge_restart(incline::parse(stored), o, args);
       o.args = stored;
+      // the stored arguments must name the composition the state was written by (they are
+      // checksummed with it, but a checksum is no seal)
+      if (composition_index(o) != written_by)
+        throw io::CheckpointError(o.restart + ": its arguments ask for --friction " + o.friction + " --contact " +
+                                  o.contact + ", but its state was written by '" + composition_kinds()[written_by] +
+                                  "' (an edited checkpoint)");
       n = reader->get<std::uint64_t>();
       nm = reader->get<std::uint64_t>();
       // every grain takes far more than 64 bytes of the payload: a larger count is a forgery
@@ -922,8 +965,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "incline: error: %s\n", why.c_str());
       return 2;
     }
-    // an overwritten run's checkpoint and summary go first: neither may pass for this run's
-    for (const char* f : {"checkpoint.ckpt", "summary.json"})
+    // an overwritten run's checkpoint, summary and frames go first: none may pass for this run's
+    fs::remove_all(out / "frames", ec);  // (a link named frames is removed, not followed)
+    if (ec) {
+      std::fprintf(stderr, "incline: error: cannot remove the previous %s: %s\n", (out / "frames").c_str(), ec.message().c_str());
+      return 1;
+    }
+    for (const char* f : {"checkpoint.ckpt", "summary.json", "frames.pvd"})
       if (!fs::remove(out / f, ec) && ec) {
         std::fprintf(stderr, "incline: error: cannot remove the previous %s: %s\n", (out / f).c_str(), ec.message().c_str());
         return 1;
@@ -935,11 +983,12 @@ int main(int argc, char** argv) {
   int rc = 0;
   try {
     io::ByteReader* r = reader ? &*reader : nullptr;
-    const bool frictional = o.friction == "frictional";
-    if (o.contact == "consistent")
-      rc = frictional ? start<ConsistentFrictionalSim>(o, out, r, n, nm) : start<ConsistentFrictionlessSim>(o, out, r, n, nm);
-    else
-      rc = frictional ? start<FrictionalSim>(o, out, r, n, nm) : start<FrictionlessSim>(o, out, r, n, nm);
+    switch (composition_index(o)) {
+      case 0: rc = start<FrictionalSim>(o, out, r, n, nm); break;
+      case 1: rc = start<FrictionlessSim>(o, out, r, n, nm); break;
+      case 2: rc = start<ConsistentFrictionalSim>(o, out, r, n, nm); break;
+      default: rc = start<ConsistentFrictionlessSim>(o, out, r, n, nm); break;
+    }
   } catch (const io::CheckpointError& e) {  // a checkpoint (or its dump) that cannot be continued: bad input
     std::fprintf(stderr, "\nincline: error: %s\n", e.what());
     return 2;
@@ -953,7 +1002,7 @@ int main(int argc, char** argv) {
   // every output is on disk (a failed write threw above): the checkpoint is superseded
   if (!fs::remove(out / "checkpoint.ckpt", ec) && ec)
     std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
-  std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj timeseries.csv base.csv\n", out.c_str());
+  std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj frames.pvd timeseries.csv base.csv\n", out.c_str());
   if (o.plots) {
     const fs::path script = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / "plot_incline.py";
     const std::string py = plotting_python();

@@ -103,7 +103,7 @@ numerics and output
   --quiet              no progress bar
   --help               this text
 
-outputs in DIR: profiles.csv, summary.json, dump.lammpstrj (OVITO/ParaView), base.csv,
+outputs in DIR: profiles.csv, summary.json, dump.lammpstrj (OVITO), frames.pvd + frames/*.vtu (ParaView), base.csv,
 timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and PNG plots (snapshot.png,
 profiles.png, timeseries.png, msd_vacf.png) when /usr/bin/python3 has matplotlib.
 )";

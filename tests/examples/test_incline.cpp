@@ -23,6 +23,8 @@ std::string workdir() {
 }
 const std::string exe = RHEODEM_INCLINE_EXE;
 using FrictionalKind = rheodem::Simulator<rheodem::contact::Hertz, rheodem::presets::FrictionalFriction, rheodem::boundary::PeriodicXY>;
+using ConsistentFrictionlessKind =
+    rheodem::Simulator<rheodem::contact::HertzClamped, rheodem::contact::friction::None, rheodem::boundary::PeriodicXY>;
 }  // namespace
 
 TEST_CASE("a short frictional flow at 24 deg is steady, dense, Bagnold-like, with mu = tan(theta)") {
@@ -168,6 +170,15 @@ TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint, on 2
   CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
   CHECK(read_file(a + "/dump.lammpstrj") == read_file(b + "/dump.lammpstrj"));
   CHECK(read_file(a + "/timeseries.csv") == read_file(b + "/timeseries.csv"));
+  // the ParaView frames: the same collection, and each frame the same bytes
+  CHECK(read_file(a + "/frames.pvd") == read_file(b + "/frames.pvd"));
+  std::size_t frames = 0;
+  for (const auto& f : fs::directory_iterator(a + "/frames")) {
+    CAPTURE(f.path().filename().string());
+    CHECK(read_file(f.path().string()) == read_file(b + "/frames/" + f.path().filename().string()));
+    ++frames;
+  }
+  CHECK(frames == 6);  // every 0.02 s of the 0.1 s measurement, and the final frame
   // the summary (block error bars included) is the same apart from the wall time, the count of
   // restarts and the thread count
   auto run_independent = [](const std::string& json) {
@@ -238,6 +249,65 @@ TEST_CASE("the MSD and correlation lag times are in the sampling interval actual
   CHECK(t.back() == doctest::Approx(std::floor(t.back() / interval + 0.5) * 7 * dt).epsilon(1e-12));
 }
 
+TEST_CASE("the ParaView frames (.pvd + .vtu) read back with meshio: every grain with its data") {
+  const std::string out = workdir() + "/vtu";
+  const auto r = run_command(exe + " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 " +
+                             "--dump-every 0.05 --no-plots --quiet --overwrite --out " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string js = read_file(out + "/summary.json");
+  const auto grains = static_cast<long>(json_number(js, {"system", "mobile_grains"}) + json_number(js, {"system", "base_grains"}));
+  // meshio (python3-meshio) is an independent reader of VTK's XML formats: it must find the
+  // frames the collection lists, each with every grain as a vertex, its data arrays, the glued
+  // base grains and plausible contact counts
+  const std::string script =
+      "import meshio, sys, xml.etree.ElementTree as ET\n"
+      "d = sys.argv[1]\n"
+      "files = [e.get('file') for e in ET.parse(d + '/frames.pvd').getroot().iter('DataSet')]\n"
+      "print('frames', len(files))\n"
+      "for f in files:\n"
+      "    m = meshio.read(d + '/' + f)\n"
+      "    pd = m.point_data\n"
+      "    print('grains', len(m.points), m.cells[0].type, len(m.cells[0].data))\n"
+      "    print('arrays', ' '.join(sorted(pd)))\n"
+      "    print('glued', int(pd['glued'].sum()), 'radius', float(pd['radius'].min()), float(pd['radius'].max()))\n"
+      "    print('contacts', float(pd['contacts'].mean()), 'speed', float((pd['velocity'] ** 2).sum(axis=1).max() ** 0.5))\n";
+  { std::ofstream(out + "/read_vtu.py") << script; }
+  const auto py = run_command("/usr/bin/python3 " + out + "/read_vtu.py " + out);
+  INFO(py.output);
+  REQUIRE(py.exit_code == 0);  // (apt-get install python3-meshio)
+  std::istringstream in(py.output);
+  std::string word, line;
+  long nframes = 0;
+  in >> word >> nframes;
+  CHECK(word == "frames");
+  CHECK(nframes == 3);  // at 0.05 and 0.1 s of the measurement; the final frame is the 0.1 s one or just after
+  std::getline(in, line);
+  for (long k = 0; k < nframes; ++k) {
+    CAPTURE(k);
+    long n = 0, cells = 0, glued = 0;
+    std::string type, arrays;
+    double rmin = 0, rmax = 0, mean_contacts = 0, vmax = 0;
+    in >> word >> n >> type >> cells;
+    CHECK(n == grains);
+    CHECK(type == "vertex");
+    CHECK(cells == grains);
+    std::getline(in, line);
+    std::getline(in, arrays);
+    CHECK(arrays == "arrays contacts glued id radius spin velocity");
+    in >> word >> glued >> word >> rmin >> rmax;
+    CHECK(glued == static_cast<long>(json_number(js, {"system", "base_grains"})));
+    CHECK(rmin == doctest::Approx(0.5e-3));
+    CHECK(rmax == doctest::Approx(0.5e-3));
+    in >> word >> mean_contacts >> word >> vmax;
+    CHECK(mean_contacts > 2);  // a dense flowing layer: several contacts per grain
+    CHECK(mean_contacts < 12);
+    CHECK(vmax > 0.01);  // it flows
+    CHECK(vmax < 5);
+    std::getline(in, line);
+  }
+}
+
 TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
   const std::string dir = workdir() + "/badckpt";
   fs::create_directories(dir);
@@ -254,6 +324,26 @@ TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
   const auto old = run_command(exe + " --restart " + dir + "/old.ckpt --quiet");
   CHECK(old.exit_code == 2);
   CHECK(old.output.find("written by 'rheodem-incline/2/") != std::string::npos);
+  auto write_framed = [&](const std::string& file, const std::string& kind, const std::vector<std::uint8_t>& payload) {
+    const auto framed = rheodem::io::frame_checkpoint(kind, payload);
+    std::ofstream(dir + "/" + file, std::ios::binary)
+        .write(reinterpret_cast<const char*>(framed.data()), static_cast<std::streamsize>(framed.size()));
+  };
+  // a frame of a known kind around an empty payload: a clean refusal (it read past the kinds once)
+  write_framed("empty.ckpt", "rheodem-incline/3/" + ConsistentFrictionlessKind::kind(), {});
+  const auto empty = run_command(exe + " --restart " + dir + "/empty.ckpt --quiet");
+  CHECK(empty.exit_code == 2);
+  CHECK(empty.output.find("empty.ckpt") != std::string::npos);
+  // a LIGGGHTS-exact state whose stored arguments were edited to ask for the consistent law
+  // (the checksum recomputed): refused, not continued in another physics
+  rheodem::io::ByteWriter w;
+  w.put<std::uint64_t>(2);
+  w.put_string("--contact");
+  w.put_string("consistent");
+  write_framed("edited.ckpt", "rheodem-incline/3/" + FrictionalKind::kind(), w.bytes());
+  const auto edited = run_command(exe + " --restart " + dir + "/edited.ckpt --quiet");
+  CHECK(edited.exit_code == 2);
+  CHECK(edited.output.find("an edited checkpoint") != std::string::npos);
   const auto missing = run_command(exe + " --restart " + dir + "/nothing.ckpt --quiet");
   CHECK(missing.exit_code == 2);
   CHECK(missing.output.find("cannot open") != std::string::npos);
