@@ -503,7 +503,8 @@ class InclineRun {
   void write_dump_frame(bool final) {
     const double z_hi = binner_.params().z_hi;
     io::write_lammps_dump_frame(dump_, sim_.particles(), sim_.boundary().domain(), 0.0, z_hi,
-                                static_cast<long>(sim_.step_count()), [&](std::uint32_t id) { return sim_.index_of(id); });
+                                static_cast<long>(sim_.step_count()), sim_.time(),
+                                [&](std::uint32_t id) { return sim_.index_of(id); });
     if (!dump_) throw io::OutputError("cannot write " + dump_path().string() + " (disk full?)");
     std::error_code ec;
     fs::create_directories(out_ / "frames", ec);

@@ -256,6 +256,15 @@ TEST_CASE("the ParaView frames (.pvd + .vtu) read back with meshio: every grain 
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string js = read_file(out + "/summary.json");
+  // the LAMMPS dump carries each frame's time (ITEM: TIME, as LAMMPS's dump_modify time yes)
+  const std::string dump = read_file(out + "/dump.lammpstrj");
+  std::size_t times = 0, steps = 0;
+  for (std::size_t p = dump.find("ITEM: TIME\n"); p != std::string::npos; p = dump.find("ITEM: TIME\n", p + 1)) ++times;
+  for (std::size_t p = dump.find("ITEM: TIMESTEP\n"); p != std::string::npos; p = dump.find("ITEM: TIMESTEP\n", p + 1)) ++steps;
+  CHECK(steps == 3);
+  CHECK(times == steps);
+  const double last_time = std::stod(dump.substr(dump.rfind("ITEM: TIME\n") + 11));
+  CHECK(last_time == doctest::Approx(json_number(js, {"protocol", "end_s"})).epsilon(1e-9));
   const auto grains = static_cast<long>(json_number(js, {"system", "mobile_grains"}) + json_number(js, {"system", "base_grains"}));
   // meshio (python3-meshio) is an independent reader of VTK's XML formats: it must find the
   // frames the collection lists, each with every grain as a vertex, its data arrays, the glued

@@ -1,7 +1,8 @@
 #pragma once
-// LAMMPS text dump ("dump custom") writer: OVITO and ParaView (LAMMPS reader) open it directly;
+// LAMMPS text dump ("dump custom") writer: OVITO opens it directly (ParaView: io/vtu.hpp);
 // the `radius` column gives OVITO the sphere sizes. Grains are written in id order with
 // unwrapped coordinates xu/yu beside the wrapped x/y, so MSD tools can use either.
+#include <cmath>
 #include <cstdio>
 #include <ostream>
 #include <string>
@@ -14,7 +15,13 @@ namespace rheodem::io {
 // Writes one frame. `index_of(id)` maps ids to store indices; `zlo/zhi` bound the open z axis.
 template <class IndexOf>
 void write_lammps_dump_frame(std::ostream& os, const ParticleStore& s, const boundary::Box& box, real zlo, real zhi,
-                             long timestep, IndexOf&& index_of) {
+                             long timestep, real time, IndexOf&& index_of) {
+  // ITEM: TIME as LAMMPS writes it with dump_modify time yes (OVITO reads it); NaN: none
+  if (std::isfinite(time)) {
+    char t[64];
+    std::snprintf(t, sizeof t, "ITEM: TIME\n%.17g\n", time);
+    os << t;
+  }
   os << "ITEM: TIMESTEP\n" << timestep << "\nITEM: NUMBER OF ATOMS\n" << s.size() << "\n";
   os << "ITEM: BOX BOUNDS pp pp " << (box.periodic[2] ? "pp" : "ff") << "\n";
   char buf[512];
