@@ -12,13 +12,14 @@ out=build-fuzz
 mkdir -p "$out"
 flags=(-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow -Iinclude -I/usr/include/eigen3)
 # a checkpoint seed for the corpus: written by a tiny program with the same composition
-mkdir -p tests/fuzz/corpus/checkpoint "$out/corpus-checkpoint" "$out/corpus-options"
-for h in checkpoint options; do
+mkdir -p tests/fuzz/corpus/checkpoint "$out/corpus-checkpoint" "$out/corpus-options" "$out/corpus-dump"
+for h in checkpoint options dump; do
   clang++ "${flags[@]}" "tests/fuzz/fuzz_$h.cpp" -o "$out/fuzz_$h"
 done
 cp tests/fuzz/corpus/checkpoint/* "$out/corpus-checkpoint/" 2>/dev/null || true
 cp tests/fuzz/corpus/options/* "$out/corpus-options/"
-for h in checkpoint options; do
+cp tests/fuzz/corpus/dump/* "$out/corpus-dump/"
+for h in checkpoint options dump; do
   echo "fuzz_$h: ${secs} s"
   # the whole log is kept: on a crash the sanitizer report and the artifact name are printed
   if ! "$out/fuzz_$h" -max_total_time="$secs" -seed="$seed" -max_len=4096 -print_final_stats=1 -artifact_prefix="$out/" \

@@ -55,7 +55,7 @@ add_test(NAME package/find_package_consumer
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run_consumer_test.cmake)
 
 # Every input kept in tests/fuzz/corpus/ (seeds and past crashes) is replayed through its harness.
-foreach(h checkpoint options)
+foreach(h checkpoint options dump)
   add_executable(fuzz_replay_${h} fuzz/replay_main.cpp fuzz/fuzz_${h}.cpp)
   target_link_libraries(fuzz_replay_${h} PRIVATE rheodem::rheodem rheodem_build_flags)
   add_test(NAME fuzz/replay_${h} COMMAND fuzz_replay_${h} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${h})

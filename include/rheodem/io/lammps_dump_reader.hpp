@@ -86,9 +86,11 @@ class DumpReader {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
       throw DumpError(path_ + ": not a regular file (a dump is a text file)");
-    in_.open(path);
-    if (!in_) throw DumpError(path_ + ": cannot open");
+    file_.open(path);
+    if (!file_) throw DumpError(path_ + ": cannot open");
   }
+  // From a stream the caller keeps alive (a decompressed file, a test's text); name: for messages.
+  DumpReader(std::istream& in, std::string name) : path_(std::move(name)), in_(&in) {}
 
   // Reads the next frame into f; false at the end of the file (no frame begun).
   bool next(DumpFrame& f) {
@@ -135,7 +137,7 @@ class DumpReader {
       if (f.columns.empty()) fail("ITEM: ATOMS names no columns");
     }
     f.values.assign(f.columns.size(), {});
-    for (auto& v : f.values) v.reserve(std::min<std::size_t>(f.atoms, 1u << 20));  // (a count is not trusted)
+    for (auto& v : f.values) v.reserve(std::min<std::size_t>(f.atoms, 4096));  // (a count is not trusted)
     for (std::size_t a = 0; a < f.atoms; ++a) {
       if (!getline(line))
         fail("truncated: " + std::to_string(f.atoms) + " atoms announced, " + std::to_string(a) + " present");
@@ -163,7 +165,7 @@ class DumpReader {
 
  private:
   bool getline(std::string& line) {
-    if (!std::getline(in_, line)) return false;
+    if (!std::getline(*in_, line)) return false;
     ++line_;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     return true;
@@ -190,7 +192,8 @@ class DumpReader {
   }
 
   std::string path_;
-  std::ifstream in_;
+  std::ifstream file_;
+  std::istream* in_ = &file_;
   std::size_t frame_ = 0, line_ = 0;
 };
 
