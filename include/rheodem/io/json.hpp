@@ -1,6 +1,8 @@
 #pragma once
-// A small JSON writer for summaries: nested objects and arrays, numbers at full precision,
-// NaN/inf written as null (JSON has no such numbers), strings escaped.
+// A small JSON writer for summaries: nested objects and arrays, numbers in their shortest form
+// that reads back to the same double, NaN/inf written as null (JSON has no such numbers),
+// strings escaped.
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -24,8 +26,8 @@ class JsonWriter {
       os_ << "null";
     } else {
       char buf[32];
-      std::snprintf(buf, sizeof buf, "%.10g", v);
-      os_ << buf;
+      const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round trip
+      os_.write(buf, r.ptr - buf);
     }
     return *this;
   }
