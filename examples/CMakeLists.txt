@@ -4,6 +4,11 @@ target_link_libraries(two_grain_collision PRIVATE rheodem::rheodem rheodem_build
 add_executable(incline incline/main.cpp)
 target_link_libraries(incline PRIVATE rheodem::rheodem rheodem_build_flags)
 target_compile_definitions(incline PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `cmake --install` puts the program on PATH (bin/) and its plot script in share/rheodem/, where
+# the installed program finds it relative to itself (any prefix).
+install(TARGETS incline RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_incline.py DESTINATION ${CMAKE_INSTALL_DATADIR}/rheodem)
+target_compile_definitions(incline PRIVATE RHEODEM_BIN_TO_DATA="../${CMAKE_INSTALL_DATADIR}/rheodem")
 
 add_subdirectory(paper_sweep)
 

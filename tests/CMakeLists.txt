@@ -47,6 +47,12 @@ if(RHEODEM_BUILD_EXAMPLES)
 endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.
+if(RHEODEM_BUILD_EXAMPLES)
+  add_test(NAME package/install_programs
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_work
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run_install_test.cmake)
+  set_tests_properties(package/install_programs PROPERTIES TIMEOUT 600)
+endif()
 add_test(NAME package/find_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

@@ -864,6 +864,19 @@ std::size_t composition_index(const incline::Options& o) {
   return (o.contact == "consistent" ? 2 : 0) + (o.friction == "frictional" ? 0 : 1);
 }
 
+// The plot script: installed beside the program (PREFIX/share/rheodem/, found from the program's
+// own path, so any prefix works), else the source tree the program was built from.
+fs::path plot_script() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = self.parent_path() / RHEODEM_BIN_TO_DATA / "plot_incline.py";
+    if (fs::is_regular_file(installed, ec)) return installed.lexically_normal();
+  }
+  const fs::path source = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / "plot_incline.py";
+  return fs::is_regular_file(source, ec) ? source : fs::path();
+}
+
 // A fresh run may not write over another run's results or its resumable checkpoint.
 std::string refuse_fresh_run(const fs::path& out, bool overwrite) {
   if (overwrite) return "";
@@ -1005,9 +1018,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
   std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj frames.pvd timeseries.csv base.csv\n", out.c_str());
   if (o.plots) {
-    const fs::path script = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / "plot_incline.py";
+    const fs::path script = plot_script();
     const std::string py = plotting_python();
-    if (py.empty())
+    if (script.empty())
+      std::fprintf(stderr, "plots skipped: plot_incline.py is neither installed beside this program nor in its source tree\n");
+    else if (py.empty())
       std::fprintf(stderr, "plots skipped: no python3 with numpy and matplotlib (apt-get install python3-matplotlib)\n");
     else if (const auto p = io::run_program({py, script.string(), out.string()}); p.exit_code != 0)
       std::fprintf(stderr, "incline: warning: the plot script exited with status %d; the other outputs are complete\n",
