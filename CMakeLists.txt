@@ -43,6 +43,17 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rheodemConfigVersio
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rheodemConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/rheodemConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rheodem)
+# pkg-config, for builds without CMake: rheodem (serial) and rheodem-openmp (threads). The prefix
+# is the one configured; `cmake --install --prefix P` into another place rewrites it at install.
+foreach(pc rheodem rheodem-openmp)
+  configure_file(cmake/${pc}.pc.in ${CMAKE_CURRENT_BINARY_DIR}/${pc}.pc.in.configured @ONLY)
+endforeach()
+install(CODE "
+  foreach(pc rheodem rheodem-openmp)
+    file(READ \"${CMAKE_CURRENT_BINARY_DIR}/\${pc}.pc.in.configured\" text)
+    string(REGEX REPLACE \"^prefix=[^\\n]*\" \"prefix=\${CMAKE_INSTALL_PREFIX}\" text \"\${text}\")
+    file(WRITE \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/pkgconfig/\${pc}.pc\" \"\${text}\")
+  endforeach()")
 
 # Flags for our own executables (not imposed on consumers): -fno-math-errno lets compilers
 # vectorise sqrt and changes no computed value.

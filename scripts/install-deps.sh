@@ -5,7 +5,7 @@
 #   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots
 #   scripts/install-deps.sh --ci       also clang + its sanitizer/fuzzer runtime (CI's extra stages)
 set -euo pipefail
-pkgs=(g++ cmake ninja-build libeigen3-dev doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio)
+pkgs=(g++ cmake ninja-build libeigen3-dev doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf)
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;

@@ -27,3 +27,23 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${WORK_DIR}/consumer-build -DCMAKE_PR
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/consumer-build)
 run(${WORK_DIR}/consumer-build/consumer)
 run(${WORK_DIR}/consumer-build/readme_example)
+
+# pkg-config: the README example built with the flags of rheodem.pc (serial) and of
+# rheodem-openmp.pc, no CMake involved
+find_program(PKG_CONFIG pkg-config)
+find_program(CXX_COMPILER NAMES c++ g++)
+if(PKG_CONFIG AND CXX_COMPILER)
+  foreach(pc rheodem rheodem-openmp)
+    execute_process(COMMAND ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${WORK_DIR}/prefix/lib/pkgconfig
+                            ${PKG_CONFIG} --cflags --libs ${pc}
+                    RESULT_VARIABLE rc OUTPUT_VARIABLE flags OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "pkg-config does not know ${pc} in ${WORK_DIR}/prefix/lib/pkgconfig")
+    endif()
+    separate_arguments(flags UNIX_COMMAND "${flags}")
+    run(${CXX_COMPILER} -O2 ${WORK_DIR}/readme_example.cpp ${flags} -o ${WORK_DIR}/readme_${pc})
+    run(${WORK_DIR}/readme_${pc})
+  endforeach()
+else()
+  message(STATUS "pkg-config or a C++ compiler not found: the pkg-config builds are not checked")
+endif()
