@@ -1,15 +1,22 @@
 #!/usr/bin/env bash
 # Installs the Debian packages rheodem needs, only those that are missing.
-#   scripts/install-deps.sh            build + test dependencies (compiler, cmake, Eigen, doctest, LIGGGHTS,
-#                                      meshio to read the ParaView frames back)
-#   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots
-#   scripts/install-deps.sh --ci       also clang + its sanitizer/fuzzer runtime (CI's extra stages)
+#   scripts/install-deps.sh            the library and the programs: compiler, CMake, Ninja, Eigen
+#   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots (the main job)
+#   scripts/install-deps.sh --tests    also what the test suite uses: doctest, Google Benchmark,
+#                                      LIGGGHTS (the peer the contact laws are compared with), GNU
+#                                      parallel, numpy/matplotlib, meshio (reads the ParaView frames
+#                                      back), pkg-config
+#   scripts/install-deps.sh --ci       the tests' packages and clang with its sanitizer, fuzzer and
+#                                      OpenMP runtimes (CI's extra stages)
 set -euo pipefail
-pkgs=(g++ cmake ninja-build libeigen3-dev doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf)
+pkgs=(g++ cmake ninja-build libeigen3-dev)
+tests=(doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf)
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;
-    --ci) pkgs+=(clang libclang-rt-14-dev libomp-14-dev python3-numpy python3-matplotlib) ;;
+    --tests) pkgs+=("${tests[@]}") ;;
+    --ci) pkgs+=("${tests[@]}" clang libclang-rt-14-dev libomp-14-dev) ;;
+    *) echo "install-deps: unknown option '$a' (--plots, --tests or --ci)" >&2; exit 2 ;;
   esac
 done
 missing=()

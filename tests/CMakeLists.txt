@@ -1,4 +1,10 @@
-find_package(doctest REQUIRED)
+# The suite needs doctest; without it (a build for the programs only, e.g. the main job on a
+# machine where scripts/install-deps.sh --tests never ran) the tests are left out.
+find_package(doctest QUIET)
+if(NOT doctest_FOUND)
+  message(STATUS "doctest not found: tests not built (apt-get install doctest-dev, or run scripts/test.sh)")
+  return()
+endif()
 
 add_library(rheodem_test_main STATIC test_main.cpp)
 target_link_libraries(rheodem_test_main PUBLIC rheodem::rheodem doctest::doctest rheodem_build_flags)
