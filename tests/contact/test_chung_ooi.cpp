@@ -209,8 +209,11 @@ TEST_CASE("Chung-Ooi 1: elastic normal impact of two identical spheres (both com
   // e = 1 and no friction: the two compositions compute the same Hertz force.
   for (const Material& m : {glass, limestone}) {
     Body a{0.010, m, Vec3(0, 0, -10.0)}, b{0.010, m, Vec3(0, 0, 10.0)};
-    check_same_impact(check_elastic_normal<Liggghts>(a, &b, m, "liggghts"),
-                      check_elastic_normal<Consistent>(a, &b, m, "consistent"));
+    const Outcome lig = check_elastic_normal<Liggghts>(a, &b, m, "liggghts");
+    check_same_impact(lig, check_elastic_normal<Consistent>(a, &b, m, "consistent"));
+    // identical spheres, e = 1: they exchange their velocities
+    CHECK(lig.v[0][2] == doctest::Approx(b.v[2]).epsilon(1e-5));
+    CHECK(lig.v[1][2] == doctest::Approx(a.v[2]).epsilon(1e-5));
   }
 }
 
@@ -218,8 +221,9 @@ TEST_CASE("Chung-Ooi 2: elastic normal impact of a sphere on a rigid plane (both
   // The plane is rigid (Material::rigid(): Y = infinity), so E* = E/(1 - nu^2) exactly.
   for (const Material& m : {al_alloy_t2, mg_alloy}) {
     Body a{0.10, m, Vec3(0, 0, -0.2)};
-    check_same_impact(check_elastic_normal<Liggghts>(a, nullptr, Material::rigid(), "liggghts"),
-                      check_elastic_normal<Consistent>(a, nullptr, Material::rigid(), "consistent"));
+    const Outcome lig = check_elastic_normal<Liggghts>(a, nullptr, Material::rigid(), "liggghts");
+    check_same_impact(lig, check_elastic_normal<Consistent>(a, nullptr, Material::rigid(), "consistent"));
+    CHECK(lig.v[0][2] == doctest::Approx(-a.v[2]).epsilon(1e-5));  // e = 1: it leaves as fast as it came
   }
 }
 

@@ -109,11 +109,14 @@ std::string build_signature() {
 }
 const std::string recorded_signature = "GNU 12.2.0 Release native=ON flags=[] defs=[RHEODEM_HAVE_OPENMP=1] avx512 fma";
 
-// Runs `make(threads)` for 1 and 2 threads, `steps` steps each; both must give the same bits,
-// and those the recorded ones where this build can reproduce them.
+// The state hashes of `make(1)` and `make(2)` after `steps` steps (each run also checks that it
+// is a dense packing and that its second thread did work).
+struct GoldenHashes {
+  std::uint64_t one_thread = 0, two_threads = 0;
+};
 template <class Make>
-void check_golden(Make make, std::size_t steps, std::uint64_t expected, const std::string& what) {
-  std::uint64_t one_thread = 0;
+GoldenHashes golden_hashes(Make make, std::size_t steps, const std::string& what) {
+  GoldenHashes g;
   for (int threads : {1, 2}) {
     CAPTURE(threads);
     auto sim = make(threads);
@@ -126,38 +129,47 @@ void check_golden(Make make, std::size_t steps, std::uint64_t expected, const st
                 sim.contacts().size());
     // a dense packing by then: the hash covers the contact forces, not a free fall
     CHECK(sim.contacts().size() > sim.particles().n_mobile());
-    if (threads == 1) one_thread = h;
 #ifdef RHEODEM_HAVE_OPENMP
     // the second thread did its share of the pair passes (time_phases only times: same bits)
     if (threads == 2) CHECK(sim.phase_times().gather[1] > 0);
-#else
-    if (threads == 2) MESSAGE("built without OpenMP: the 2-thread run is a 1-thread run");
 #endif
-    CHECK(h == one_thread);
-    if (build_signature() == recorded_signature) CHECK(h == expected);
+    (threads == 1 ? g.one_thread : g.two_threads) = h;
   }
-  if (build_signature() != recorded_signature)
-    MESSAGE("golden hash not compared: this build is '" << build_signature() << "', the hashes are of '"
-                                                        << recorded_signature << "'");
+  return g;
+}
+// Whether this build can reproduce the recorded bits (else only 1 against 2 threads is checked).
+bool recorded_build() {
+  if (build_signature() == recorded_signature) return true;
+  MESSAGE("golden hash not compared: this build is '" << build_signature() << "', the hashes are of '"
+                                                      << recorded_signature << "'");
+  return false;
 }
 
 }  // namespace
 
 TEST_CASE("golden: the frictional incline (LIGGGHTS-exact) after 10000 steps, 1 and 2 threads") {
-  check_golden([](int t) { return make_incline<presets::FrictionalHertz>(true, t); }, 10000, 0x64588fbd5eb01d2fULL,
-               "frictional incline");
+  const auto g = golden_hashes([](int t) { return make_incline<presets::FrictionalHertz>(true, t); }, 10000,
+                               "frictional incline");
+  CHECK(g.two_threads == g.one_thread);
+  if (recorded_build()) CHECK(g.one_thread == 0x64588fbd5eb01d2fULL);
 }
 
 TEST_CASE("golden: the frictionless incline after 10000 steps, 1 and 2 threads") {
-  check_golden([](int t) { return make_incline<presets::FrictionlessHertz>(false, t); }, 10000, 0xca798c4570259df3ULL,
-               "frictionless incline");
+  const auto g = golden_hashes([](int t) { return make_incline<presets::FrictionlessHertz>(false, t); }, 10000,
+                               "frictionless incline");
+  CHECK(g.two_threads == g.one_thread);
+  if (recorded_build()) CHECK(g.one_thread == 0xca798c4570259df3ULL);
 }
 
 TEST_CASE("golden: a polydisperse frictional layer between two walls after 10000 steps, 1 and 2 threads") {
-  check_golden(make_walled, 10000, 0x951e3e8d406435f6ULL, "walls + polydisperse");
+  const auto g = golden_hashes(make_walled, 10000, "walls + polydisperse");
+  CHECK(g.two_threads == g.one_thread);
+  if (recorded_build()) CHECK(g.one_thread == 0x951e3e8d406435f6ULL);
 }
 
 TEST_CASE("golden: the consistent composition's frictional incline after 10000 steps, 1 and 2 threads") {
-  check_golden([](int t) { return make_incline<presets::ConsistentHertz>(true, t); }, 10000, 0xbed105b3e640d8b1ULL,
-               "consistent incline");
+  const auto g = golden_hashes([](int t) { return make_incline<presets::ConsistentHertz>(true, t); }, 10000,
+                               "consistent incline");
+  CHECK(g.two_threads == g.one_thread);
+  if (recorded_build()) CHECK(g.one_thread == 0xbed105b3e640d8b1ULL);
 }
