@@ -105,7 +105,7 @@ struct RunState {
   double settled_top = 0, settle_time = 0, t_tilt_end = 0, t_steady = -1, t_measure_start = -1;
   setup::FlowState state = setup::FlowState::transient;
   double wall_before = 0;  // wall time of this run before its last restart, s
-  int sessions = 1;        // processes that ran it: 1 + its restarts from a checkpoint
+  int restarts = 0;        // times it was continued from a checkpoint
   std::vector<TsRow> timeseries;
   std::uint64_t dump_bytes = 0;
   // structure, summed over the frames analysed during the measurement (docs/structure.md)
@@ -120,7 +120,7 @@ struct RunState {
     w.put(base.coverage), w.put(base.top_z), w.put(base.roughness_rms), w.put(base.mean_gap);
     w.put(static_cast<std::int32_t>(phase)), w.put(phase_steps);
     w.put(settled_top), w.put(settle_time), w.put(t_tilt_end), w.put(t_steady), w.put(t_measure_start);
-    w.put(static_cast<std::int32_t>(state)), w.put(wall_before), w.put<std::int32_t>(sessions);
+    w.put(static_cast<std::int32_t>(state)), w.put(wall_before), w.put<std::int32_t>(restarts + 1);  // (stored: the processes so far)
     w.put_vector(timeseries);
     w.put(dump_bytes);
     w.put(structure);
@@ -146,7 +146,7 @@ struct RunState {
       throw io::CheckpointError("checkpoint: unknown flow state");
     state = static_cast<setup::FlowState>(st);
     wall_before = r.get<double>();
-    sessions = r.get<std::int32_t>() + 1;
+    restarts = r.get<std::int32_t>();  // the processes before this one
     timeseries = r.get_vector<TsRow>();
     dump_bytes = r.get<std::uint64_t>();
     structure = r.get<StructureSums>();
@@ -439,6 +439,7 @@ class InclineRun {
     bar_started_ = true;
     const auto sample_steps = std::max<std::uint64_t>(1, steps_of(o_.sample_every));
     const auto dump_steps = o_.dump_every > 0 ? std::max<std::uint64_t>(1, steps_of(o_.dump_every)) : 0;
+    const std::uint64_t corr_every = corr_steps();
     for (int k = 0; k < 200 && st_.phase_steps < total; ++k) {
       const bool sample = (st_.phase_steps + 1) % sample_steps == 0;
       const bool frame = (dump_steps && (st_.phase_steps + 1) % dump_steps == 0) || st_.phase_steps + 1 == total;
@@ -451,7 +452,7 @@ class InclineRun {
         block_binners_[analysis::block_index(st_.phase_steps - 1, total, block_binners_.size())].add_sample(
             p.x, p.v, p.radius, p.mass, sim_.contacts());
       }
-      if (st_.phase_steps % corr_steps() == 0) micro_sample();
+      if (st_.phase_steps % corr_every == 0) micro_sample();
       if (st_.phase_steps % std::max<std::uint64_t>(1, total / kStructureFrames) == 0 &&
           st_.structure.frames < kStructureFrames)
         structure_frame();
@@ -701,7 +702,7 @@ int InclineRun<Sim>::write_outputs() const {
   w.begin_object("protocol");
   w.value("state", setup::to_string(st_.state)).value("interrupted", st_.phase != Phase::done);
   w.value("tilt_end_s", st_.t_tilt_end).value("steady_since_s", st_.t_steady);
-  w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("restarts", st_.sessions - 1);
+  w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("restarts", st_.restarts);
   w.end_object();
   w.begin_object("results");
   // each <key>_error is the standard error of the mean of the block values (results.blocks)

@@ -43,12 +43,7 @@ def shift(a, ea, b, eb):
     return "%+.3g ± %.2g (%+.1f %%, %s)" % (d, e, rel, beyond)
 
 
-def mean_and_error(vals):
-    m = sum(vals) / len(vals)
-    if len(vals) < 2:
-        return m, math.nan
-    sd = math.sqrt(sum((x - m) ** 2 for x in vals) / (len(vals) - 1))
-    return m, sd / math.sqrt(len(vals))
+mean_and_error = dt_study_table.mean_and_error
 
 
 def table(docs, reference, seeds):

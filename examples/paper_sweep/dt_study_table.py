@@ -32,6 +32,14 @@ def number(x):
     return float(x) if isinstance(x, (int, float)) else math.nan
 
 
+def mean_and_error(vals):
+    """The mean and its standard error from the scatter (std / sqrt(n)); nan error for one value."""
+    m = sum(vals) / len(vals)
+    if len(vals) < 2:
+        return m, math.nan
+    return m, math.sqrt(sum((x - m) ** 2 for x in vals) / (len(vals) - 1)) / math.sqrt(len(vals))
+
+
 def agrees(a, ea, b, eb):
     """'yes'/'no' within 2 combined sigma; '-' for the reference itself or undefined values."""
     if not all(math.isfinite(v) for v in (a, ea, b, eb)):
@@ -70,10 +78,7 @@ def across_seeds(runs):
             continue
         row = []
         for _, sec, key, _, _ in QUANTITIES:
-            v = [number(js[sec].get(key)) for js in g]
-            m = sum(v) / len(v)
-            sd = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1))
-            row.append((m, sd / math.sqrt(len(v))))
+            row.append(mean_and_error([number(js[sec].get(key)) for js in g]))
         stats[k] = (len(g), row)
     if not stats:
         return []

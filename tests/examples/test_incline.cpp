@@ -22,6 +22,21 @@ std::string workdir() {
   return std::string(w ? w : "/tmp/rheodem_test_work") + "/incline";
 }
 const std::string exe = RHEODEM_INCLINE_EXE;
+// A small flow (6 d x 6 d, H_i = 6 d, 0.1 s of measurement, about 2 s of wall time) into out
+// with extra flags; returns its summary.json (the run must succeed).
+std::string run_small(const std::string& out, const std::string& extra) {
+  const auto r = run_command(exe + " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 " + extra +
+                             " --no-plots --quiet --overwrite --out " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return read_file(out + "/summary.json");
+}
+// How often needle occurs in text.
+std::size_t count_of(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
+  return n;
+}
 using FrictionalKind = rheodem::Simulator<rheodem::contact::Hertz, rheodem::presets::FrictionalFriction, rheodem::boundary::PeriodicXY>;
 using ConsistentFrictionlessKind =
     rheodem::Simulator<rheodem::contact::HertzClamped, rheodem::contact::friction::None, rheodem::boundary::PeriodicXY>;
@@ -224,11 +239,7 @@ TEST_CASE("--contact consistent runs the consistent composition, says so, and re
 TEST_CASE("the MSD and correlation lag times are in the sampling interval actually used: --corr-every in whole steps") {
   // 5e-5 s is 7.31 steps of the default dt: sampled every 7 steps, 4 % less than requested
   const std::string out = workdir() + "/corr_interval";
-  const auto r = run_command(exe + " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 " +
-                             "--corr-every 5e-5 --no-plots --quiet --overwrite --out " + out);
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const std::string js = read_file(out + "/summary.json");
+  const std::string js = run_small(out, "--corr-every 5e-5");
   const double dt = json_number(js, {"parameters", "dt_s"});
   const double interval = json_number(js, {"microscopic", "sample_every_s"});
   REQUIRE(std::floor(5e-5 / dt + 0.5) == 7);
@@ -251,18 +262,11 @@ TEST_CASE("the MSD and correlation lag times are in the sampling interval actual
 
 TEST_CASE("the ParaView frames (.pvd + .vtu) read back with meshio: every grain with its data") {
   const std::string out = workdir() + "/vtu";
-  const auto r = run_command(exe + " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 " +
-                             "--dump-every 0.05 --no-plots --quiet --overwrite --out " + out);
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const std::string js = read_file(out + "/summary.json");
+  const std::string js = run_small(out, "--dump-every 0.05");
   // the LAMMPS dump carries each frame's time (ITEM: TIME, as LAMMPS's dump_modify time yes)
   const std::string dump = read_file(out + "/dump.lammpstrj");
-  std::size_t times = 0, steps = 0;
-  for (std::size_t p = dump.find("ITEM: TIME\n"); p != std::string::npos; p = dump.find("ITEM: TIME\n", p + 1)) ++times;
-  for (std::size_t p = dump.find("ITEM: TIMESTEP\n"); p != std::string::npos; p = dump.find("ITEM: TIMESTEP\n", p + 1)) ++steps;
-  CHECK(steps == 3);
-  CHECK(times == steps);
+  CHECK(count_of(dump, "ITEM: TIMESTEP\n") == 3);
+  CHECK(count_of(dump, "ITEM: TIME\n") == 3);
   const double last_time = std::stod(dump.substr(dump.rfind("ITEM: TIME\n") + 11));
   CHECK(last_time == doctest::Approx(json_number(js, {"protocol", "end_s"})).epsilon(1e-9));
   const auto grains = static_cast<long>(json_number(js, {"system", "mobile_grains"}) + json_number(js, {"system", "base_grains"}));

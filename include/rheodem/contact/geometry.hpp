@@ -44,6 +44,15 @@ struct PairForce {
   Vec3 force = Vec3::Zero();     // on i (j receives -force)
   Vec3 torque_i = Vec3::Zero();
   Vec3 torque_j = Vec3::Zero();
+
+  // A tangential force ft on i at the contact point: the force, and its torques about both
+  // centres through the lever arms c_i, c_j along the normal n (from j to i).
+  void add_tangential(const Vec3& ft, const Vec3& n, real c_i, real c_j) {
+    const Vec3 nxf = n.cross(ft);
+    force += ft;
+    torque_i -= c_i * nxf;
+    torque_j -= c_j * nxf;
+  }
 };
 
 }  // namespace rheodem::contact

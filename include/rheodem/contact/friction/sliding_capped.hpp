@@ -60,10 +60,7 @@ struct SlidingCapped {
     hist[0] = h[0];
     hist[1] = h[1];
     hist[2] = h[2];
-    const Vec3 nxf = g.n.cross(ft);
-    out.force += ft;
-    out.torque_i -= g.c_i * nxf;
-    out.torque_j -= g.c_j * nxf;
+    out.add_tangential(ft, g.n, g.c_i, g.c_j);
   }
 };
 

@@ -50,10 +50,7 @@ struct SlidingHistory {
     hist[0] = xi[0];
     hist[1] = xi[1];
     hist[2] = xi[2];
-    const Vec3 nxf = g.n.cross(ft);
-    out.force += ft;
-    out.torque_i -= g.c_i * nxf;
-    out.torque_j -= g.c_j * nxf;
+    out.add_tangential(ft, g.n, g.c_i, g.c_j);
   }
 
   // The same steps over a block of contacts (contact/batch.hpp), branch-free: history rows
