@@ -952,7 +952,7 @@ int main(int argc, char** argv) {
   if (!o.dt_warning.empty()) std::fprintf(stderr, "incline: warning: %s\n", o.dt_warning.c_str());
   // More threads than cores only take turns on them, waiting for each other at every step; the
   // results are the same bits with any thread count, so the extra threads are simply dropped.
-  if (const int cores = static_cast<int>(detail::usable_cores()); o.threads > cores) {
+  if (const int cores = static_cast<int>(threads::usable_cores()); o.threads > cores) {
     std::fprintf(stderr, "incline: warning: --threads %d is more than the %d cores this process may use: running with %d\n",
                  o.threads, cores, cores);
     o.threads = cores;

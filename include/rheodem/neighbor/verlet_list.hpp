@@ -16,7 +16,7 @@
 #include <span>
 #include <vector>
 
-#include "rheodem/core/cache_line.hpp"
+#include "rheodem/threads/cache_line.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/neighbor/cell_grid.hpp"
 
@@ -395,9 +395,9 @@ class VerletList {
 
   // build(): one thread's partners and images; each thread's vectors (their headers and their
   // buffers) on cache lines of their own, since the build writes them for every pair found
-  struct alignas(kFalseSharingSpan) Chunk {
-    std::vector<std::uint32_t, LineAllocator<std::uint32_t>> partner;
-    std::vector<std::uint8_t, LineAllocator<std::uint8_t>> image;
+  struct alignas(threads::kFalseSharingSpan) Chunk {
+    std::vector<std::uint32_t, threads::LineAllocator<std::uint32_t>> partner;
+    std::vector<std::uint8_t, threads::LineAllocator<std::uint8_t>> image;
     std::vector<Range> ranges;  // build_rows_by_ranges: the current cell's neighbour ranges
   };
   std::vector<Chunk> chunks_;

@@ -22,10 +22,8 @@
 #include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
 #include "rheodem/contact/lever_arm.hpp"
-#include "rheodem/core/cache_line.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/material.hpp"
-#include "rheodem/core/spin_barrier.hpp"
 #include "rheodem/contact/friction/stack.hpp"
 #include "rheodem/integrate/velocity_verlet.hpp"
 #include "rheodem/io/checkpoint.hpp"
@@ -37,6 +35,11 @@
 #include "rheodem/sim/fault.hpp"
 #include "rheodem/sim/options.hpp"
 #include "rheodem/sim/phase_times.hpp"
+#include "rheodem/threads/cache_line.hpp"
+#include "rheodem/threads/force_records.hpp"
+#include "rheodem/threads/owner_split.hpp"
+#include "rheodem/threads/spin_barrier.hpp"
+#include "rheodem/threads/team.hpp"
 
 #ifdef RHEODEM_HAVE_OPENMP
 #include <omp.h>
@@ -226,7 +229,7 @@ class Simulator {
     disp_check_.reset(x_ref_, list_range_);  // derived from the reference positions only
     find_uniform();                      // derived from the radii and masses just read
     wall_cand_nw_ = SIZE_MAX;
-    bounds_stale_ = true;
+    split_.invalidate();
     ++pair_epoch_;
     // Validate values and indices so a corrupted file cannot cause UB or out-of-bounds access later.
     const boundary::Box box = boundary_.domain();
@@ -280,10 +283,10 @@ class Simulator {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
     for (const auto& p : check_scratch_) b += detail::capacity_bytes(p.v);
     b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, bounds_, share_, receives_, sum_slot_,
-                                v_saved_, omega_saved_);
+                                law_params_, fric_params_, v_saved_, omega_saved_);
+    b += split_.memory_bytes();
     b += scratch_.capacity() * sizeof(ThreadScratch);
-    for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records, t.sum_grains, t.sum_f, t.sum_tq);
+    for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records);
     return b;
   }
 
@@ -489,19 +492,12 @@ class Simulator {
   static double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
   // The mobile grains of the calling thread in a parallel region of T threads: the owner ranges
-  // of the pair loop (bounds_), so that each thread integrates, checks and pushes off the walls
+  // of the pair loop (split_), so that each thread integrates, checks and pushes off the walls
   // the grains whose pair forces it computes and whose data its cache holds; equal shares before
   // the first force computation.
-  std::pair<std::size_t, std::size_t> grain_range([[maybe_unused]] int T) const {
-    const std::size_t nm = s_.n_mobile();
-#ifdef RHEODEM_HAVE_OPENMP
-    if (T <= 1) return {0, nm};
-    const auto t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(T);
-    if (bounds_.size() == nt + 1 && bounds_[nt] == nm) return {bounds_[t], bounds_[t + 1]};
-    return {nm * t / nt, nm * (t + 1) / nt};
-#else
-    return {0, nm};
-#endif
+  std::pair<std::size_t, std::size_t> grain_range(int T) const {
+    if (T <= 1) return {0, s_.n_mobile()};
+    return split_.range(threads::thread_index(), static_cast<std::size_t>(T), s_.n_mobile());
   }
 
   // The integrator's half steps (before the forces: kick and drift; after: kick), split over the
@@ -578,7 +574,7 @@ class Simulator {
     }
     // the rows split as the last pair loop's grains, which balances the threads' pair work (a
     // sort moves few grains far)
-    const std::span<const std::size_t> split = bounds_;
+    const std::span<const std::size_t> split = split_.bounds();
     list_.build(s_, boundary_, grid_, opt_.skin, thread_count(), split);
     list_.restore_history(s_, Friction::history_parity, thread_count(), split);
     x_ref_.resize(s_.size());
@@ -591,7 +587,7 @@ class Simulator {
     }
     wall_cand_nw_ = SIZE_MAX;
     force_rebuild_ = false;
-    bounds_stale_ = true;
+    split_.invalidate();
     ++pair_epoch_;
     ++rebuilds_;
     // Two serial tasks that do not depend on each other: with several threads, one thread resets
@@ -607,7 +603,7 @@ class Simulator {
 #pragma omp section
         {
           index_ids();
-          choose_bounds(static_cast<std::size_t>(T));
+          split_threads(static_cast<std::size_t>(T));
         }
       }
     } else {
@@ -674,28 +670,11 @@ class Simulator {
     return g;
   }
 
-  // The threads of each parallel region (1 without OpenMP): the requested number, at most
-  // OpenMP's thread limit, and 1 inside a caller's parallel region that may not nest another
-  // (OpenMP would run ours on one thread). The regions split the grains by thread number, so each
-  // must get exactly this many threads, which OMP_DYNAMIC does not promise.
-  int thread_count() const {
-#ifdef RHEODEM_HAVE_OPENMP
-    int T = opt_.threads > 0 ? opt_.threads : omp_get_max_threads();
-    if (omp_get_active_level() >= omp_get_max_active_levels()) T = 1;
-    T = std::max(1, std::min(T, omp_get_thread_limit()));
-    if (T > 1 && omp_get_dynamic())
-      throw ParameterError("OMP_DYNAMIC (omp_get_dynamic())", "true",
-                           "false with threads = " + std::to_string(T) +
-                               ": OpenMP could then run a region on fewer threads than the simulator splits the grains "
-                               "into; unset OMP_DYNAMIC, call omp_set_dynamic(0), or use threads = 1");
-    return T;
-#else
-    return 1;
-#endif
-  }
+  // The threads of each parallel region (threads/team.hpp).
+  int thread_count() const { return threads::team_size(opt_.threads); }
 
   // Pair forces with one thread writing straight into the store, or with T threads over owner
-  // ranges of the grains (choose_bounds), each writing straight into the store for its own
+  // ranges of the grains (split_threads), each writing straight into the store for its own
   // grains and handing the forces on other threads' grains over as records. Every grain's
   // contributions are added in the order one thread would add them (list order: the rows of
   // lower grains first), then its walls, then gravity, so that the forces, and the whole run, are
@@ -723,7 +702,7 @@ class Simulator {
       std::size_t m = 0;
       timed(times_.gather[0], [&] { m = gather_contacts(0, nm, ts.cp); });
       timed(times_.contacts[0], [&] {
-        worst_ = contact_forces(ts.cp, 0, m, update_history, Scatter{s_.force.data(), s_.torque.data(), 0, n, n, nullptr},
+        worst_ = contact_forces(ts.cp, 0, m, update_history, threads::ForceScatter{s_.force.data(), s_.torque.data(), 0, n, n, nullptr},
                                 record_ ? &contacts_ : nullptr, ts.blk);
       });
     } else {
@@ -739,8 +718,8 @@ class Simulator {
       const bool body_here = boundary::HasRangeBodyForces<Bnd> && !walls_later;
       kicked = kick && integrate::RangeIntegrator<Integ> && body_here;  // after the walls and gravity
       double kick_time = 0;
-      if (bounds_stale_ || bounds_.size() != T + 1 || steps_since_split_ >= kResplitSteps) choose_bounds(T);
-      ++steps_since_split_;
+      if (split_.due(T)) split_threads(T);
+      split_.count_region();
       const std::uint64_t epoch = ++region_epoch_;
       const real lim2 = check_limit2();
       CheckFindings found;
@@ -749,11 +728,11 @@ class Simulator {
       bool forces_skipped = false;
       if (check) prepare_check(nthreads);
       const double fork_time = now_s();
-      // thread t's force phase, from start (its time since then counts as its pair pass: choose_bounds)
+      // thread t's force phase, from start (its time since then counts as its pair pass: threads/owner_split.hpp)
       auto force_phase = [&](const std::size_t t, const double start) {
         // own grains: the owner range; thread 0 also owns the frozen grains (cell order puts the
         // grains that touch a glued base first, so their base contacts need no hand-over)
-        const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1], frozen0 = t == 0 ? nm : n;
+        const std::size_t g0 = split_.bounds()[t], g1 = split_.bounds()[t + 1], frozen0 = t == 0 ? nm : n;
         for (std::size_t i = g0; i < g1; ++i) {
           s_.force[i].setZero();
           s_.torque[i].setZero();
@@ -771,13 +750,14 @@ class Simulator {
         const double t0 = timing ? now_s() : 0;
         const std::size_t m = gather_contacts(g0, g1, ts.cp);
         const double t1 = timing ? now_s() : 0;
-        Scatter out{s_.force.data(), s_.torque.data(), g0,           g1, frozen0, &ts.foreign,
-                    t > 0 ? receives_.data() : nullptr, &ts.deferred, ts.direct_lo, ts.direct_hi};
-        if (!ts.sum_grains.empty()) {
-          std::fill(ts.sum_f.begin(), ts.sum_f.end(), Vec3::Zero());
-          std::fill(ts.sum_tq.begin(), ts.sum_tq.end(), Vec3::Zero());
-          out.first_sender = receives_.data(), out.me = static_cast<std::uint8_t>(t + 1), out.nm = nm;
-          out.slot = sum_slot_.data(), out.sum_f = ts.sum_f.data(), out.sum_tq = ts.sum_tq.data();
+        threads::OwnerSplit::Part& part = split_.part(t);
+        threads::ForceScatter out{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &ts.foreign,
+                                  t > 0 ? split_.receives() : nullptr, &ts.deferred, part.direct_lo, part.direct_hi};
+        if (!part.sum_grains.empty()) {
+          std::fill(part.sum_f.begin(), part.sum_f.end(), Vec3::Zero());
+          std::fill(part.sum_tq.begin(), part.sum_tq.end(), Vec3::Zero());
+          out.first_sender = split_.receives(), out.me = static_cast<std::uint8_t>(t + 1), out.nm = nm;
+          out.slot = split_.sum_slots(), out.sum_f = part.sum_f.data(), out.sum_tq = part.sum_tq.data();
         }
         ts.worst = contact_forces(ts.cp, 0, m, update_history, out, record_ ? &ts.records : nullptr, ts.blk);
         // my grains' wall faults and overlaps now, so that after the barrier every thread knows
@@ -797,7 +777,7 @@ class Simulator {
         // The kick must not be applied if any thread found a fault; before all have arrived it
         // saves the velocities it overwrites, and they are put back after the region if one did
         // (the run stops with the state before the kick).
-        const std::size_t late0 = ts.late0;
+        const std::size_t late0 = part.late0;
         auto all_arrived = [&] {
           for (std::size_t u = 0; u < T; ++u)
             if (!pair_done_.arrived(u, epoch)) return false;
@@ -844,9 +824,9 @@ class Simulator {
           t4 = now_s();
           // their records in list order: the lower threads' rows, then mine (no higher row
           // lists a lower partner; the frozen grains' records are added after the region). A
-          // grain's first sender summed its records (Scatter::add): that sum comes first.
+          // grain's first sender summed its records (ForceScatter::add): that sum comes first.
           for (std::size_t u = 0; u < t; ++u) {
-            const ThreadScratch& o = scratch_[u];
+            const threads::OwnerSplit::Part& o = split_.part(u);
             for (std::size_t q = 0; q < o.sum_grains.size(); ++q)
               if (out.own(o.sum_grains[q])) {
                 s_.force[o.sum_grains[q]] += o.sum_f[q];
@@ -854,21 +834,21 @@ class Simulator {
               }
           }
           for (std::size_t u = 0; u < t; ++u)
-            for (const Foreign& r : scratch_[u].foreign)
+            for (const threads::ForceRecord& r : scratch_[u].foreign)
               if (out.own(r.g)) {
                 s_.force[r.g] += r.f;
                 s_.torque[r.g] += r.tq;
               }
-          for (const Foreign& r : ts.deferred) {
+          for (const threads::ForceRecord& r : ts.deferred) {
             s_.force[r.g] += r.f;
             s_.torque[r.g] += r.tq;
           }
           finish(g0, late0);
         }
         ts.end_time = now_s();
-        // what the split balances (choose_bounds)
-        ts.busy += t2 - start, ts.early_busy += t3 - t2, ts.late_busy += ts.end_time - t4;
-        ts.work += ts.cp.touching.size();
+        // what the split balances
+        part.busy += t2 - start, part.early_busy += t3 - t2, part.late_busy += ts.end_time - t4;
+        part.work += ts.cp.touching.size();
         if (timing) times_.pair_wait[t] += t4 - t3, times_.grains[t] += (t3 - t2) + (ts.end_time - t4);
       };
 #pragma omp parallel num_threads(nthreads)
@@ -905,7 +885,7 @@ class Simulator {
       if (opt_.time_phases) times_.integrate += kick_time, times_.forces -= kick_time;
       // the frozen grains' records, in thread order after thread 0's own contributions
       for (std::size_t u = 1; u < T; ++u)
-        for (const Foreign& r : scratch_[u].foreign)
+        for (const threads::ForceRecord& r : scratch_[u].foreign)
           if (r.g >= nm) {
             s_.force[r.g] += r.f;
             s_.torque[r.g] += r.tq;
@@ -940,116 +920,15 @@ class Simulator {
     return false;
   }
 
-  // The owner ranges of T threads: contiguous ranges of mobile grains whose listed pairs are in
-  // proportion to each thread's speed, measured as listed pairs per second of its part of the
-  // force region since the last split (equal pair counts at first, or without balance_threads).
-  // A thread's part: its pair pass (from the region's start), then its per-grain phases; but
-  // the next thread can do its grains that get records only after this one's pair pass, so
-  // this one's part lasts at least its pair pass plus those grains' phases on the next thread
-  // (the thread then waits at the region's end). Balanced so, the next thread has its records
-  // when it needs them and both end together where they can (compute_forces).
-  // The two cores of a small machine can differ by tens of percent, and differently from minute
-  // to minute; the forces do not depend on the split (compute_forces), so the split may follow
-  // the clock. Also marks the grains that get records from a lower thread (receives_).
-  void choose_bounds(std::size_t T) {
+  // Splits the mobile grains over T threads for the pair region (threads/owner_split.hpp).
+  void split_threads(std::size_t T) {
     const std::size_t nm = s_.n_mobile();
     scratch_.resize(T);
-    if (share_.size() != T) share_.assign(T, 1.0 / static_cast<real>(T));
-    if (opt_.balance_threads) {
-      auto part = [&](std::size_t t) {
-        const ThreadScratch& ts = scratch_[t];
-        const double mine = ts.early_busy + ts.late_busy;
-        return ts.busy + (t + 1 < T ? std::max(mine, scratch_[t + 1].late_busy) : mine);
-      };
-      auto speed = [&](std::size_t t) { return static_cast<real>(scratch_[t].work) / part(t); };
-      real total = 0;
-      bool measured = true;
-      for (std::size_t t = 0; t < T; ++t) {
-        measured = measured && scratch_[t].busy > 0 && scratch_[t].work > 0;
-        if (measured) total += speed(t);
-      }
-      if (measured && total > 0) {
-        real sum = 0;
-        for (std::size_t t = 0; t < T; ++t) {  // halfway to the measured optimum: timings are noisy
-          share_[t] = std::max(0.5 * share_[t] + 0.5 * speed(t) / total, 0.25 / static_cast<real>(T));
-          sum += share_[t];
-        }
-        for (auto& sh : share_) sh /= sum;
-      }
-    } else {
-      std::fill(share_.begin(), share_.end(), 1.0 / static_cast<real>(T));
-    }
-    for (auto& ts : scratch_) ts.busy = 0, ts.early_busy = 0, ts.late_busy = 0, ts.work = 0;
-    std::vector<std::size_t>& next = next_bounds_;
-    next.assign(T + 1, nm);
-    next[0] = 0;
-    const std::size_t pairs = list_.offset[nm];
-    real cum = 0;
-    for (std::size_t t = 1; t < T; ++t) {
-      cum += share_[t - 1];
-      const auto target = static_cast<std::uint32_t>(std::min<real>(static_cast<real>(pairs) * cum, static_cast<real>(pairs)));
-      next[t] = std::max(next[t - 1], static_cast<std::size_t>(std::lower_bound(list_.offset.begin(),
-                                                                               list_.offset.begin() + static_cast<std::ptrdiff_t>(nm),
-                                                                               target) -
-                                                              list_.offset.begin()));
-    }
-    steps_since_split_ = 0;
-    // Between rebuilds, a bound that would move by only a few rows stays: a new split costs the
-    // scans below and a full gather of the pairs in the next pass, for a few rows' balance.
-    if (!bounds_stale_ && bounds_.size() == T + 1 && bounds_[T] == nm) {
-      const std::size_t tol = std::max<std::size_t>(16, nm / 512);
-      bool same = true;
-      for (std::size_t t = 1; t < T && same; ++t) same = (next[t] > bounds_[t] ? next[t] - bounds_[t] : bounds_[t] - next[t]) <= tol;
-      if (same) return;
-    }
-    bounds_.swap(next);
-    // a mobile grain listed in a lower thread's row gets records from it: receives_ holds the
-    // first (lowest) such thread + 1, whose records on it are summed (Scatter::add; 255: none
-    // summed, with 255 threads or more)
-    receives_.assign(nm, 0);
-    const std::uint32_t* const partner = list_.partner.data();
-    for (std::size_t u = 0; u + 1 < T; ++u) {
-      const std::size_t end = bounds_[u + 1];
-      const auto mark = static_cast<std::uint8_t>(std::min<std::size_t>(u + 1, 255));
-      for (std::uint32_t k = list_.offset[bounds_[u]]; k < list_.offset[end]; ++k)
-        if (partner[k] >= end && partner[k] < nm && receives_[partner[k]] == 0) receives_[partner[k]] = mark;
-    }
-    sum_slot_.resize(nm);
-    for (std::size_t u = 0; u < T; ++u) scratch_[u].sum_grains.clear();
-    for (std::size_t j = 0; j < nm; ++j)
-      if (receives_[j] != 0 && receives_[j] != 255) {
-        auto& mine = scratch_[receives_[j] - 1u].sum_grains;
-        sum_slot_[j] = static_cast<std::uint32_t>(mine.size());
-        mine.push_back(static_cast<std::uint32_t>(j));
-      }
-    for (std::size_t u = 0; u < T; ++u) scratch_[u].sum_f.resize(scratch_[u].sum_grains.size()), scratch_[u].sum_tq.resize(scratch_[u].sum_grains.size());
-    for (std::size_t t = 0; t < T; ++t) {  // past the last grain that gets records
-      std::size_t late0 = bounds_[t];
-      for (std::size_t i = bounds_[t]; i < bounds_[t + 1]; ++i)
-        if (receives_[i]) late0 = i + 1;
-      scratch_[t].late0 = late0;
-    }
+    if (!split_.choose(T, nm, s_.size(), list_.offset, list_.partner.data(), opt_.balance_threads)) return;
     pair_done_.resize(T);
     if constexpr (integrate::RangeIntegrator<Integ>) v_saved_.resize(nm), omega_saved_.resize(nm);  // (only kicks save)
-    // per thread, the longest run of rows whose grain and partners are all its own, none getting
-    // records: their blocks of contacts scatter without a test per force (batched_forces)
-    for (std::size_t t = 0; t < T; ++t) {
-      const std::size_t g0 = bounds_[t], g1 = bounds_[t + 1];
-      // the thread's scatter, as compute_forces builds it (only its direct() is used here)
-      const Scatter out{nullptr, nullptr, g0, g1, t == 0 ? nm : s_.size(), &scratch_[t].foreign, t > 0 ? receives_.data() : nullptr};
-      std::size_t best_lo = g0, best_hi = g0, lo = g0;
-      for (std::size_t r = g0; r < g1; ++r) {
-        bool ok = out.direct(r);
-        for (std::uint32_t k = list_.offset[r]; ok && k < list_.offset[r + 1]; ++k) ok = out.direct(partner[k]);
-        if (!ok) lo = r + 1;
-        else if (r + 1 - lo > best_hi - best_lo) best_lo = lo, best_hi = r + 1;
-      }
-      scratch_[t].direct_lo = best_lo, scratch_[t].direct_hi = best_hi;
-    }
-    bounds_stale_ = false;
     ++pair_epoch_;
   }
-  static constexpr std::uint64_t kResplitSteps = 64;  // between rebuilds too: a static packing rarely rebuilds
   static constexpr std::size_t kKickChunk = 256;  // grains kicked between looks at the other threads' arrival
 
   struct WorstOverlap {
@@ -1057,58 +936,12 @@ class Simulator {
     std::uint32_t i = 0, j = 0;
   };
 
-  // Where a thread's pair forces go: straight into the store for grains of its own range
-  // [g0, g1), as a record for the owning thread otherwise (partners across the range boundary;
-  // grains are cell-sorted, so these are few). No per-thread copy of the force arrays, no O(N)
-  // reduction, and no cache line written by two threads in the same phase.
-  struct Foreign {
-    std::uint32_t g;
-    Vec3 f, tq;
-  };
-  struct Scatter {
-    Vec3* f;
-    Vec3* tq;
-    std::size_t g0, g1;             // own mobile grains
-    std::size_t frozen0;            // own frozen grains: [frozen0, n) (n: none)
-    std::vector<Foreign, LineAllocator<Foreign>>* foreign;  // nullptr: every grain is own (one thread)
-    const std::uint8_t* defer = nullptr;  // per mobile grain: 1 = own, but gets records from lower threads
-    std::vector<Foreign, LineAllocator<Foreign>>* deferred = nullptr;  // my contributions to those
-    // rows [direct_lo, direct_hi) add every force of their pairs straight into the store
-    std::size_t direct_lo = 0, direct_hi = SIZE_MAX;
-    // Another thread's mobile grain whose first records come from me (first_sender[g] == me,
-    // g < nm) gets my contributions summed into sum_f/sum_tq[slot[g]]: its force starts at zero
-    // and takes my records first, so their sum in my order is what one thread adds, bit for bit,
-    // and one sum crosses to its owner instead of a record per contact.
-    const std::uint8_t* first_sender = nullptr;
-    std::uint8_t me = 0;
-    std::size_t nm = 0;
-    const std::uint32_t* slot = nullptr;
-    Vec3* sum_f = nullptr;
-    Vec3* sum_tq = nullptr;
-    bool own(std::size_t g) const { return (g >= g0 && g < g1) || g >= frozen0; }
-    // whether add(g, ...) writes straight into the store (no record)
-    bool direct(std::size_t g) const { return !foreign || (own(g) && !(defer && defer[g])); }
-    void add(std::uint32_t g, const Vec3& df, const Vec3& dtq) const {
-      if (direct(g)) {
-        f[g] += df;
-        tq[g] += dtq;
-      } else if (own(g)) {
-        deferred->push_back({g, df, dtq});
-      } else if (first_sender && g < nm && first_sender[g] == me) {
-        sum_f[slot[g]] += df;
-        sum_tq[slot[g]] += dtq;
-      } else {
-        foreign->push_back({g, df, dtq});
-      }
-    }
-  };
-
   // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
   struct CompactPairs {
     std::uint32_t k0 = 0;                // list slot of the range's first pair
     std::uint64_t epoch = UINT64_MAX;    // pair_epoch_ of the flags
-    std::vector<std::uint8_t, LineAllocator<std::uint8_t>> touching, prev;  // per listed pair: overlap flag, now and at the last step
-    std::vector<std::uint32_t, LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
+    std::vector<std::uint8_t, threads::LineAllocator<std::uint8_t>> touching, prev;  // per listed pair: overlap flag, now and at the last step
+    std::vector<std::uint32_t, threads::LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
     std::size_t m = 0;
     bool have_prev = false;              // prev holds the last step's flags of the same pairs (gather_begin)
     std::size_t memory_bytes() const { return detail::capacity_bytes(touching, prev, l); }
@@ -1127,24 +960,17 @@ class Simulator {
   // Everything one thread writes in the pair region, in one block that shares no cache line
   // with another thread's (core/cache_line.hpp): when the threads' blocks were adjacent
   // objects, the second thread's contact pass ran 30-60 % slower than alone.
-  struct alignas(kFalseSharingSpan) ThreadScratch {
+  struct alignas(threads::kFalseSharingSpan) ThreadScratch {
     CompactPairs cp;
-    std::vector<Foreign, LineAllocator<Foreign>> foreign;   // forces on other threads' grains
-    std::vector<Foreign, LineAllocator<Foreign>> deferred;  // forces on my grains that get records
-    std::vector<std::uint32_t> sum_grains;                  // other threads' grains whose first records are mine, summed
-    std::vector<Vec3> sum_f, sum_tq;                        // those sums (Scatter::add), per slot
-    double busy = 0;                                        // seconds of pair passes (from the region's start) since the split
-    double early_busy = 0, late_busy = 0;                   // and of the per-grain phases before and after the wait for records
-    std::size_t work = 0;                                   // listed pairs done in that time
+    threads::ForceRecords foreign;   // forces on other threads' grains
+    threads::ForceRecords deferred;  // forces on my grains that get records
     double end_time = 0;                                    // when the thread left the force region (time_phases)
-    std::size_t direct_lo = 0, direct_hi = 0;               // rows whose forces all go straight into the store
-    std::size_t late0 = 0;                                  // my grains from here on get no records (choose_bounds)
     std::size_t saved0 = SIZE_MAX, saved1 = 0;              // grains whose velocities I saved before a kick (compute_forces)
     std::vector<ContactRecord> records;                     // record_contacts(true) only
     WorstOverlap worst;
     std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
     PairBlock blk;                                          // batched path
-    alignas(kFalseSharingSpan) char tail_pad[kFalseSharingSpan];  // blk's last lines stay ours
+    alignas(threads::kFalseSharingSpan) char tail_pad[threads::kFalseSharingSpan];  // blk's last lines stay ours
   };
 
   // Pass 1 of the pair loop over the pairs owned by grains [i0, i1): gathers the overlapping
@@ -1247,7 +1073,7 @@ class Simulator {
   // Pass 2: forces of the contacts [c0, c1) of cp, accumulated into f_out and tq_out; returns
   // the largest relative overlap seen.
   WorstOverlap contact_forces(const CompactPairs& cp, std::size_t c0, std::size_t c1, bool update_history,
-                              const Scatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
+                              const threads::ForceScatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
     if constexpr (batched)
       if (opt_.batch_kernels) return batched_forces(cp, c0, c1, update_history, out, record, blk);
     const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
@@ -1293,7 +1119,7 @@ class Simulator {
   // scalar gather (grain data by index), a SIMD geometry loop, the policies' SIMD kernels, and a
   // scalar scatter of forces, torques and history.
   WorstOverlap batched_forces(const CompactPairs& cp, std::size_t c_begin, std::size_t c_end, bool update_history,
-                              const Scatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
+                              const threads::ForceScatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
     constexpr std::size_t cap = PairBlock::cap;
     const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
     const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
@@ -1559,8 +1385,8 @@ class Simulator {
   neighbor::VerletList<H> list_;
   std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
   // What one thread of the check's region finds about its grains (each on its own lines).
-  struct alignas(kFalseSharingSpan) CheckScratch {
-    std::vector<neighbor::DisplacementCheck::FixedSum, LineAllocator<neighbor::DisplacementCheck::FixedSum>> v;  // sums of disp_ per node of disp_check_
+  struct alignas(threads::kFalseSharingSpan) CheckScratch {
+    std::vector<neighbor::DisplacementCheck::FixedSum, threads::LineAllocator<neighbor::DisplacementCheck::FixedSum>> v;  // sums of disp_ per node of disp_check_
     bool rebuild = false, non_finite = false;  // a grain beyond skin/2 in the lab frame; a non-finite displacement
     real worst = 0;                            // the largest squared displacement, of grain worst_i
     std::size_t worst_i = 0;
@@ -1568,8 +1394,8 @@ class Simulator {
   };
   std::vector<CheckScratch> check_scratch_;  // per thread of the check's region
   bool sums_with_scan_ = false;              // the next check takes the node sums in its scan (check_grains)
-  SpinBarrier region_barrier_;               // the threads' barrier inside the check's region
-  SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
+  threads::SpinBarrier region_barrier_;               // the threads' barrier inside the check's region
+  threads::SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
   std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
   std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (compute_forces)
   neighbor::DisplacementCheck disp_check_;
@@ -1580,15 +1406,9 @@ class Simulator {
   std::vector<std::uint32_t> wall_cand_;  // mobile grains that can reach a wall before the next rebuild
   std::size_t wall_cand_nw_ = SIZE_MAX;   // wall count wall_cand_ was chosen for (SIZE_MAX: choose again)
   std::vector<ContactRecord> contacts_;
-  std::vector<std::size_t> bounds_;     // owner ranges of the threads (choose_bounds)
-  std::vector<std::size_t> next_bounds_;  // choose_bounds' scratch
-  std::vector<real> share_;             // each thread's share of the listed pairs
+  threads::OwnerSplit split_;           // which thread owns which grains in the pair region
   UniformGrains uniform_;             // set at each rebuild (find_uniform)
-  std::vector<std::uint8_t> receives_;  // per mobile grain: gets records from a lower thread (the first one + 1)
-  std::vector<std::uint32_t> sum_slot_;  // per mobile grain that gets records: its slot in the first sender's sums
-  bool bounds_stale_ = true;            // the list changed since the split
   std::uint64_t pair_epoch_ = 0;        // changes with the list and with the split (CompactPairs::epoch)
-  std::uint64_t steps_since_split_ = 0;
   WorstOverlap worst_;
   PhaseTimes times_;
   real time_ = 0;

@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "rheodem/core/spin_barrier.hpp"
+#include "rheodem/threads/spin_barrier.hpp"
 
 namespace {
 
@@ -32,7 +32,7 @@ std::size_t sum_over_team(std::size_t threads, Count count) {
 // that a thread going on to the next passage writes where nobody reads yet), waits, and then
 // reads every slot of that buffer. Returns the number of slots that held the wrong passage.
 std::size_t stale_reads(std::size_t threads, int passages) {
-  rheodem::SpinBarrier barrier;
+  rheodem::threads::SpinBarrier barrier;
   std::vector<int> slot[2] = {std::vector<int>(threads * 32, -1), std::vector<int>(threads * 32, -1)};  // 32 ints apart: own lines
   return sum_over_team(threads, [&](std::size_t t) {
     std::size_t stale = 0;
@@ -57,11 +57,11 @@ TEST_CASE("spin barrier: every thread sees every other thread's write of the sam
 }
 
 TEST_CASE("spin barrier: one thread passes at once; a copy is a fresh barrier") {
-  rheodem::SpinBarrier b;
+  rheodem::threads::SpinBarrier b;
   for (int i = 0; i < 3; ++i) b.wait(1);
   std::thread first([&] { b.wait(2); });  // arrives and spins
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  rheodem::SpinBarrier c = b;  // (simulators are copyable): must not carry b's arrival
+  rheodem::threads::SpinBarrier c = b;  // (simulators are copyable): must not carry b's arrival
   c.wait(1);                   // would wait forever for a second thread if it did
   b.wait(2);                   // lets the first thread go
   first.join();
@@ -75,7 +75,7 @@ namespace {
 // epoch, which it says by arriving there) writes its own slot and arrives. The slots are plain
 // ints, so under TSan a missing ordering is a reported race.
 std::size_t stale_chain_reads(std::size_t threads, int epochs) {
-  rheodem::SpinFlags flags;
+  rheodem::threads::SpinFlags flags;
   flags.resize(threads);
   std::vector<int> slot(threads * 32, -1);  // 32 ints apart: own lines
   return sum_over_team(threads, [&](std::size_t t) {
@@ -103,7 +103,7 @@ TEST_CASE("spin flags: a thread waits for the one it needs and then sees its wri
 }
 
 TEST_CASE("spin flags: wait returns only after the arrival; copies keep the epochs") {
-  rheodem::SpinFlags f;
+  rheodem::threads::SpinFlags f;
   f.resize(2);
   CHECK_FALSE(f.arrived(1, 1));
   f.arrive(1, 3);
@@ -111,7 +111,7 @@ TEST_CASE("spin flags: wait returns only after the arrival; copies keep the epoc
   CHECK(f.arrived(1, 3));
   CHECK_FALSE(f.arrived(1, 4));
   CHECK_FALSE(f.arrived(0, 1));
-  const rheodem::SpinFlags g = f;
+  const rheodem::threads::SpinFlags g = f;
   CHECK(g.arrived(1, 3));
   CHECK_FALSE(g.arrived(1, 4));
   std::atomic<bool> done{false};
@@ -138,9 +138,9 @@ TEST_CASE("a team larger than the cores sleeps while it waits: the waiters leave
   // One thread arrives 300 ms late; the others wait at the barrier, then at its flag. Spinning
   // or yielding there would burn their whole wait on the cores the late thread needs; sleeping
   // costs the short spin only.
-  const std::size_t team = rheodem::detail::usable_cores() + 1;
-  rheodem::SpinBarrier barrier;
-  rheodem::SpinFlags flags;
+  const std::size_t team = rheodem::threads::usable_cores() + 1;
+  rheodem::threads::SpinBarrier barrier;
+  rheodem::threads::SpinFlags flags;
   flags.resize(team);
   std::vector<double> cpu(team, 0.0);
   std::vector<std::thread> threads;

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <new>
 
-namespace rheodem {
+namespace rheodem::threads {
 
 inline constexpr std::size_t kFalseSharingSpan = 128;  // bytes
 
@@ -33,4 +33,4 @@ struct LineAllocator {
   }
 };
 
-}  // namespace rheodem
+}  // namespace rheodem::threads

@@ -16,13 +16,13 @@
 #include <thread>
 #include <vector>
 
-#include "rheodem/core/cache_line.hpp"
+#include "rheodem/threads/cache_line.hpp"
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
 
-namespace rheodem {
+namespace rheodem::threads {
 
 namespace detail {
 inline void spin_pause() {
@@ -89,6 +89,8 @@ void spin_then_wait(const std::atomic<Word>& word, std::size_t team, Done&& done
 }
 }  // namespace detail
 
+using detail::usable_cores;  // the cores this process may run on
+
 class SpinBarrier {
  public:
   SpinBarrier() = default;
@@ -148,4 +150,4 @@ class SpinFlags {
   std::vector<Flag, LineAllocator<Flag>> flags_;
 };
 
-}  // namespace rheodem
+}  // namespace rheodem::threads
