@@ -59,7 +59,7 @@ TEST_CASE("a grain shot through a flat wall is a fault") {
   presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), b,
                                SimulatorOptions{.dt = 1e-5, .skin = 0.2e-3, .max_overlap_fraction = 1.0});
   const std::string msg = fault_of([&] { sim.run(10); });
-  CHECK(msg.find("passed through the wall") != std::string::npos);
+  CHECK(msg.find("passed through wall 0 (its centre is") != std::string::npos);
 }
 
 TEST_CASE("with 2 threads a fault stops at the same step, with the same message and the same state, as with 1") {

@@ -1,6 +1,9 @@
 #pragma once
 // Boundary concept: minimum-image convention, wrapping, body forces and the domain the cell grid
-// spans. Flat walls are an optional extra, detected by HasWalls.
+// spans. Walls are an optional extra, detected by HasWalls: the boundary owns their geometry
+// (a Wall says how far a point is from it, its normal and its surface velocity there), and the
+// simulator's wall pass (sim/wall_forces.hpp) needs nothing else, so a moving or inclined wall
+// is a new wall type, not an edit of the simulator.
 #include <concepts>
 #include <vector>
 
@@ -16,12 +19,30 @@ struct Box {
   Vec3 length() const { return hi - lo; }
 };
 
-// A flat wall z = z0 facing +z (normal_sign = +1: grains live above it) or -z (-1: below it).
+// A wall: `type` (its material, mixed with the grain's like any pair), and at a point x the
+// signed distance from its surface (positive on the grains' side), the unit normal pointing to
+// that side, and the surface's velocity. The wall pass only considers grains whose reference
+// position is within a few skins of a wall, so a wall may move by less than a skin between
+// neighbour rebuilds.
+template <class W>
+concept Wall = requires(const W& w, const Vec3& x) {
+  { w.type } -> std::convertible_to<std::uint32_t>;
+  { w.distance(x) } -> std::convertible_to<real>;
+  { w.normal(x) } -> std::convertible_to<Vec3>;
+  { w.velocity(x) } -> std::convertible_to<Vec3>;
+};
+
+// A still, flat wall z = z0 facing +z (normal_sign = +1: grains live above it) or -z (-1: below it).
 struct FlatWall {
   real z0 = 0.0;
   int normal_sign = +1;
   std::uint32_t type = 0;  // material type of the wall, mixed with the grain's like any pair
+
+  real distance(const Vec3& x) const { return normal_sign * (x[2] - z0); }
+  Vec3 normal(const Vec3&) const { return Vec3(0, 0, normal_sign); }
+  Vec3 velocity(const Vec3&) const { return Vec3::Zero(); }
 };
+static_assert(Wall<FlatWall>);
 
 template <class B>
 concept Boundary = requires(const B& b, B& mb, Vec3& d, ParticleStore& s, real t) {
@@ -37,9 +58,10 @@ concept HasRangeBodyForces = Boundary<B> && requires(const B& b, ParticleStore& 
   { b.add_body_forces(s, t, a, a) } -> std::same_as<void>;
 };
 
+// Walls: b.walls() lists them, all of one Wall type B::wall_type.
 template <class B>
-concept HasWalls = Boundary<B> && requires(const B& b) {
-  { b.walls() } -> std::convertible_to<const std::vector<FlatWall>&>;
+concept HasWalls = Boundary<B> && Wall<typename B::wall_type> && requires(const B& b) {
+  { b.walls() } -> std::convertible_to<const std::vector<typename B::wall_type>&>;
 };
 
 }  // namespace rheodem::boundary

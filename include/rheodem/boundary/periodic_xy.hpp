@@ -75,6 +75,7 @@ class PeriodicXY {
     gravity_ = Vec3(g * std::sin(theta_rad), 0.0, -g * std::cos(theta_rad));
   }
 
+  using wall_type = FlatWall;
   const std::vector<FlatWall>& walls() const { return walls_; }
   void add_wall(const FlatWall& w) {
     if (w.normal_sign != 1 && w.normal_sign != -1)

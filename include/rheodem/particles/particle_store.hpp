@@ -33,6 +33,13 @@ class ParticleStore {
   std::vector<std::uint32_t> id, type;
   std::vector<Vec3i> image;  // periodic image counts: unwrapped = x + image .* box length
 
+  // Calls f(name, field) for every field, in one fixed order (permutation, checkpoints and the
+  // memory count all go through it, so a new field is added here and in add() only).
+  template <class F>
+  void for_each_field(F&& f) { fields(*this, f); }
+  template <class F>
+  void for_each_field(F&& f) const { fields(*this, f); }
+
   std::size_t size() const { return x.size(); }
   std::size_t n_mobile() const { return n_mobile_; }
   bool is_frozen(std::size_t i) const { return i >= n_mobile_; }
@@ -78,9 +85,7 @@ class ParticleStore {
   void permute(const std::vector<std::uint32_t>& perm, int threads = 1) {
     RHEODEM_ASSERT(perm.size() == size(), "permutation size");
     threads_ = threads;
-    apply(x, perm); apply(v, perm); apply(omega, perm); apply(force, perm); apply(torque, perm);
-    apply(radius, perm); apply(mass, perm); apply(inv_mass, perm); apply(inv_inertia, perm);
-    apply(id, perm); apply(type, perm); apply(image, perm);
+    for_each_field([&](const char*, auto& f) { apply(f, perm); });
   }
 
   // A store of n grains (the first n_mobile mobile) whose values are to be overwritten, e.g. by
@@ -93,8 +98,9 @@ class ParticleStore {
 
   // Heap bytes held by the fields and the permutation scratch.
   std::size_t memory_bytes() const {
-    return detail::capacity_bytes(x, v, omega, force, torque, radius, mass, inv_mass, inv_inertia, id, type, image,
-                                  s_vec_, s_real_, s_u32_, s_veci_);
+    std::size_t b = detail::capacity_bytes(s_vec_, s_real_, s_u32_, s_veci_);
+    for_each_field([&](const char*, const auto& f) { b += detail::capacity_bytes(f); });
+    return b;
   }
 
   real max_radius() const {
@@ -104,6 +110,13 @@ class ParticleStore {
   }
 
  private:
+  template <class Self, class F>
+  static void fields(Self& s, F& f) {
+    f("x", s.x); f("v", s.v); f("omega", s.omega); f("force", s.force); f("torque", s.torque);
+    f("radius", s.radius); f("mass", s.mass); f("inv_mass", s.inv_mass); f("inv_inertia", s.inv_inertia);
+    f("id", s.id); f("type", s.type); f("image", s.image);
+  }
+
   // Gather into a scratch vector, then swap: the scratch keeps the old capacity, so after the
   // first permute no allocation happens.
   template <class T>

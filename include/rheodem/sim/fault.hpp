@@ -24,4 +24,11 @@ class SimulationFault : public std::runtime_error {
   std::uint32_t grain_id_;
 };
 
+// The largest overlap relative to the smaller radius seen in a force computation, and its pair
+// (j == UINT32_MAX: a wall), for the overlap limit (SimulatorOptions::max_overlap_fraction).
+struct WorstOverlap {
+  real ratio = 0;
+  std::uint32_t i = 0, j = 0;
+};
+
 }  // namespace rheodem

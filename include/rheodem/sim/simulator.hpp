@@ -31,10 +31,15 @@
 #include "rheodem/neighbor/displacement_check.hpp"
 #include "rheodem/neighbor/verlet_list.hpp"
 #include "rheodem/particles/particle_store.hpp"
+#include "rheodem/sim/contact_model.hpp"
 #include "rheodem/sim/contact_record.hpp"
 #include "rheodem/sim/fault.hpp"
 #include "rheodem/sim/options.hpp"
+#include "rheodem/sim/pair_forces.hpp"
 #include "rheodem/sim/phase_times.hpp"
+#include "rheodem/sim/rebuild_check.hpp"
+#include "rheodem/sim/state.hpp"
+#include "rheodem/sim/wall_forces.hpp"
 #include "rheodem/threads/cache_line.hpp"
 #include "rheodem/threads/force_records.hpp"
 #include "rheodem/threads/owner_split.hpp"
@@ -56,9 +61,9 @@ class Simulator {
   using boundary_type = Bnd;
   static constexpr std::size_t H = Friction::history_size;
   // Lever arms c = R - lever_share * overlap (contact/lever_arm.hpp: 0.5 unless the friction picks R).
-  static constexpr real lever_share = contact::lever_overlap_share<Friction>;
+  static constexpr real lever_share = ContactModel<Law, Friction>::lever_share;
   // Whether the pair forces can take the batched (SIMD) path: every contact stage has a kernel.
-  static constexpr bool batched = contact::BatchedLaw<Law, H> && contact::BatchedFriction<Friction, H>;
+  static constexpr bool batched = PairForces<Law, Friction>::batched;
 
   Simulator(ParticleStore particles, MaterialTable materials, Bnd boundary, SimulatorOptions options,
             Law law = {}, Friction friction = {}, Integ integrator = {})
@@ -66,8 +71,8 @@ class Simulator {
         materials_(std::move(materials)),
         boundary_(std::move(boundary)),
         opt_(options),
-        law_(law),
-        friction_(friction),
+        model_(materials_, law, friction),
+        pairs_(boundary_.domain().length(), opt_),
         integrator_(integrator) {
     require_positive("dt", opt_.dt, "s");
     require_range("threads", opt_.threads, 0, 1024);
@@ -78,19 +83,10 @@ class Simulator {
         throw ParameterError("grain type", std::to_string(s_.type[i]),
                              "[0, " + std::to_string(materials_.ntypes() - 1) + "]");
     const std::size_t nt = materials_.ntypes();
-    law_params_.resize(nt * nt);
-    fric_params_.resize(nt * nt);
-    for (std::size_t a = 0; a < nt; ++a)
-      for (std::size_t b = 0; b < nt; ++b) {
-        law_params_[a * nt + b] = law_.mix(materials_.material(a), materials_.material(b), materials_.pair(a, b));
-        fric_params_[a * nt + b] =
-            friction_.mix(materials_.material(a), materials_.material(b), materials_.pair(a, b));
-      }
     if constexpr (boundary::HasWalls<Bnd>)
       for (const auto& w : boundary_.walls())
         if (w.type >= nt) throw ParameterError("wall type", std::to_string(w.type), "< ntypes");
     const boundary::Box box = boundary_.domain();
-    image_shift_ = neighbor::VerletList<H>::image_shifts(box.length());
     const real range = 2.0 * s_.max_radius() + opt_.skin;
     for (int k = 0; k < 3; ++k)
       if (box.periodic[k] && box.length()[k] < 2.0 * range)
@@ -182,41 +178,20 @@ class Simulator {
   // list or reference state to save, and a file without them could not be read back.
   void write_state(io::ByteWriter& w) const {
     if (!set_up_) throw std::logic_error("Simulator::write_state before setup(): call setup() or step() first");
-    w.put<std::uint64_t>(s_.size());
-    w.put<std::uint64_t>(s_.n_mobile());
-    w.put_vector(s_.x); w.put_vector(s_.v); w.put_vector(s_.omega); w.put_vector(s_.force); w.put_vector(s_.torque);
-    w.put_vector(s_.radius); w.put_vector(s_.mass); w.put_vector(s_.inv_mass); w.put_vector(s_.inv_inertia);
-    w.put_vector(s_.id); w.put_vector(s_.type); w.put_vector(s_.image);
-    w.put_vector(list_.offset); w.put_vector(list_.partner); w.put_vector(list_.hist);
-    w.put_vector(x_ref_); w.put_vector(wall_hist_); w.put_vector(index_of_id_);
+    state::write_grains(w, s_);
+    state::write_list(w, list_);
+    w.put_vector(check_.reference()); w.put_vector(walls_.history()); w.put_vector(index_of_id_);
     w.put(time_); w.put(steps_); w.put(rebuilds_);
     w.put<std::uint8_t>(set_up_); w.put<std::uint8_t>(force_rebuild_);
     w.put(boundary_.gravity());
   }
   void read_state(io::ByteReader& r) {
-    const auto n = r.get<std::uint64_t>();
-    const auto nm = r.get<std::uint64_t>();
-    if (n != s_.size() || nm != s_.n_mobile())
-      throw io::CheckpointError("checkpoint holds " + std::to_string(n) + " grains (" + std::to_string(nm) +
-                                " mobile), this simulator " + std::to_string(s_.size()) + " (" +
-                                std::to_string(s_.n_mobile()) + ")");
-    ParticleStore& p = s_;
-    auto same = [&](auto v, std::size_t want, const char* what) {
-      if (v.size() != want) throw io::CheckpointError(std::string("checkpoint field ") + what + " has the wrong size");
-      return v;
-    };
-    p.x = same(r.get_vector<Vec3>(n), n, "x"); p.v = same(r.get_vector<Vec3>(n), n, "v");
-    p.omega = same(r.get_vector<Vec3>(n), n, "omega"); p.force = same(r.get_vector<Vec3>(n), n, "force");
-    p.torque = same(r.get_vector<Vec3>(n), n, "torque"); p.radius = same(r.get_vector<real>(n), n, "radius");
-    p.mass = same(r.get_vector<real>(n), n, "mass"); p.inv_mass = same(r.get_vector<real>(n), n, "inv_mass");
-    p.inv_inertia = same(r.get_vector<real>(n), n, "inv_inertia");
-    p.id = same(r.get_vector<std::uint32_t>(n), n, "id"); p.type = same(r.get_vector<std::uint32_t>(n), n, "type");
-    p.image = same(r.get_vector<Vec3i>(n), n, "image");
-    list_.offset = same(r.get_vector<std::uint32_t>(n + 1), n + 1, "neighbour offsets");
-    list_.partner = r.get_vector<std::uint32_t>();
-    list_.hist = same(r.get_vector<real>(), list_.partner.size() * H, "contact history");
-    x_ref_ = same(r.get_vector<Vec3>(n), n, "reference positions");
-    wall_hist_ = r.get_vector<real>();
+    state::read_grains(r, s_);
+    const std::size_t n = s_.size(), nm = s_.n_mobile();
+    state::read_list(r, list_, n);
+    check_.reference() = r.get_vector<Vec3>(n);
+    if (check_.reference().size() != n) throw io::CheckpointError("checkpoint field reference positions has the wrong size");
+    walls_.history() = r.get_vector<real>();
     index_of_id_ = r.get_vector<std::uint32_t>();
     time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
     set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
@@ -225,39 +200,17 @@ class Simulator {
     } catch (const ParameterError&) {
       throw io::CheckpointError("checkpoint: non-finite gravity");
     }
-    list_range_ = range();
-    disp_check_.reset(x_ref_, list_range_);  // derived from the reference positions only
-    find_uniform();                      // derived from the radii and masses just read
-    wall_cand_nw_ = SIZE_MAX;
+    check_.reset_nodes(range());  // derived from the reference positions only
+    pairs_.find_uniform(s_);      // derived from the radii and masses just read
+    walls_.invalidate();
     split_.invalidate();
     ++pair_epoch_;
-    // Validate values and indices so a corrupted file cannot cause UB or out-of-bounds access later.
-    const boundary::Box box = boundary_.domain();
-    auto finite = [](const Vec3& a) { return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]); };
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!finite(p.x[i]) || !finite(p.v[i]) || !finite(p.omega[i]) || !finite(p.force[i]) || !finite(p.torque[i]) ||
-          !finite(x_ref_[i]))
-        throw io::CheckpointError("checkpoint: non-finite grain state");
-      if (!(p.radius[i] > 0) || !(p.mass[i] > 0) || !(p.inv_mass[i] > 0) || !(p.inv_inertia[i] > 0) ||
-          !std::isfinite(p.inv_mass[i]) || !std::isfinite(p.inv_inertia[i]) || !std::isfinite(p.radius[i]))
-        throw io::CheckpointError("checkpoint: invalid grain radius or mass");
-      for (int k = 0; k < 3; ++k)
-        if (box.periodic[k] && (p.x[i][k] < box.lo[k] - box.length()[k] || p.x[i][k] > box.hi[k] + box.length()[k]))
-          throw io::CheckpointError("checkpoint: grain outside the periodic box");
-    }
+    // values and indices, so that a corrupted file cannot cause UB or out-of-bounds access later
+    state::check_grains(s_, check_.reference(), boundary_.domain(), materials_.ntypes());
     if (!std::isfinite(time_)) throw io::CheckpointError("checkpoint: non-finite time");
-    for (std::size_t i = 0; i < n; ++i) {
-      if (p.type[i] >= materials_.ntypes()) throw io::CheckpointError("checkpoint: grain type out of range");
-      if (list_.offset[i] > list_.offset[i + 1]) throw io::CheckpointError("checkpoint: neighbour offsets not monotonic");
-    }
-    if (list_.offset[0] != 0 || list_.offset[n] != list_.partner.size())
-      throw io::CheckpointError("checkpoint: neighbour offsets inconsistent with the partner list");
-    for (auto j : list_.partner)
-      if (j >= n) throw io::CheckpointError("checkpoint: neighbour index out of range");
-    for (auto id : p.id)
-      if (id >= index_of_id_.size() || index_of_id_[id] >= n) throw io::CheckpointError("checkpoint: id table inconsistent");
+    state::check_list(list_, s_, index_of_id_);
     if constexpr (boundary::HasWalls<Bnd>)
-      if (!wall_hist_.empty() && wall_hist_.size() != nm * boundary_.walls().size() * H)
+      if (!walls_.history().empty() && walls_.history().size() != nm * boundary_.walls().size() * H)
         throw io::CheckpointError("checkpoint: wall history has the wrong size");
     try {
       list_.find_images(s_, boundary_);  // derived: the images the pairs use now
@@ -280,10 +233,9 @@ class Simulator {
   // Heap bytes held by the simulator: grains, cells, neighbour list with histories, and every
   // scratch and per-thread buffer (what a bytes-per-grain budget must count).
   std::size_t memory_bytes() const {
-    std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + disp_check_.memory_bytes();
-    for (const auto& p : check_scratch_) b += detail::capacity_bytes(p.v);
-    b += detail::capacity_bytes(x_ref_, disp_, perm_, count_, index_of_id_, wall_hist_, wall_scratch_, contacts_,
-                                law_params_, fric_params_, v_saved_, omega_saved_);
+    std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + check_.memory_bytes();
+    b += detail::capacity_bytes(perm_, count_, index_of_id_, contacts_, v_saved_, omega_saved_);
+    b += model_.memory_bytes() + walls_.memory_bytes();
     b += split_.memory_bytes();
     b += scratch_.capacity() * sizeof(ThreadScratch);
     for (const auto& t : scratch_) b += t.cp.memory_bytes() + detail::capacity_bytes(t.foreign, t.deferred, t.records);
@@ -311,45 +263,29 @@ class Simulator {
   // the half step, the displacements and, when the relative rule is needed, their deviation from
   // the mean flow, so no grain's data moves to the other core.
   bool needs_rebuild(bool drift = false) {
-    const real lim2 = check_limit2();
-    [[maybe_unused]] const int nthreads = thread_count();
-    prepare_check(nthreads);
-    CheckFindings found;
+    const RebuildCheck::Rules rules = check_rules();
+    const int nthreads = thread_count();
+    check_.prepare(s_.size(), nthreads);
+    RebuildCheck::Findings found;
     double drift_time = 0;
 #pragma omp parallel num_threads(nthreads) if (nthreads > 1)
     {
-      std::size_t t = 0, nt = 1;
-#ifdef RHEODEM_HAVE_OPENMP
-      t = static_cast<std::size_t>(omp_get_thread_num()), nt = static_cast<std::size_t>(omp_get_num_threads());
-#endif
-      const CheckFindings f = check_grains(t, nt, drift, lim2, drift_time);
+      const std::size_t t = threads::thread_index(), nt = static_cast<std::size_t>(nthreads);
+      const RebuildCheck::Findings f = check_grains(t, nt, drift, rules, drift_time);
       if (t == 0) found = f;
     }
     times_.integrate += drift_time;
     times_.rebuild_check -= drift_time;
-    return conclude_check(found, largest_deviation2(), lim2);
+    return conclude_check(found, check_.largest_deviation2(), rules);
   }
 
-  // What the rebuild check found; every thread of the check's region reaches the same findings.
-  struct CheckFindings {
-    bool rebuild = false, non_finite = false, relative = false;  // lab rule; a NaN; the relative rule applies
-    real worst = 0;                                               // largest squared displacement
-    std::size_t worst_i = 0;                                      // and its grain
-  };
-  real check_limit2() const { return 0.25 * opt_.skin * opt_.skin; }
-  // Before a region that runs check_grains.
-  void prepare_check(int nthreads) {
-    disp_.resize(s_.size(), Vec3::Zero());  // frozen grains keep d = 0
-    check_scratch_.resize(static_cast<std::size_t>(nthreads));
-  }
+  RebuildCheck::Rules check_rules() const { return {opt_.skin, opt_.relative_rebuild, force_rebuild_}; }
   // Thread t of the nt threads of a parallel region (or the caller alone: 0 of 1): the first
-  // half step of its grains when drift (thread 0 adds its duration to drift_time), their
-  // displacements, and the findings of all threads; when the relative rule applies, also the
-  // largest deviation of its grains (CheckScratch::deviation2).
-  CheckFindings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, real lim2, double& drift_time) {
-    const std::size_t n = s_.size(), nm = s_.n_mobile(), nodes = disp_check_.node_count();
-    const auto range = grain_range(static_cast<int>(nt));
-    const std::size_t i0 = range.first, i1 = range.second;  // (not a structured binding: older clang cannot capture one)
+  // half step of its grains when drift (thread 0 adds its duration to drift_time), then the
+  // rebuild check of its grains (RebuildCheck::scan).
+  RebuildCheck::Findings check_grains(std::size_t t, std::size_t nt, [[maybe_unused]] bool drift, const RebuildCheck::Rules& rules,
+                                      double& drift_time) {
+    const auto [i0, i1] = grain_range(static_cast<int>(nt));
     const bool timing = opt_.time_phases && nt > 1 && t < PhaseTimes::kMaxThreads;
     const double a = opt_.time_phases ? now_s() : 0;
     if constexpr (integrate::RangeIntegrator<Integ>)
@@ -357,129 +293,28 @@ class Simulator {
         integrator_.kick_drift(s_, opt_.dt, i0, i1);
         if (opt_.time_phases && t == 0) drift_time = now_s() - a;  // thread 0's share, for phase_times()
       }
-    // This thread's share of the per-node sums of d, which the relative rule needs. It applies
-    // once the lab rule has fired, and then at every check until the rebuild: the sums are
-    // taken in this pass when the last check's lab rule fired (one pass over the grains less),
-    // and otherwise in a pass of their own should it fire now (once per rebuild). Integer sums:
-    // the same bits either way.
-    CheckScratch& mine = check_scratch_[t];
-    auto& sums = mine.v;
-    sums.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
-    const bool sum_in_pass = sums_with_scan_;
-    bool rb = false, nf = false;
-    real w = 0;
-    std::size_t wi = 0;
-    // raw pointers: the stores of d would otherwise make the compiler reload every array's
-    // address at every grain
-    const Vec3* const x = s_.x.data();
-    const Vec3* const x_ref = x_ref_.data();
-    Vec3* const disp = disp_.data();
-    const std::uint32_t* const home = disp_check_.homes();
-    const real inv_q = disp_check_.inv_quantum();
-    auto scan = [&]<bool kSums>() {
-      for (std::size_t i = i0; i < i1; ++i) {
-        // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
-        const Vec3 d = x[i] - x_ref[i];
-        const real raw2 = d.squaredNorm();
-        disp[i] = d;
-        if constexpr (kSums) neighbor::DisplacementCheck::accumulate(sums[home[i]], d, inv_q);
-        rb |= raw2 > lim2;
-        nf |= !std::isfinite(raw2);
-        if (raw2 > w) w = raw2, wi = i;
-      }
-    };
-    if (sum_in_pass) scan.template operator()<true>();
-    else scan.template operator()<false>();
-    mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
-    // the check's barriers (their waits count as check_wait)
-    auto wait_all = [&] {
-      const double w0 = timing ? now_s() : 0;
-      region_barrier_.wait(nt);
-      if (timing) times_.check_wait[t] += now_s() - w0;
-    };
-    if (timing) times_.check_grains[t] += now_s() - a;
-    if (nt > 1) wait_all();
-    // every thread reduces the threads' findings in thread order, so all reach the same
-    // decision without another barrier
-    CheckFindings f;
-    for (std::size_t u = 0; u < nt; ++u) {
-      const CheckScratch& o = check_scratch_[u];
-      f.rebuild |= o.rebuild, f.non_finite |= o.non_finite;
-      if (o.worst > f.worst) f.worst = o.worst, f.worst_i = o.worst_i;  // the lowest thread's on a tie
-    }
-    f.relative = relative_check_needed(f.rebuild, f.non_finite, f.worst, lim2);
-    if (f.relative) {
-      if (!sum_in_pass) {  // the lab rule fired first at this check: the sums now
-        for (std::size_t i = i0; i < i1; ++i) neighbor::DisplacementCheck::accumulate(sums[home[i]], disp[i], inv_q);
-        if (nt > 1) wait_all();
-      }
-      if (t == 0) {
-        auto& u = disp_check_.node_sums();  // the threads' shares (integers: any order gives the same sum)
-        u.assign(nodes, neighbor::DisplacementCheck::FixedSum{});
-        for (std::size_t p = 0; p < nt; ++p)
-          for (std::size_t q = 0; q < nodes; ++q)
-            for (int k = 0; k < 3; ++k) u[q][k] += check_scratch_[p].v[q][k];
-        disp_check_.nodes_from_sums();
-      }
-      if (nt > 1) wait_all();
-      real e = disp_check_.max_deviation2(disp_, i0, i1);
-      if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
-      mine.deviation2 = e;
-    }
-    return f;
-  }
-  // The largest deviation the threads found (0 unless the relative rule applied); read after
-  // every thread's check_grains.
-  real largest_deviation2() const {
-    real e2 = 0;
-    for (const CheckScratch& c : check_scratch_) e2 = std::max(e2, c.deviation2);
-    return e2;
+    return check_.scan(t, nt, i0, i1, s_, rules, timing ? &times_ : nullptr, a);
   }
   // Whether the force region must first choose the grains that can reach a wall (after a rebuild,
   // or a change of the walls): it does so from the positions after the first half step, so that
   // step's check then runs in a region of its own.
   bool wall_candidates_due() const {
     if constexpr (boundary::HasWalls<Bnd>)
-      return !record_ && !boundary_.walls().empty() && wall_cand_nw_ != boundary_.walls().size();
+      return !record_ && !boundary_.walls().empty() && walls_.due(boundary_.walls().size());
     return false;
   }
-  // Whether the findings are a fault (a NaN, or a grain that moved absurdly far in one step;
-  // not after invalidate(), when positions were edited).
-  bool check_fault(const CheckFindings& f, real lim2) const { return f.non_finite || (!force_rebuild_ && diverged(f.worst, lim2)); }
-  // 50 skins in one step (worst: the largest squared displacement since the rebuild)
-  static bool diverged(real worst, real lim2) { return worst > 1e4 * lim2 + 1e-30; }
-  // Whether the findings ask for a rebuild, without changing anything (any thread may ask).
-  bool check_wants_rebuild(const CheckFindings& f, real e2) const {
-    if (!f.relative) return force_rebuild_ || f.rebuild;
-    return disp_check_.margin_of(e2, opt_.skin, list_range_) > 0;
-  }
-  // After the check: reports a fault, or returns whether to rebuild (and keeps the relative
-  // rule's last deviation for last_deviation()).
-  bool conclude_check(const CheckFindings& f, real e2, real lim2) {
+  // After the check: reports a fault, or returns whether to rebuild.
+  bool conclude_check(const RebuildCheck::Findings& f, real e2, const RebuildCheck::Rules& rules) {
     if (f.non_finite)
       for (std::size_t i = 0; i < s_.n_mobile(); ++i)
-        if (!std::isfinite((s_.x[i] - x_ref_[i]).squaredNorm())) fault_nan(i);
-    // Before this step every grain had moved less than kMaxLabSkins skins since the last rebuild
-    // (a rebuild is forced there, which also keeps the periodic wrap regular); 50 skins now means
-    // one step moved a grain absurdly far: the integration has diverged.
-    if (check_fault(f, lim2))
+        if (!std::isfinite((s_.x[i] - check_.reference()[i]).squaredNorm())) fault_nan(i);
+    if (RebuildCheck::is_fault(f, rules))
       throw SimulationFault("grain " + std::to_string(s_.id[f.worst_i]) + " moved " + detail::format_short(std::sqrt(f.worst)) +
                                 " m in one step at step " + std::to_string(steps_) +
                                 ": the integration diverged; " + fault_advice(false),
                             steps_, time_, s_.id[f.worst_i]);
-    const bool rebuild = f.relative ? disp_check_.margin_from_deviation(e2, opt_.skin, list_range_) > 0 : force_rebuild_ || f.rebuild;
-    sums_with_scan_ = f.rebuild && !rebuild;  // the lab rule keeps firing until the rebuild (check_grains)
-    return rebuild;
+    return check_.conclude(f, e2, rules);
   }
-  // Whether needs_rebuild decides by the relative rule; otherwise (unless it reports a fault) it
-  // rebuilds when asked to (invalidate()) or when the lab-frame rule says so.
-  bool relative_check_needed(bool lab_rebuild, bool non_finite, real worst, real lim2) const {
-    if (non_finite || force_rebuild_ || diverged(worst, lim2)) return false;  // a fault, or asked to
-    if (!opt_.relative_rebuild || !lab_rebuild) return false;  // lab rule only; nobody moved skin/2 in the lab frame
-    // far beyond the skin in the lab frame: rebuild (keeps the periodic wrap regular)
-    return !(worst > kMaxLabSkins * kMaxLabSkins * opt_.skin * opt_.skin);
-  }
-  static constexpr real kMaxLabSkins = 20;
 
   // Runs f, adding its wall-clock duration to acc when phases are timed.
   template <class F>
@@ -565,7 +400,6 @@ class Simulator {
   void rebuild() {
     boundary_.wrap(s_);
     const real range = 2.0 * s_.max_radius() + opt_.skin;
-    list_range_ = range;  // the check's (radii change only with a rebuild: particles())
     list_.save_history(s_, Friction::history_parity, thread_count());
     grid_.build(s_, boundary_.domain(), range);
     if (opt_.sort_on_rebuild) {
@@ -577,15 +411,9 @@ class Simulator {
     const std::span<const std::size_t> split = split_.bounds();
     list_.build(s_, boundary_, grid_, opt_.skin, thread_count(), split);
     list_.restore_history(s_, Friction::history_parity, thread_count(), split);
-    x_ref_.resize(s_.size());
-    find_uniform();
-    {
-      [[maybe_unused]] const int nthreads = thread_count();
-      const std::size_t n = s_.size();
-#pragma omp parallel for num_threads(nthreads) if (nthreads > 1) schedule(static)
-      for (std::size_t i = 0; i < n; ++i) x_ref_[i] = s_.x[i];
-    }
-    wall_cand_nw_ = SIZE_MAX;
+    pairs_.find_uniform(s_);
+    check_.copy_reference(s_, thread_count());
+    walls_.invalidate();
     force_rebuild_ = false;
     split_.invalidate();
     ++pair_epoch_;
@@ -599,7 +427,7 @@ class Simulator {
 #pragma omp parallel sections num_threads(2)
       {
 #pragma omp section
-        disp_check_.reset(x_ref_, range);
+        check_.reset_nodes(range);  // (radii change only with a rebuild: particles())
 #pragma omp section
         {
           index_ids();
@@ -608,7 +436,7 @@ class Simulator {
       }
     } else {
       index_ids();
-      disp_check_.reset(x_ref_, range);
+      check_.reset_nodes(range);
     }
   }
   void index_ids() {
@@ -618,23 +446,6 @@ class Simulator {
       index_of_id_[s_.id[i]] = static_cast<std::uint32_t>(i);
     }
   }
-
-  // Whether every grain, glued ones included, has the same radius and mass (monodisperse
-  // layers: the paper's case); the pair passes then use constants instead of loading them per
-  // pair. Decided at each rebuild: radii and masses change only with one (particles()).
-  void find_uniform() {
-    const std::size_t n = s_.size();
-    uniform_ = {};
-    if (n == 0) return;
-    const real r = s_.radius[0], m = s_.mass[0];
-    bool same = std::isfinite(r) && std::isfinite(m) && r > 0 && m > 0;
-    for (std::size_t i = 1; i < n && same; ++i) same = s_.radius[i] == r && s_.mass[i] == m;
-    if (same) uniform_ = {true, r, m, r * r / (r + r), m * m / (m + m)};  // as ri rj / (ri + rj) and mi mj / (mi + mj)
-  }
-  struct UniformGrains {
-    bool on = false;
-    real r = 0, m = 0, r_eff = 0, m_eff = 0;
-  };
 
   // Counting sort by cell, separately over the mobile and frozen ranges (keeps the partition).
   void sort_by_cell() {
@@ -649,25 +460,7 @@ class Simulator {
     sort_range(0, nm);
     sort_range(nm, n);
     s_.permute(perm_, thread_count());
-    if constexpr (boundary::HasWalls<Bnd>) {
-      const std::size_t nw = boundary_.walls().size();
-      if (nw > 0 && H > 0) {
-        wall_hist_.resize(nm * nw * H, 0.0);
-        wall_scratch_.resize(wall_hist_.size());
-        for (std::size_t k = 0; k < nm; ++k)
-          std::copy_n(wall_hist_.begin() + perm_[k] * nw * H, nw * H, wall_scratch_.begin() + k * nw * H);
-        wall_hist_.swap(wall_scratch_);
-      }
-    }
-  }
-
-  contact::ContactGeometry geometry_base(std::size_t i, bool update) const {
-    contact::ContactGeometry g;
-    g.dt = opt_.dt;
-    g.update_history = update;
-    g.m_i = s_.mass[i];
-    g.r_i = s_.radius[i];
-    return g;
+    if constexpr (boundary::HasWalls<Bnd>) walls_.permute(perm_, nm, boundary_.walls().size());
   }
 
   // The threads of each parallel region (threads/team.hpp).
@@ -700,9 +493,9 @@ class Simulator {
       scratch_.resize(1);
       ThreadScratch& ts = scratch_[0];
       std::size_t m = 0;
-      timed(times_.gather[0], [&] { m = gather_contacts(0, nm, ts.cp); });
+      timed(times_.gather[0], [&] { m = pairs_.gather(0, nm, ts.cp, s_, list_, pair_epoch_); });
       timed(times_.contacts[0], [&] {
-        worst_ = contact_forces(ts.cp, 0, m, update_history, threads::ForceScatter{s_.force.data(), s_.torque.data(), 0, n, n, nullptr},
+        worst_ = pairs_.forces(ts.cp, 0, m, update_history, s_, list_, model_, threads::ForceScatter{s_.force.data(), s_.torque.data(), 0, n, n, nullptr},
                                 record_ ? &contacts_ : nullptr, ts.blk);
       });
     } else {
@@ -712,7 +505,7 @@ class Simulator {
       if constexpr (boundary::HasWalls<Bnd>) {
         walls_here = !record_ && !boundary_.walls().empty();
         walls_later = record_ && !boundary_.walls().empty();
-        if (walls_here && wall_cand_nw_ != boundary_.walls().size()) choose_wall_candidates();
+        if (walls_here && walls_.due(boundary_.walls().size())) choose_wall_candidates();
       }
       // gravity after the walls, as with one thread
       const bool body_here = boundary::HasRangeBodyForces<Bnd> && !walls_later;
@@ -721,12 +514,12 @@ class Simulator {
       if (split_.due(T)) split_threads(T);
       split_.count_region();
       const std::uint64_t epoch = ++region_epoch_;
-      const real lim2 = check_limit2();
-      CheckFindings found;
+      const RebuildCheck::Rules rules = check_rules();
+      RebuildCheck::Findings found;
       real found_e2 = 0;
       double drift_time = 0, check_time = 0;
       bool forces_skipped = false;
-      if (check) prepare_check(nthreads);
+      if (check) check_.prepare(n, nthreads);
       const double fork_time = now_s();
       // thread t's force phase, from start (its time since then counts as its pair pass: threads/owner_split.hpp)
       auto force_phase = [&](const std::size_t t, const double start) {
@@ -745,10 +538,10 @@ class Simulator {
         ts.foreign.clear();
         ts.deferred.clear();
         ts.records.clear();
-        ts.beyond_wall = SIZE_MAX;  // set by wall_faults_of below, if the walls are done here
+        ts.beyond_wall = SIZE_MAX;  // set by the wall faults below, if the walls are done here
         const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
         const double t0 = timing ? now_s() : 0;
-        const std::size_t m = gather_contacts(g0, g1, ts.cp);
+        const std::size_t m = pairs_.gather(g0, g1, ts.cp, s_, list_, pair_epoch_);
         const double t1 = timing ? now_s() : 0;
         threads::OwnerSplit::Part& part = split_.part(t);
         threads::ForceScatter out{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &ts.foreign,
@@ -759,12 +552,12 @@ class Simulator {
           out.first_sender = split_.receives(), out.me = static_cast<std::uint8_t>(t + 1), out.nm = nm;
           out.slot = split_.sum_slots(), out.sum_f = part.sum_f.data(), out.sum_tq = part.sum_tq.data();
         }
-        ts.worst = contact_forces(ts.cp, 0, m, update_history, out, record_ ? &ts.records : nullptr, ts.blk);
+        ts.worst = pairs_.forces(ts.cp, 0, m, update_history, s_, list_, model_, out, record_ ? &ts.records : nullptr, ts.blk);
         // my grains' wall faults and overlaps now, so that after the barrier every thread knows
         // whether any found a fault (the kick below needs no second barrier); the wall forces
         // come after the records, in one thread's order
         if constexpr (boundary::HasWalls<Bnd>)
-          if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = wall_faults_of(g0, g1, ts.worst);
+          if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = walls_.faults(g0, g1, boundary_.walls(), s_, ts.worst);
         const double t2 = now_s();
         if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
         pair_done_.arrive(t, epoch);  // my forces, records and faults are written
@@ -785,11 +578,11 @@ class Simulator {
         };
         auto finish = [&](std::size_t a, std::size_t b) {  // walls, gravity, kick of [a, b)
           if (a >= b) return;
-          // walls after the records, in one thread's order; their faults and overlaps are in ts already (wall_faults_of)
+          // walls after the records, in one thread's order; their faults and overlaps are in ts already (walls_.faults)
           if constexpr (boundary::HasWalls<Bnd>)
             if (walls_here) {
               WorstOverlap seen = ts.worst;
-              walls_of(a, b, update_history, seen);
+              walls_.add_forces(a, b, boundary_.walls(), s_, model_, opt_.dt, update_history, seen, nullptr);
             }
           // gravity here, not in a serial loop that would pull every thread's force lines into one cache
           if constexpr (boundary::HasRangeBodyForces<Bnd>)
@@ -857,13 +650,13 @@ class Simulator {
         double start = fork_time;
         bool go = true;
         if (check) {
-          const CheckFindings f = check_grains(t, T, true, lim2, drift_time);
+          const RebuildCheck::Findings f = check_grains(t, T, true, rules, drift_time);
           real e2 = 0;
           if (f.relative) {
-            region_barrier_.wait(T);  // every thread's deviation is written
-            e2 = largest_deviation2();
+            check_.wait_for_all(T);  // every thread's deviation is written
+            e2 = check_.largest_deviation2();
           }
-          go = !check_fault(f, lim2) && !check_wants_rebuild(f, e2);  // the same for every thread
+          go = !RebuildCheck::is_fault(f, rules) && !check_.wants_rebuild(f, e2, rules);  // the same for every thread
           start = now_s();
           if (t == 0) found = f, found_e2 = e2, forces_skipped = !go, check_time = start - fork_time;
         }
@@ -875,7 +668,7 @@ class Simulator {
           times_.rebuild_check += check_time - drift_time;
           times_.forces -= check_time;
         }
-        *check = conclude_check(found, found_e2, lim2);  // throws a fault; false when the forces were computed
+        *check = conclude_check(found, found_e2, rules);  // throws a fault; false when the forces were computed
         if (forces_skipped) return false;
       }
       if (opt_.time_phases) {
@@ -931,380 +724,32 @@ class Simulator {
   }
   static constexpr std::size_t kKickChunk = 256;  // grains kicked between looks at the other threads' arrival
 
-  struct WorstOverlap {
-    real ratio = 0;  // overlap / smaller radius
-    std::uint32_t i = 0, j = 0;
-  };
-
-  // The overlapping pairs of one thread's owner range (pass 1 of the pair loop).
-  struct CompactPairs {
-    std::uint32_t k0 = 0;                // list slot of the range's first pair
-    std::uint64_t epoch = UINT64_MAX;    // pair_epoch_ of the flags
-    std::vector<std::uint8_t, threads::LineAllocator<std::uint8_t>> touching, prev;  // per listed pair: overlap flag, now and at the last step
-    std::vector<std::uint32_t, threads::LineAllocator<std::uint32_t>> l;   // contacts [0, m): local slot (list slot k = k0 + l)
-    std::size_t m = 0;
-    bool have_prev = false;              // prev holds the last step's flags of the same pairs (gather_begin)
-    std::size_t memory_bytes() const { return detail::capacity_bytes(touching, prev, l); }
-  };
-
-  // Scratch of the batched pass 2, per thread: the policies' block plus the gathered grain data.
-  struct PairBlock {
-    using Batch = contact::ContactBatch<H>;
-    static constexpr std::size_t cap = Batch::capacity;
-    Batch b;
-    alignas(64) real dx[cap], dy[cap], dz[cap], vx[cap], vy[cap], vz[cap];
-    alignas(64) real wix[cap], wiy[cap], wiz[cap], wjx[cap], wjy[cap], wjz[cap];
-    alignas(64) real ri[cap], rj[cap], mi[cap], mj[cap], mobile_mass[cap], ratio[cap];
-  };
-
   // Everything one thread writes in the pair region, in one block that shares no cache line
-  // with another thread's (core/cache_line.hpp): when the threads' blocks were adjacent
+  // with another thread's (threads/cache_line.hpp): when the threads' blocks were adjacent
   // objects, the second thread's contact pass ran 30-60 % slower than alone.
   struct alignas(threads::kFalseSharingSpan) ThreadScratch {
-    CompactPairs cp;
+    typename PairForces<Law, Friction>::CompactPairs cp;
     threads::ForceRecords foreign;   // forces on other threads' grains
     threads::ForceRecords deferred;  // forces on my grains that get records
-    double end_time = 0;                                    // when the thread left the force region (time_phases)
-    std::size_t saved0 = SIZE_MAX, saved1 = 0;              // grains whose velocities I saved before a kick (compute_forces)
-    std::vector<ContactRecord> records;                     // record_contacts(true) only
+    double end_time = 0;                        // when the thread left the force region (time_phases)
+    std::size_t saved0 = SIZE_MAX, saved1 = 0;  // grains whose velocities I saved before a kick (compute_forces)
+    std::vector<ContactRecord> records;         // record_contacts(true) only
     WorstOverlap worst;
     std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
-    PairBlock blk;                                          // batched path
+    typename PairForces<Law, Friction>::Block blk;  // batched path
     alignas(threads::kFalseSharingSpan) char tail_pad[threads::kFalseSharingSpan];  // blk's last lines stay ours
   };
 
-  // Pass 1 of the pair loop over the pairs owned by grains [i0, i1): gathers the overlapping
-  // pairs into cp without branching on the overlap (a listed pair overlaps about half the time:
-  // a branch there is mispredicted constantly) and clears the history of the others. Returns
-  // the number of contacts (cp.m). Only a listed pair that touched at the last step can hold a
-  // history, so when cp still holds the last step's flags for the same pairs (same list, same
-  // split: pair_epoch_) only the contacts that just ended are cleared (a rare, well predicted
-  // branch), and the histories of the others are not even read.
-  std::size_t gather_contacts(std::size_t i0, std::size_t i1, CompactPairs& cp) {
-    gather_begin(i0, i1, cp);
-    gather_flags(cp);
-    return gather_compact(cp);
-  }
-  // gather_contacts' three steps: the list's rows for this range, the overlap flags (positions
-  // only), and the compaction, which also clears ended contacts' histories.
-  void gather_begin(std::size_t i0, std::size_t i1, CompactPairs& cp) {
-    const std::size_t listed = list_.offset[i1] - list_.offset[i0];
-    cp.have_prev = cp.epoch == pair_epoch_ && cp.k0 == list_.offset[i0] && cp.touching.size() == listed;
-    cp.touching.swap(cp.prev);  // the last step's flags
-    cp.k0 = list_.offset[i0];
-    cp.epoch = pair_epoch_;
-    cp.l.resize(listed);
-    cp.touching.resize(listed);
-  }
-  // (a) separations and overlap flags of the listed pairs, flat over the pairs: iterations are
-  // independent (uniform grains: one contact distance, and no loads of the radii)
-  void gather_flags(CompactPairs& cp) {
-    std::uint8_t* const ct = cp.touching.data();
-    // raw pointers: the stores below cannot alias the vectors' bookkeeping, the loads stay hoisted
-    const Vec3* const x = s_.x.data();
-    const real* const rad = s_.radius.data();
-    const std::uint32_t* const partner = list_.partner.data();
-    const std::uint32_t* const owner = list_.owner.data();
-    const std::uint8_t* const image = list_.image.data();
-    const Vec3* const shift = image_shift_.data();
-    const std::uint32_t k0 = cp.k0;
-    const std::size_t listed = cp.touching.size();
-    auto flags = [&](auto uniform) {
-      const real radsum0 = uniform_.r + uniform_.r;
-      for (std::size_t l = 0; l < listed; ++l) {
-        const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = owner[k], j = partner[k];
-        const Vec3 d = separation(x[i], x[j], shift[image[k]]);
-        const real radsum = uniform ? radsum0 : rad[i] + rad[j];
-        ct[l] = d.squaredNorm() < radsum * radsum ? 1 : 0;
-      }
-    };
-    if (uniform_.on)
-      flags(std::true_type{});
-    else
-      flags(std::false_type{});
-  }
-  // (b) compaction: only the running count links iterations (not the
-  // flag's arithmetic). Two loops, not one testing have_prev inside: merged, pass 1 took 10 %
-  // longer (g++ 12 did not split it).
-  std::size_t gather_compact(CompactPairs& cp) {
-    const std::size_t listed = cp.touching.size();
-    std::uint32_t* const cl = cp.l.data();
-    const std::uint8_t* const ct = cp.touching.data();
-    const std::uint8_t* const prev = cp.prev.data();
-    [[maybe_unused]] real* const hist = list_.hist.data();
-    [[maybe_unused]] const std::uint32_t k0 = cp.k0;
-    std::size_t m = 0;
-    if (H == 0 || cp.have_prev) {
-      for (std::size_t l = 0; l < listed; ++l) {
-        const bool touching = ct[l] != 0;
-        cl[m] = static_cast<std::uint32_t>(l);
-        m += touching ? 1 : 0;
-        if constexpr (H > 0)
-          if (prev[l] > ct[l]) std::fill_n(hist + (std::size_t{k0} + l) * H, H, 0.0);  // contact just ended
-      }
-    } else {  // new list or split: clear every history of a pair that does not touch
-      for (std::size_t l = 0; l < listed; ++l) {
-        const bool touching = ct[l] != 0;
-        cl[m] = static_cast<std::uint32_t>(l);
-        m += touching ? 1 : 0;
-        if constexpr (H > 0) {
-          real* h = hist + (std::size_t{k0} + l) * H;
-          for (std::size_t q = 0; q < H; ++q) h[q] = touching ? h[q] : 0.0;
-        }
-      }
-    }
-    cp.m = m;
-    return m;
-  }
-
-  // x_i - x_j in the pair's periodic image (= the boundary's min_image, without rounding). Pass 1
-  // and pass 2 both compute it here, so they get the same bits; pass 2 recomputes it rather than
-  // reading a stored copy (the grains' positions are in cache then, and a copy would cost 24
-  // bytes per listed pair written and read each step).
-  static Vec3 separation(const Vec3& xi, const Vec3& xj, const Vec3& image_shift) {
-    Vec3 d = xi - xj;
-    d += image_shift;
-    return d;
-  }
-  Vec3 separation(std::uint32_t k) const {
-    return separation(s_.x[list_.owner[k]], s_.x[list_.partner[k]], image_shift_[list_.image[k]]);
-  }
-
-  // Pass 2: forces of the contacts [c0, c1) of cp, accumulated into f_out and tq_out; returns
-  // the largest relative overlap seen.
-  WorstOverlap contact_forces(const CompactPairs& cp, std::size_t c0, std::size_t c1, bool update_history,
-                              const threads::ForceScatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
-    if constexpr (batched)
-      if (opt_.batch_kernels) return batched_forces(cp, c0, c1, update_history, out, record, blk);
-    const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
-    const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
-    const std::uint32_t* const partner = list_.partner.data();
-    WorstOverlap worst;
-    for (std::size_t c = c0; c < c1; ++c) {
-      const std::uint32_t l = cp.l[c], k = cp.k0 + l, i = list_.owner[k], j = partner[k];
-      const Vec3 d = separation(k);
-      const real ri = s_.radius[i], rj = s_.radius[j], mi = s_.mass[i], mj = s_.mass[j];
-      const real radsum = ri + rj;
-      const real r = std::sqrt(d.squaredNorm());
-      contact::ContactGeometry g = geometry_base(i, update_history);
-      g.n = d / r;
-      g.overlap = radsum - r;
-      g.r_eff = ri * rj / radsum;
-      g.m_eff = (j >= nm && !two_body) ? mi : mi * mj / (mi + mj);
-      g.m_j = mj;
-      g.r_j = rj;
-      g.c_i = ri - lever_share * g.overlap;
-      g.c_j = rj - lever_share * g.overlap;
-      g.is_wall = false;
-      const real ratio = g.overlap / std::min(ri, rj);
-      if (ratio > worst.ratio) worst = {ratio, i, j};
-      const Vec3 wi = s_.omega[i], wj = s_.omega[j];
-      const Vec3 vr = s_.v[i] - s_.v[j];
-      g.v_n = vr.dot(g.n);
-      g.v_tr = (vr - g.v_n * g.n) - (g.c_i * wi + g.c_j * wj).cross(g.n);
-      g.omega_rel = wi - wj;
-      const std::size_t tp = s_.type[i] * nt + s_.type[j];
-      const contact::NormalForce nf = law_.normal(law_params_[tp], g);
-      contact::PairForce pf;
-      friction_.apply(fric_params_[tp], g, nf, std::span<real>(list_.hist.data() + std::size_t{k} * H, H), pf);
-      const Vec3 f = nf.fn * g.n + pf.force;
-      out.add(i, f, pf.torque_i);
-      out.add(j, -f, pf.torque_j);
-      if (record) record->push_back({i, j, d, f});
-    }
-    return worst;
-  }
-
-  // Pass 2 of the pair loop on the batched path: blocks of `capacity` contacts go through a
-  // scalar gather (grain data by index), a SIMD geometry loop, the policies' SIMD kernels, and a
-  // scalar scatter of forces, torques and history.
-  WorstOverlap batched_forces(const CompactPairs& cp, std::size_t c_begin, std::size_t c_end, bool update_history,
-                              const threads::ForceScatter& out, std::vector<ContactRecord>* record, PairBlock& blk) {
-    constexpr std::size_t cap = PairBlock::cap;
-    const std::size_t nm = s_.n_mobile(), nt = materials_.ntypes();
-    const bool two_body = opt_.frozen_mass == FrozenMass::two_body;
-    const std::uint32_t* const partner = list_.partner.data();
-    const std::uint32_t* const owner = list_.owner.data();
-    real* const hist = list_.hist.data();
-    auto& b = blk.b;
-    b.dt = opt_.dt;
-    b.update_history = update_history;
-    WorstOverlap worst;
-    for (std::size_t c0 = c_begin; c0 < c_end; c0 += cap) {
-      const std::size_t nb = std::min(cap, c_end - c0);
-      b.size = nb;
-      // whether every force of the block goes straight into the store (always with one thread;
-      // contacts are in row order): then the scatter tests no force on its own
-      const bool all_direct = !out.foreign || (owner[cp.k0 + cp.l[c0]] >= out.direct_lo &&
-                                               owner[cp.k0 + cp.l[c0 + nb - 1]] < out.direct_hi);
-      for (std::size_t c = 0; c < nb; ++c) {  // gather
-        const std::uint32_t l = cp.l[c0 + c], k = cp.k0 + l, i = owner[k], j = partner[k];
-        const Vec3 d = separation(k);
-        const Vec3 &vi = s_.v[i], &vj = s_.v[j], &wi = s_.omega[i], &wj = s_.omega[j];
-        blk.dx[c] = d[0], blk.dy[c] = d[1], blk.dz[c] = d[2];
-        blk.vx[c] = vi[0] - vj[0], blk.vy[c] = vi[1] - vj[1], blk.vz[c] = vi[2] - vj[2];
-        blk.wix[c] = wi[0], blk.wiy[c] = wi[1], blk.wiz[c] = wi[2];
-        blk.wjx[c] = wj[0], blk.wjy[c] = wj[1], blk.wjz[c] = wj[2];
-        if (!uniform_.on) {  // (uniform: the geometry loop below takes the constants)
-          blk.ri[c] = s_.radius[i], blk.rj[c] = s_.radius[j];
-          blk.mi[c] = s_.mass[i], blk.mj[c] = s_.mass[j];
-        }
-        blk.mobile_mass[c] = (j >= nm && !two_body) ? 1.0 : 0.0;
-        b.tp[c] = nt == 1 ? 0u : static_cast<std::uint32_t>(s_.type[i] * nt + s_.type[j]);
-        for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = hist[std::size_t{k} * H + q];
-      }
-      for (std::size_t c = nb; c < cap; ++c) {  // lanes past nb: a benign dummy contact (zero overlap)
-        blk.dx[c] = blk.dy[c] = 0, blk.dz[c] = uniform_.on ? 2.0 * uniform_.r : 1.0;
-        blk.vx[c] = blk.vy[c] = blk.vz[c] = 0;
-        blk.wix[c] = blk.wiy[c] = blk.wiz[c] = blk.wjx[c] = blk.wjy[c] = blk.wjz[c] = 0;
-        blk.ri[c] = blk.rj[c] = 0.5, blk.mi[c] = blk.mj[c] = 1.0, blk.mobile_mass[c] = 0;
-        b.tp[c] = 0;
-        for (std::size_t q = 0; q < H; ++q) b.hist[q][c] = 0;
-      }
-      if (uniform_.on)
-        block_geometry<true>(blk);
-      else
-        block_geometry<false>(blk);
-      if (nt == 1) {
-        law_.normal_batch(contact::UniformParams<typename Law::Params>{law_params_.data()}, b);
-        friction_.apply_batch(contact::UniformParams<typename Friction::Params>{fric_params_.data()}, b, 0);
-      } else {
-        const auto* lp = law_params_.data();
-        const auto* fp = fric_params_.data();
-        law_.normal_batch([&](std::size_t c) -> const typename Law::Params& { return lp[b.tp[c]]; }, b);
-        friction_.apply_batch([&](std::size_t c) -> const typename Friction::Params& { return fp[b.tp[c]]; }, b, 0);
-      }
-      for (std::size_t c = 0; c < nb; ++c) {  // scatter
-        const std::uint32_t k = cp.k0 + cp.l[c0 + c], i = owner[k], j = partner[k];
-        const real fn = b.fn[c];
-        const Vec3 f(fn * b.nx[c] + b.fx[c], fn * b.ny[c] + b.fy[c], fn * b.nz[c] + b.fz[c]);
-        if (all_direct) {  // (most blocks: only those at a thread's seam hand forces over)
-          out.f[i] += f, out.tq[i] += Vec3(b.tix[c], b.tiy[c], b.tiz[c]);
-          out.f[j] += -f, out.tq[j] += Vec3(b.tjx[c], b.tjy[c], b.tjz[c]);
-        } else {
-          out.add(i, f, Vec3(b.tix[c], b.tiy[c], b.tiz[c]));
-          out.add(j, -f, Vec3(b.tjx[c], b.tjy[c], b.tjz[c]));
-        }
-        for (std::size_t q = 0; q < H; ++q) hist[std::size_t{k} * H + q] = b.hist[q][c];
-        if (blk.ratio[c] > worst.ratio) worst = {blk.ratio[c], i, j};
-        if (record) record->push_back({i, j, Vec3(blk.dx[c], blk.dy[c], blk.dz[c]), f});
-      }
-    }
-    return worst;
-  }
-
-  // The geometry of one block, as ContactGeometry in the scalar path. Uniform: every grain has
-  // the radius and mass of uniform_, so the loads of pass 2's gather and two divisions per
-  // contact are saved; the constants are computed with the same operations as here, so the
-  // forces keep their bits.
-  template <bool Uniform>
-  void block_geometry(PairBlock& blk) const {
-    constexpr std::size_t cap = PairBlock::cap;
-    auto& b = blk.b;
-    [[maybe_unused]] const real r0 = uniform_.r, reff0 = uniform_.r_eff, m0 = uniform_.m, meff0 = uniform_.m_eff;
-#pragma omp simd
-    for (std::size_t c = 0; c < cap; ++c) {
-      const real dx = blk.dx[c], dy = blk.dy[c], dz = blk.dz[c];
-      const real ri = Uniform ? r0 : blk.ri[c], rj = Uniform ? r0 : blk.rj[c], radsum = ri + rj;
-      const real r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const real nx = dx / r, ny = dy / r, nz = dz / r;
-      const real overlap = radsum - r;
-      b.nx[c] = nx, b.ny[c] = ny, b.nz[c] = nz;
-      b.overlap[c] = overlap;
-      if constexpr (Uniform) {
-        b.r_eff[c] = reff0;
-        b.m_eff[c] = blk.mobile_mass[c] > 0 ? m0 : meff0;
-      } else {
-        b.r_eff[c] = ri * rj / radsum;
-        const real mi = blk.mi[c], mj = blk.mj[c];
-        b.m_eff[c] = blk.mobile_mass[c] > 0 ? mi : mi * mj / (mi + mj);
-      }
-      const real ci = ri - lever_share * overlap, cj = rj - lever_share * overlap;
-      b.c_i[c] = ci, b.c_j[c] = cj;
-      blk.ratio[c] = overlap / std::min(ri, rj);
-      const real vn = blk.vx[c] * nx + blk.vy[c] * ny + blk.vz[c] * nz;
-      b.v_n[c] = vn;
-      // v_tr = (v_r - v_n n) - (c_i w_i + c_j w_j) x n
-      const real sx = ci * blk.wix[c] + cj * blk.wjx[c], sy = ci * blk.wiy[c] + cj * blk.wjy[c],
-                 sz = ci * blk.wiz[c] + cj * blk.wjz[c];
-      b.vtx[c] = (blk.vx[c] - vn * nx) - (sy * nz - sz * ny);
-      b.vty[c] = (blk.vy[c] - vn * ny) - (sz * nx - sx * nz);
-      b.vtz[c] = (blk.vz[c] - vn * nz) - (sx * ny - sy * nx);
-      b.wx[c] = blk.wix[c] - blk.wjx[c], b.wy[c] = blk.wiy[c] - blk.wjy[c], b.wz[c] = blk.wiz[c] - blk.wjz[c];
-      b.fx[c] = b.fy[c] = b.fz[c] = 0;
-      b.tix[c] = b.tiy[c] = b.tiz[c] = b.tjx[c] = b.tjy[c] = b.tjz[c] = 0;
-    }
-  }
-
-  // The grains that can touch a wall before the next rebuild. Since the last rebuild every
-  // grain has moved less than kMaxLabSkins skins in the lab frame (needs_rebuild forces a
-  // rebuild there), so a grain whose reference position is farther than that from every wall
-  // cannot reach one: it is skipped, and its wall history stays zero. Chosen from the reference
-  // positions, so any moment between rebuilds is fine (after a restart, after add_wall).
+  // The grains that can touch a wall before the next rebuild: since the last rebuild every grain
+  // has moved less than RebuildCheck::kMaxLabSkins skins in the lab frame.
   void choose_wall_candidates() {
-    const auto& walls = boundary_.walls();
-    const std::size_t nw = walls.size(), nm = s_.n_mobile();
-    if constexpr (H > 0) {  // walls added since the last call: move the histories to the new layout
-      const std::size_t old_nw = nm > 0 ? wall_hist_.size() / (nm * H) : 0;
-      if (old_nw != nw || wall_hist_.size() != nm * old_nw * H) {
-        wall_scratch_.assign(nm * nw * H, 0.0);
-        if (wall_hist_.size() == nm * old_nw * H)
-          for (std::size_t i = 0; i < nm; ++i)
-            for (std::size_t k = 0; k < std::min(nw, old_nw); ++k)
-              std::copy_n(wall_hist_.begin() + (i * old_nw + k) * H, H, wall_scratch_.begin() + (i * nw + k) * H);
-        wall_hist_.swap(wall_scratch_);
-      }
-    }
-    const real reach = (kMaxLabSkins + 1) * opt_.skin;
-    wall_cand_.clear();
-    for (std::size_t i = 0; i < nm; ++i)
-      for (const auto& w : walls)
-        if (w.normal_sign * (x_ref_[i][2] - w.z0) < s_.radius[i] + reach) {
-          wall_cand_.push_back(static_cast<std::uint32_t>(i));
-          break;
-        }
-    wall_cand_nw_ = nw;
-  }
-
-  // Wall contacts of the candidate grains in [i0, i1), worst overlap into w; returns the first
-  // grain found beyond a wall and the wall (SIZE_MAX: none).
-  std::pair<std::size_t, std::size_t> walls_of(std::size_t i0, std::size_t i1, bool update_history, WorstOverlap& w) {
-    const std::size_t nw = boundary_.walls().size();
-    std::size_t bad = SIZE_MAX, bad_wall = 0;
-    const auto a = std::lower_bound(wall_cand_.begin(), wall_cand_.end(), i0);
-    const auto b = std::lower_bound(a, wall_cand_.end(), i1);
-    for (auto it = a; it != b; ++it)
-      for (std::size_t k = 0; k < nw; ++k)
-        if (!wall_contact(*it, k, update_history, w) && *it < bad) bad = *it, bad_wall = k;
-    return {bad, bad_wall};
-  }
-
-  // What walls_of finds for [i0, i1) as faults, without the forces: the first grain beyond a
-  // wall and the wall (SIZE_MAX: none), and the largest wall overlap into w, with the same tests
-  // in the same order as wall_contact.
-  std::pair<std::size_t, std::size_t> wall_faults_of(std::size_t i0, std::size_t i1, WorstOverlap& w) const {
-    const auto& walls = boundary_.walls();
-    std::size_t bad = SIZE_MAX, bad_wall = 0;
-    const auto a = std::lower_bound(wall_cand_.begin(), wall_cand_.end(), i0);
-    const auto b = std::lower_bound(a, wall_cand_.end(), i1);
-    for (auto it = a; it != b; ++it)
-      for (std::size_t k = 0; k < walls.size(); ++k) {
-        const std::size_t i = *it;
-        const real dist = walls[k].normal_sign * (s_.x[i][2] - walls[k].z0);
-        const real overlap = s_.radius[i] - dist;
-        if (dist < 0) {
-          if (i < bad) bad = i, bad_wall = k;
-        } else if (overlap > 0 && overlap / s_.radius[i] > w.ratio) {
-          w = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
-        }
-      }
-    return {bad, bad_wall};
+    if constexpr (boundary::HasWalls<Bnd>) walls_.choose_candidates(boundary_.walls(), s_, check_.reference(), (RebuildCheck::kMaxLabSkins + 1) * opt_.skin);
   }
 
   [[noreturn]] void fault_through_wall(std::size_t i, std::size_t wall) const {
-    throw SimulationFault("grain " + std::to_string(s_.id[i]) + " passed through the wall z = " +
-                              detail::format_short(boundary_.walls()[wall].z0) + " m at step " + std::to_string(steps_) +
-                              ": " + fault_advice(false),
+    throw SimulationFault("grain " + std::to_string(s_.id[i]) + " passed through wall " + std::to_string(wall) +
+                              " (its centre is " + detail::format_short(-boundary_.walls()[wall].distance(s_.x[i])) +
+                              " m beyond it) at step " + std::to_string(steps_) + ": " + fault_advice(false),
                           steps_, time_, s_.id[i]);
   }
 
@@ -1313,7 +758,7 @@ class Simulator {
   void compute_wall_forces(bool update_history) {
     const std::size_t nw = boundary_.walls().size();
     if (nw == 0) return;
-    if (wall_cand_nw_ != nw) choose_wall_candidates();
+    if (walls_.due(nw)) choose_wall_candidates();
     [[maybe_unused]] const int nthreads = record_ ? 1 : thread_count();  // records are appended in order
     std::size_t through = SIZE_MAX;  // first grain found beyond a wall
     std::size_t through_wall = 0;
@@ -1321,7 +766,7 @@ class Simulator {
     {
       WorstOverlap w = worst_;
       const auto [i0, i1] = grain_range(nthreads);
-      const auto [bad, bad_wall] = walls_of(i0, i1, update_history, w);
+      const auto [bad, bad_wall] = walls_.add_forces(i0, i1, boundary_.walls(), s_, model_, opt_.dt, update_history, w, record_ ? &contacts_ : nullptr);
 #pragma omp critical(rheodem_walls)
       {
         if (w.ratio > worst_.ratio || (w.ratio == worst_.ratio && w.i < worst_.i)) worst_ = w;
@@ -1331,89 +776,29 @@ class Simulator {
     if (through != SIZE_MAX) fault_through_wall(through, through_wall);
   }
 
-  // Contact of grain i with wall w; false when the grain is beyond the wall (a fault).
-  bool wall_contact(std::size_t i, std::size_t w, bool update_history, WorstOverlap& worst) {
-    const auto& wall = boundary_.walls()[w];
-    const std::size_t nw = boundary_.walls().size(), nt = materials_.ntypes();
-    const real dist = wall.normal_sign * (s_.x[i][2] - wall.z0);
-    const real overlap = s_.radius[i] - dist;
-    real* h = wall_hist_.data() + (i * nw + w) * H;
-    if (dist < 0) return false;
-    if (overlap <= 0) {  // the common case: no division, no contact
-      if constexpr (H > 0) std::fill_n(h, H, 0.0);
-      return true;
-    }
-    if (overlap / s_.radius[i] > worst.ratio) worst = {overlap / s_.radius[i], static_cast<std::uint32_t>(i), UINT32_MAX};
-    contact::ContactGeometry g = geometry_base(i, update_history);
-    g.n = Vec3(0, 0, wall.normal_sign);
-    g.overlap = overlap;
-    g.r_eff = s_.radius[i];
-    g.m_eff = s_.mass[i];
-    g.m_j = 0;
-    g.r_j = 0;
-    g.c_i = s_.radius[i] - lever_share * overlap;
-    g.c_j = 0;
-    g.is_wall = true;
-    const Vec3 vr = s_.v[i];
-    g.v_n = vr.dot(g.n);
-    g.v_tr = (vr - g.v_n * g.n) - (g.c_i * s_.omega[i]).cross(g.n);
-    // LIGGGHTS passes a wall's rolling models w_i scaled by (R - d/2)/(R - d) (its wr for walls
-    // is c_i w_i / r with r the centre-wall distance); kept for force-for-force agreement. cdt
-    // only uses the direction; epsd sees a relative difference of order overlap/(2R).
-    g.omega_rel = (g.c_i / dist) * s_.omega[i];
-    const std::size_t tp = s_.type[i] * nt + wall.type;
-    const contact::NormalForce nf = law_.normal(law_params_[tp], g);
-    contact::PairForce pf;
-    friction_.apply(fric_params_[tp], g, nf, std::span<real>(h, H), pf);
-    const Vec3 f = nf.fn * g.n + pf.force;
-    s_.force[i] += f;
-    s_.torque[i] += pf.torque_i;
-    if (record_) contacts_.push_back({static_cast<std::uint32_t>(i), UINT32_MAX, dist * g.n, f});
-    return true;
-  }
-
   ParticleStore s_;
   MaterialTable materials_;
   Bnd boundary_;
   SimulatorOptions opt_;
-  Law law_;
-  Friction friction_;
+  ContactModel<Law, Friction> model_;
+  PairForces<Law, Friction> pairs_;  // the pair pass
   Integ integrator_;
-  std::vector<typename Law::Params> law_params_;
-  std::vector<typename Friction::Params> fric_params_;
   neighbor::CellGrid grid_;
   neighbor::VerletList<H> list_;
-  std::vector<Vec3> x_ref_, disp_;  // positions at the last rebuild, displacements since
-  // What one thread of the check's region finds about its grains (each on its own lines).
-  struct alignas(threads::kFalseSharingSpan) CheckScratch {
-    std::vector<neighbor::DisplacementCheck::FixedSum, threads::LineAllocator<neighbor::DisplacementCheck::FixedSum>> v;  // sums of disp_ per node of disp_check_
-    bool rebuild = false, non_finite = false;  // a grain beyond skin/2 in the lab frame; a non-finite displacement
-    real worst = 0;                            // the largest squared displacement, of grain worst_i
-    std::size_t worst_i = 0;
-    real deviation2 = 0;                       // the relative rule's largest squared deviation
-  };
-  std::vector<CheckScratch> check_scratch_;  // per thread of the check's region
-  bool sums_with_scan_ = false;              // the next check takes the node sums in its scan (check_grains)
-  threads::SpinBarrier region_barrier_;               // the threads' barrier inside the check's region
+  RebuildCheck check_;                       // whether the list must be rebuilt
   threads::SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
   std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
   std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (compute_forces)
-  neighbor::DisplacementCheck disp_check_;
-  std::array<Vec3, 27> image_shift_{};  // per image code of the neighbour list
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
   std::vector<std::uint32_t> perm_, count_, index_of_id_;
-  std::vector<real> wall_hist_, wall_scratch_;
-  std::vector<std::uint32_t> wall_cand_;  // mobile grains that can reach a wall before the next rebuild
-  std::size_t wall_cand_nw_ = SIZE_MAX;   // wall count wall_cand_ was chosen for (SIZE_MAX: choose again)
+  WallForces<H> walls_;                  // wall contacts, their histories and candidate grains
   std::vector<ContactRecord> contacts_;
   threads::OwnerSplit split_;           // which thread owns which grains in the pair region
-  UniformGrains uniform_;             // set at each rebuild (find_uniform)
   std::uint64_t pair_epoch_ = 0;        // changes with the list and with the split (CompactPairs::epoch)
   WorstOverlap worst_;
   PhaseTimes times_;
   real time_ = 0;
   std::uint64_t steps_ = 0, rebuilds_ = 0, steps_at_setup_ = 0;
-  real list_range_ = 0;                 // 2 R_max + skin of the last list build (the rebuild check's)
   bool set_up_ = false, force_rebuild_ = false, record_ = false;
 };
 
