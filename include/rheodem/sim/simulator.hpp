@@ -500,202 +500,9 @@ class Simulator {
       });
     } else {
 #ifdef RHEODEM_HAVE_OPENMP
-      const auto T = static_cast<std::size_t>(nthreads);
-      bool walls_here = false, walls_later = false;
-      if constexpr (boundary::HasWalls<Bnd>) {
-        walls_here = !record_ && !boundary_.walls().empty();
-        walls_later = record_ && !boundary_.walls().empty();
-        if (walls_here && walls_.due(boundary_.walls().size())) choose_wall_candidates();
-      }
-      // gravity after the walls, as with one thread
-      const bool body_here = boundary::HasRangeBodyForces<Bnd> && !walls_later;
-      kicked = kick && integrate::RangeIntegrator<Integ> && body_here;  // after the walls and gravity
-      double kick_time = 0;
-      if (split_.due(T)) split_threads(T);
-      split_.count_region();
-      const std::uint64_t epoch = ++region_epoch_;
-      const RebuildCheck::Rules rules = check_rules();
-      RebuildCheck::Findings found;
-      real found_e2 = 0;
-      double drift_time = 0, check_time = 0;
-      bool forces_skipped = false;
-      if (check) check_.prepare(n, nthreads);
-      const double fork_time = now_s();
-      // thread t's force phase, from start (its time since then counts as its pair pass: threads/owner_split.hpp)
-      auto force_phase = [&](const std::size_t t, const double start) {
-        // own grains: the owner range; thread 0 also owns the frozen grains (cell order puts the
-        // grains that touch a glued base first, so their base contacts need no hand-over)
-        const std::size_t g0 = split_.bounds()[t], g1 = split_.bounds()[t + 1], frozen0 = t == 0 ? nm : n;
-        for (std::size_t i = g0; i < g1; ++i) {
-          s_.force[i].setZero();
-          s_.torque[i].setZero();
-        }
-        for (std::size_t i = frozen0; i < n; ++i) {
-          s_.force[i].setZero();
-          s_.torque[i].setZero();
-        }
-        ThreadScratch& ts = scratch_[t];
-        ts.foreign.clear();
-        ts.deferred.clear();
-        ts.records.clear();
-        ts.beyond_wall = SIZE_MAX;  // set by the wall faults below, if the walls are done here
-        const bool timing = opt_.time_phases && t < PhaseTimes::kMaxThreads;
-        const double t0 = timing ? now_s() : 0;
-        const std::size_t m = pairs_.gather(g0, g1, ts.cp, s_, list_, pair_epoch_);
-        const double t1 = timing ? now_s() : 0;
-        threads::OwnerSplit::Part& part = split_.part(t);
-        threads::ForceScatter out{s_.force.data(), s_.torque.data(), g0, g1, frozen0, &ts.foreign,
-                                  t > 0 ? split_.receives() : nullptr, &ts.deferred, part.direct_lo, part.direct_hi};
-        if (!part.sum_grains.empty()) {
-          std::fill(part.sum_f.begin(), part.sum_f.end(), Vec3::Zero());
-          std::fill(part.sum_tq.begin(), part.sum_tq.end(), Vec3::Zero());
-          out.first_sender = split_.receives(), out.me = static_cast<std::uint8_t>(t + 1), out.nm = nm;
-          out.slot = split_.sum_slots(), out.sum_f = part.sum_f.data(), out.sum_tq = part.sum_tq.data();
-        }
-        ts.worst = pairs_.forces(ts.cp, 0, m, update_history, s_, list_, model_, out, record_ ? &ts.records : nullptr, ts.blk);
-        // my grains' wall faults and overlaps now, so that after the barrier every thread knows
-        // whether any found a fault (the kick below needs no second barrier); the wall forces
-        // come after the records, in one thread's order
-        if constexpr (boundary::HasWalls<Bnd>)
-          if (walls_here) std::tie(ts.beyond_wall, ts.which_wall) = walls_.faults(g0, g1, boundary_.walls(), s_, ts.worst);
-        const double t2 = now_s();
-        if (timing) times_.gather[t] += t1 - t0, times_.contacts[t] += t2 - t1;
-        pair_done_.arrive(t, epoch);  // my forces, records and faults are written
-        // The per-grain phases (walls, gravity, last half step) need no other thread's pair pass
-        // for my grains past the last one that gets records, [late0, g1) (thread 0: all of its
-        // grains, since rows list only higher partners): those come first, while the lower
-        // threads may still be in their pair passes. (Not also the grains between the receiving
-        // ones: they share cache lines with them, which a lower thread's pass is reading, and
-        // writing those lines early makes that pass fetch them again.)
-        // The kick must not be applied if any thread found a fault; before all have arrived it
-        // saves the velocities it overwrites, and they are put back after the region if one did
-        // (the run stops with the state before the kick).
-        const std::size_t late0 = part.late0;
-        auto all_arrived = [&] {
-          for (std::size_t u = 0; u < T; ++u)
-            if (!pair_done_.arrived(u, epoch)) return false;
-          return true;
-        };
-        auto finish = [&](std::size_t a, std::size_t b) {  // walls, gravity, kick of [a, b)
-          if (a >= b) return;
-          // walls after the records, in one thread's order; their faults and overlaps are in ts already (walls_.faults)
-          if constexpr (boundary::HasWalls<Bnd>)
-            if (walls_here) {
-              WorstOverlap seen = ts.worst;
-              walls_.add_forces(a, b, boundary_.walls(), s_, model_, opt_.dt, update_history, seen, nullptr);
-            }
-          // gravity here, not in a serial loop that would pull every thread's force lines into one cache
-          if constexpr (boundary::HasRangeBodyForces<Bnd>)
-            if (body_here) boundary_.add_body_forces(s_, time_, a, b);
-          if constexpr (integrate::RangeIntegrator<Integ>)
-            if (kicked) {
-              const double t5 = opt_.time_phases && t == 0 ? now_s() : 0;
-              // in chunks, so that the saving stops once every thread has arrived
-              for (std::size_t c0 = a; c0 < b; c0 += kKickChunk) {
-                const std::size_t c1 = std::min(b, c0 + kKickChunk);
-                const bool known = all_arrived();
-                if (known && pair_region_fault()) break;  // no kick: the run stops at this step
-                if (!known) {
-                  std::copy(s_.v.begin() + c0, s_.v.begin() + c1, v_saved_.begin() + c0);
-                  std::copy(s_.omega.begin() + c0, s_.omega.begin() + c1, omega_saved_.begin() + c0);
-                  ts.saved0 = std::min(ts.saved0, c0), ts.saved1 = std::max(ts.saved1, c1);
-                }
-                integrator_.kick(s_, opt_.dt, c0, c1);
-              }
-              if (opt_.time_phases && t == 0) kick_time += now_s() - t5;
-            }
-        };
-        ts.saved0 = SIZE_MAX, ts.saved1 = 0;
-        finish(late0, g1);
-        const double t3 = now_s();
-        double t4 = t3;
-        if (late0 > g0) {
-          // the grains that get records: wait for the threads that send them (and, for their
-          // kick, for every thread's faults)
-          for (std::size_t u = 0; u < T; ++u)
-            if (u != t) pair_done_.wait(u, epoch);
-          t4 = now_s();
-          // their records in list order: the lower threads' rows, then mine (no higher row
-          // lists a lower partner; the frozen grains' records are added after the region). A
-          // grain's first sender summed its records (ForceScatter::add): that sum comes first.
-          for (std::size_t u = 0; u < t; ++u) {
-            const threads::OwnerSplit::Part& o = split_.part(u);
-            for (std::size_t q = 0; q < o.sum_grains.size(); ++q)
-              if (out.own(o.sum_grains[q])) {
-                s_.force[o.sum_grains[q]] += o.sum_f[q];
-                s_.torque[o.sum_grains[q]] += o.sum_tq[q];
-              }
-          }
-          for (std::size_t u = 0; u < t; ++u)
-            for (const threads::ForceRecord& r : scratch_[u].foreign)
-              if (out.own(r.g)) {
-                s_.force[r.g] += r.f;
-                s_.torque[r.g] += r.tq;
-              }
-          for (const threads::ForceRecord& r : ts.deferred) {
-            s_.force[r.g] += r.f;
-            s_.torque[r.g] += r.tq;
-          }
-          finish(g0, late0);
-        }
-        ts.end_time = now_s();
-        // what the split balances
-        part.busy += t2 - start, part.early_busy += t3 - t2, part.late_busy += ts.end_time - t4;
-        part.work += ts.cp.touching.size();
-        if (timing) times_.pair_wait[t] += t4 - t3, times_.grains[t] += (t3 - t2) + (ts.end_time - t4);
-      };
-#pragma omp parallel num_threads(nthreads)
-      {
-        const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        double start = fork_time;
-        bool go = true;
-        if (check) {
-          const RebuildCheck::Findings f = check_grains(t, T, true, rules, drift_time);
-          real e2 = 0;
-          if (f.relative) {
-            check_.wait_for_all(T);  // every thread's deviation is written
-            e2 = check_.largest_deviation2();
-          }
-          go = !RebuildCheck::is_fault(f, rules) && !check_.wants_rebuild(f, e2, rules);  // the same for every thread
-          start = now_s();
-          if (t == 0) found = f, found_e2 = e2, forces_skipped = !go, check_time = start - fork_time;
-        }
-        if (go) force_phase(t, start);
-      }
-      if (check) {
-        if (opt_.time_phases) {  // the check's time and its half step as needs_rebuild counts them (step() times this call as forces)
-          times_.integrate += drift_time;
-          times_.rebuild_check += check_time - drift_time;
-          times_.forces -= check_time;
-        }
-        *check = conclude_check(found, found_e2, rules);  // throws a fault; false when the forces were computed
-        if (forces_skipped) return false;
-      }
-      if (opt_.time_phases) {
-        const double joined = now_s();
-        for (std::size_t t = 0; t < T && t < PhaseTimes::kMaxThreads; ++t) times_.grain_wait[t] += joined - scratch_[t].end_time;
-      }
-      if (opt_.time_phases) times_.integrate += kick_time, times_.forces -= kick_time;
-      // the frozen grains' records, in thread order after thread 0's own contributions
-      for (std::size_t u = 1; u < T; ++u)
-        for (const threads::ForceRecord& r : scratch_[u].foreign)
-          if (r.g >= nm) {
-            s_.force[r.g] += r.f;
-            s_.torque[r.g] += r.tq;
-          }
-      if (pair_region_fault())  // undo the kicks done before all threads' faults were known
-        for (const auto& ts : scratch_)
-          for (std::size_t i = ts.saved0; i < ts.saved1; ++i) s_.v[i] = v_saved_[i], s_.omega[i] = omega_saved_[i];
-      kicked = kicked && !pair_region_fault();
-      body_done = body_here;
-      walls_done = walls_here;
-      if (record_)
-        for (const auto& ts : scratch_) contacts_.insert(contacts_.end(), ts.records.begin(), ts.records.end());
-      for (const auto& ts : scratch_)
-        if (ts.worst.ratio > worst_.ratio) worst_ = ts.worst;
-      if (walls_here)
-        for (const auto& ts : scratch_)  // the lowest such grain: the one threads are ordered by
-          if (ts.beyond_wall != SIZE_MAX) fault_through_wall(ts.beyond_wall, ts.which_wall);
+      const RegionOutcome r = threaded_forces(update_history, kick, check);
+      if (r.skipped) return false;
+      kicked = r.kicked, walls_done = r.walls, body_done = r.body;
 #endif
     }
     if constexpr (boundary::HasWalls<Bnd>)
@@ -704,6 +511,20 @@ class Simulator {
     check_overlaps();
     return kicked;
   }
+
+  // The threaded force region (sim/threaded_forces.hpp): what it is to do, and what it did.
+  struct RegionPlan {
+    std::size_t T = 1;       // threads
+    std::uint64_t epoch = 0; // pair_done_'s epoch of this region
+    bool update_history = false, walls_here = false, body_here = false, kick = false;
+    double kick_time = 0;    // thread 0's time in the last half step (time_phases)
+  };
+  struct RegionOutcome {
+    bool skipped = false;    // the check asked for a rebuild first: no forces
+    bool kicked = false, walls = false, body = false;  // the last half step, walls and gravity done
+  };
+  RegionOutcome threaded_forces(bool update_history, bool kick, bool* check);
+  void force_phase(std::size_t t, double start, RegionPlan& plan);
 
   // Whether a thread of the pair region found an overlap beyond the limit or a grain beyond a
   // wall (the faults thrown after it).
@@ -803,3 +624,5 @@ class Simulator {
 };
 
 }  // namespace rheodem
+
+#include "rheodem/sim/threaded_forces.hpp"
