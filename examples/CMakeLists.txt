@@ -14,3 +14,7 @@ add_subdirectory(paper_sweep)
 
 add_executable(timestep_scan timestep_scan.cpp)
 target_link_libraries(timestep_scan PRIVATE rheodem::rheodem rheodem_build_flags)
+
+# A contact law written in the example itself; its run checks the rebound against the closed form.
+add_executable(custom_contact_law custom_contact_law.cpp)
+target_link_libraries(custom_contact_law PRIVATE rheodem::rheodem rheodem_build_flags)

@@ -45,6 +45,8 @@ if(RHEODEM_BUILD_EXAMPLES)
     add_dependencies(examples_${t} incline)
     set_tests_properties(examples/${t} PROPERTIES TIMEOUT 900)
   endforeach()
+  # the example's own contact law: its two-grain rebound against the closed-form restitution
+  add_test(NAME examples/custom_contact_law COMMAND custom_contact_law)
   add_test(NAME examples/test_sweep
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_sweep.py
                    --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>

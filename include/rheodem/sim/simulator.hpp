@@ -307,12 +307,8 @@ class Simulator {
   bool conclude_check(const RebuildCheck::Findings& f, real e2, const RebuildCheck::Rules& rules) {
     if (f.non_finite)
       for (std::size_t i = 0; i < s_.n_mobile(); ++i)
-        if (!std::isfinite((s_.x[i] - check_.reference()[i]).squaredNorm())) fault_nan(i);
-    if (RebuildCheck::is_fault(f, rules))
-      throw SimulationFault("grain " + std::to_string(s_.id[f.worst_i]) + " moved " + detail::format_short(std::sqrt(f.worst)) +
-                                " m in one step at step " + std::to_string(steps_) +
-                                ": the integration diverged; " + fault_advice(false),
-                            steps_, time_, s_.id[f.worst_i]);
+        if (!std::isfinite((s_.x[i] - check_.reference()[i]).squaredNorm())) fault_point().non_finite(s_.id[i]);
+    if (RebuildCheck::is_fault(f, rules)) fault_point().diverged(s_.id[f.worst_i], std::sqrt(f.worst));
     return check_.conclude(f, e2, rules);
   }
 
@@ -362,39 +358,14 @@ class Simulator {
 
   real range() const { return 2.0 * s_.max_radius() + opt_.skin; }
 
-  // The likely cause of a fault, for its message. A diverging integration grows an overlap or
-  // a jump before any value turns non-finite, so a NaN or inf is most likely an input. A fault
-  // in setup() itself, before any step, is the input too (grains placed overlapping or beyond a
-  // wall); in the first step, absurd input speeds or the time step; later, the time step.
-  std::string fault_advice(bool non_finite) const {
-    const std::string dt = "dt (now " + detail::format_short(opt_.dt) + " s)";
-    if (non_finite)
-      return "most likely a non-finite input (a position, velocity, radius, force or gravity set to NaN or inf); "
-             "if none was, reduce " + dt;
-    if (steps_ == steps_at_setup_ && !set_up_)
-      return "before the first step, so the input: grains placed overlapping or beyond a wall (check the positions "
-             "and radii)";
-    if (steps_ == steps_at_setup_ + 1)
-      return "in the first step: reduce " + dt + ", or check the initial velocities for absurd speeds";
-    return "reduce " + dt + ", or raise the stiffness, or lower the impact speeds";
-  }
-  [[noreturn]] void fault_nan(std::size_t i) const {
-    throw SimulationFault("grain " + std::to_string(s_.id[i]) + " has a non-finite position at step " +
-                              std::to_string(steps_) + " (t = " + detail::format_short(time_) +
-                              " s): " + fault_advice(true),
-                          steps_, time_, s_.id[i]);
-  }
+  // Where the run stands, for a fault's message (sim/fault.hpp).
+  FaultPoint fault_point() const { return {steps_, steps_at_setup_, set_up_, time_, opt_.dt}; }
   // Called after the forces: an overlap beyond max_overlap_fraction of the smaller radius means
   // the contact law is far outside its regime, almost always a too large time step.
   void check_overlaps() const {
     if (worst_.ratio <= opt_.max_overlap_fraction) return;
-    throw SimulationFault("overlap of grains " + std::to_string(s_.id[worst_.i]) + " and " +
-                              (worst_.j == UINT32_MAX ? std::string("a wall") : std::to_string(s_.id[worst_.j])) +
-                              " reached " + detail::format_short(100 * worst_.ratio) + " % of the smaller radius at step " +
-                              std::to_string(steps_) + " (t = " + detail::format_short(time_) +
-                              " s), above the limit of " + detail::format_short(100 * opt_.max_overlap_fraction) +
-                              " %: " + fault_advice(false),
-                          steps_, time_, s_.id[worst_.i]);
+    fault_point().overlap(s_.id[worst_.i], worst_.j == UINT32_MAX ? std::string("a wall") : std::to_string(s_.id[worst_.j]),
+                          worst_.ratio, opt_.max_overlap_fraction);
   }
 
   void rebuild() {
@@ -568,10 +539,7 @@ class Simulator {
   }
 
   [[noreturn]] void fault_through_wall(std::size_t i, std::size_t wall) const {
-    throw SimulationFault("grain " + std::to_string(s_.id[i]) + " passed through wall " + std::to_string(wall) +
-                              " (its centre is " + detail::format_short(-boundary_.walls()[wall].distance(s_.x[i])) +
-                              " m beyond it) at step " + std::to_string(steps_) + ": " + fault_advice(false),
-                          steps_, time_, s_.id[i]);
+    fault_point().through_wall(s_.id[i], wall, -boundary_.walls()[wall].distance(s_.x[i]));
   }
 
   // Wall contacts of the candidate grains; grains are independent, so threads split them (the
