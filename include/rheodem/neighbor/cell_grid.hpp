@@ -58,6 +58,22 @@ class CellGrid {
     index_members(s.n_mobile(), total);
   }
 
+  // The order that sorts the grains by cell (perm[k]: the grain that goes to index k), the
+  // mobile grains [0, n_mobile) and the frozen ones each among themselves, so that a store
+  // permuted by it keeps its partition; stable (a counting sort).
+  void cell_order(std::size_t n_mobile, std::vector<std::uint32_t>& perm) {
+    const std::size_t n = cell_of_.size(), nc = cell_count();
+    perm.resize(n);
+    auto sort_range = [&](std::size_t a, std::size_t b) {
+      count_.assign(nc + 1, 0);
+      for (std::size_t i = a; i < b; ++i) ++count_[cell_of_[i] + 1];
+      for (std::size_t c = 0; c < nc; ++c) count_[c + 1] += count_[c];
+      for (std::size_t i = a; i < b; ++i) perm[a + count_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+    };
+    sort_range(0, n_mobile);
+    sort_range(n_mobile, n);
+  }
+
   // After the store was permuted (grain k now is the grain perm[k] of the build), e.g. sorted
   // by cell: the same cells, without recomputing any grain's cell from its position.
   void permute(const std::vector<std::uint32_t>& perm, std::size_t n_mobile) {
@@ -190,7 +206,7 @@ class CellGrid {
   }
 
   std::size_t memory_bytes() const {
-    return detail::capacity_bytes(cell_of_, start_, items_, fill_, frozen_from_, mobile_start_, frozen_start_);
+    return detail::capacity_bytes(cell_of_, start_, items_, fill_, frozen_from_, mobile_start_, frozen_start_, count_);
   }
 
  private:
@@ -229,6 +245,7 @@ class CellGrid {
   std::array<int, 3> nc_{1, 1, 1};
   std::array<bool, 3> periodic_{};
   std::vector<std::uint32_t> cell_of_, start_, items_, fill_, frozen_from_, mobile_start_, frozen_start_;
+  std::vector<std::uint32_t> count_;  // cell_order's scratch
   bool cell_sorted_ = false;
 };
 

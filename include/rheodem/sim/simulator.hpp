@@ -1,34 +1,31 @@
 #pragma once
 // Simulator<Law, Friction, Boundary, Integrator>: a DEM engine composed at compile time from
 // policies (C++20 concepts; no virtual call in the inner loop). One step is, as in LIGGGHTS:
-//   half kick + drift (integrator) -> neighbour rebuild if a contact could otherwise be missed
-//   (neighbor/displacement_check.hpp: displacements relative to the mean flow, or the classic
-//   "some grain moved more than skin/2") -> forces (pairs, walls, body forces) -> half kick.
-// Pair forces are computed in two passes: the overlapping pairs are first gathered into a
-// compact list, then their forces are computed in one loop without the per-pair overlap branch.
-// The forces of step n therefore see positions x(n) and half-step velocities v(n - 1/2).
-// Frozen ("glued") grains take part in contacts but are never integrated.
+//   half kick + drift (the integrator)
+//   -> neighbour rebuild, if a contact could otherwise be missed (sim/rebuild_check.hpp)
+//   -> forces: pairs (sim/pair_forces.hpp), walls (sim/wall_forces.hpp; the walls themselves
+//      belong to the boundary), body forces (the boundary)
+//   -> half kick.
+// The forces of step n see positions x(n) and half-step velocities v(n - 1/2). With several
+// threads a step is one parallel region (sim/threaded_forces.hpp; the thread team, the owner
+// split and the cross-thread force records are in threads/), bit-identical to one thread.
+// Checkpoints: sim/state.hpp. Frozen ("glued") grains take part in contacts but are never
+// integrated.
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <span>
 #include <tuple>
-#include <type_traits>
 #include <vector>
 
 #include "rheodem/boundary/concepts.hpp"
-#include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
-#include "rheodem/contact/lever_arm.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/material.hpp"
 #include "rheodem/contact/friction/stack.hpp"
 #include "rheodem/integrate/velocity_verlet.hpp"
 #include "rheodem/io/checkpoint.hpp"
 #include "rheodem/neighbor/cell_grid.hpp"
-#include "rheodem/neighbor/displacement_check.hpp"
 #include "rheodem/neighbor/verlet_list.hpp"
 #include "rheodem/particles/particle_store.hpp"
 #include "rheodem/sim/contact_model.hpp"
@@ -40,15 +37,9 @@
 #include "rheodem/sim/rebuild_check.hpp"
 #include "rheodem/sim/state.hpp"
 #include "rheodem/sim/wall_forces.hpp"
-#include "rheodem/threads/cache_line.hpp"
-#include "rheodem/threads/force_records.hpp"
 #include "rheodem/threads/owner_split.hpp"
 #include "rheodem/threads/spin_barrier.hpp"
 #include "rheodem/threads/team.hpp"
-
-#ifdef RHEODEM_HAVE_OPENMP
-#include <omp.h>
-#endif
 
 namespace rheodem {
 
@@ -234,7 +225,7 @@ class Simulator {
   // scratch and per-thread buffer (what a bytes-per-grain budget must count).
   std::size_t memory_bytes() const {
     std::size_t b = s_.memory_bytes() + grid_.memory_bytes() + list_.memory_bytes() + check_.memory_bytes();
-    b += detail::capacity_bytes(perm_, count_, index_of_id_, contacts_, v_saved_, omega_saved_);
+    b += detail::capacity_bytes(perm_, index_of_id_, contacts_, v_saved_, omega_saved_);
     b += model_.memory_bytes() + walls_.memory_bytes();
     b += split_.memory_bytes();
     b += scratch_.capacity() * sizeof(ThreadScratch);
@@ -418,20 +409,12 @@ class Simulator {
     }
   }
 
-  // Counting sort by cell, separately over the mobile and frozen ranges (keeps the partition).
+  // Sorts the grains by cell (mobile and frozen ones apart, so the partition holds); the wall
+  // histories follow them.
   void sort_by_cell() {
-    const std::size_t n = s_.size(), nm = s_.n_mobile(), nc = grid_.cell_count();
-    perm_.resize(n);
-    auto sort_range = [&](std::size_t a, std::size_t b) {
-      count_.assign(nc + 1, 0);
-      for (std::size_t i = a; i < b; ++i) ++count_[grid_.cell_of(i) + 1];
-      for (std::size_t c = 0; c < nc; ++c) count_[c + 1] += count_[c];
-      for (std::size_t i = a; i < b; ++i) perm_[a + count_[grid_.cell_of(i)]++] = static_cast<std::uint32_t>(i);
-    };
-    sort_range(0, nm);
-    sort_range(nm, n);
+    grid_.cell_order(s_.n_mobile(), perm_);
     s_.permute(perm_, thread_count());
-    if constexpr (boundary::HasWalls<Bnd>) walls_.permute(perm_, nm, boundary_.walls().size());
+    if constexpr (boundary::HasWalls<Bnd>) walls_.permute(perm_, s_.n_mobile(), boundary_.walls().size());
   }
 
   // The threads of each parallel region (threads/team.hpp).
@@ -579,7 +562,7 @@ class Simulator {
   std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
   std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (compute_forces)
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
-  std::vector<std::uint32_t> perm_, count_, index_of_id_;
+  std::vector<std::uint32_t> perm_, index_of_id_;
   WallForces<H> walls_;                  // wall contacts, their histories and candidate grains
   std::vector<ContactRecord> contacts_;
   threads::OwnerSplit split_;           // which thread owns which grains in the pair region
