@@ -35,7 +35,6 @@
 #include "rheodem/sim/pair_forces.hpp"
 #include "rheodem/sim/phase_times.hpp"
 #include "rheodem/sim/rebuild_check.hpp"
-#include "rheodem/sim/state.hpp"
 #include "rheodem/sim/wall_forces.hpp"
 #include "rheodem/threads/owner_split.hpp"
 #include "rheodem/threads/spin_barrier.hpp"
@@ -167,48 +166,8 @@ class Simulator {
   // ones (a restart with other parameters is the caller's choice, e.g. a new angle).
   // The whole dynamic state, after setup() (or a first step): before it there is no neighbour
   // list or reference state to save, and a file without them could not be read back.
-  void write_state(io::ByteWriter& w) const {
-    if (!set_up_) throw std::logic_error("Simulator::write_state before setup(): call setup() or step() first");
-    state::write_grains(w, s_);
-    state::write_list(w, list_);
-    w.put_vector(check_.reference()); w.put_vector(walls_.history()); w.put_vector(index_of_id_);
-    w.put(time_); w.put(steps_); w.put(rebuilds_);
-    w.put<std::uint8_t>(set_up_); w.put<std::uint8_t>(force_rebuild_);
-    w.put(boundary_.gravity());
-  }
-  void read_state(io::ByteReader& r) {
-    state::read_grains(r, s_);
-    const std::size_t n = s_.size(), nm = s_.n_mobile();
-    state::read_list(r, list_, n);
-    check_.reference() = r.get_vector<Vec3>(n);
-    if (check_.reference().size() != n) throw io::CheckpointError("checkpoint field reference positions has the wrong size");
-    walls_.history() = r.get_vector<real>();
-    index_of_id_ = r.get_vector<std::uint32_t>();
-    time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
-    set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
-    try {
-      boundary_.set_gravity(r.get<Vec3>());
-    } catch (const ParameterError&) {
-      throw io::CheckpointError("checkpoint: non-finite gravity");
-    }
-    check_.reset_nodes(range());  // derived from the reference positions only
-    pairs_.find_uniform(s_);      // derived from the radii and masses just read
-    walls_.invalidate();
-    split_.invalidate();
-    ++pair_epoch_;
-    // values and indices, so that a corrupted file cannot cause UB or out-of-bounds access later
-    state::check_grains(s_, check_.reference(), boundary_.domain(), materials_.ntypes());
-    if (!std::isfinite(time_)) throw io::CheckpointError("checkpoint: non-finite time");
-    state::check_list(list_, s_, index_of_id_);
-    if constexpr (boundary::HasWalls<Bnd>)
-      if (!walls_.history().empty() && walls_.history().size() != nm * boundary_.walls().size() * H)
-        throw io::CheckpointError("checkpoint: wall history has the wrong size");
-    try {
-      list_.find_images(s_, boundary_);  // derived: the images the pairs use now
-    } catch (const ParameterError&) {
-      throw io::CheckpointError("checkpoint: a listed pair spans more than one box length");
-    }
-  }
+  void write_state(io::ByteWriter& w) const;  // (sim/state.hpp)
+  void read_state(io::ByteReader& r);
   void save_checkpoint(const std::filesystem::path& path) const {
     io::ByteWriter w;
     write_state(w);
@@ -576,4 +535,5 @@ class Simulator {
 
 }  // namespace rheodem
 
+#include "rheodem/sim/state.hpp"
 #include "rheodem/sim/threaded_forces.hpp"

@@ -1,7 +1,8 @@
 #pragma once
-// What a simulator's checkpoint holds of its grains and neighbour list, and the checks a
-// restored state passes before it is used: a checkpoint is untrusted input, so a corrupted or
-// edited file gives a CheckpointError naming the problem, never undefined behaviour later.
+// What a simulator's checkpoint holds (Simulator::write_state and read_state, defined here;
+// sim/simulator.hpp includes this file after the class), and the checks a restored state passes
+// before it is used: a checkpoint is untrusted input, so a corrupted or edited file gives a
+// CheckpointError naming the problem, never undefined behaviour later.
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -11,6 +12,8 @@
 #include "rheodem/io/checkpoint.hpp"
 #include "rheodem/neighbor/verlet_list.hpp"
 #include "rheodem/particles/particle_store.hpp"
+
+#include "rheodem/sim/simulator.hpp"  // (which includes this file after the class)
 
 namespace rheodem::state {
 
@@ -84,3 +87,53 @@ void check_list(const neighbor::VerletList<H>& list, const ParticleStore& p, con
 }
 
 }  // namespace rheodem::state
+
+namespace rheodem {
+
+template <contact::ContactLaw Law, contact::FrictionModel Friction, boundary::Boundary Bnd, integrate::Integrator Integ>
+void Simulator<Law, Friction, Bnd, Integ>::write_state(io::ByteWriter& w) const {
+  if (!set_up_) throw std::logic_error("Simulator::write_state before setup(): call setup() or step() first");
+  state::write_grains(w, s_);
+  state::write_list(w, list_);
+  w.put_vector(check_.reference()); w.put_vector(walls_.history()); w.put_vector(index_of_id_);
+  w.put(time_); w.put(steps_); w.put(rebuilds_);
+  w.put<std::uint8_t>(set_up_); w.put<std::uint8_t>(force_rebuild_);
+  w.put(boundary_.gravity());
+}
+
+template <contact::ContactLaw Law, contact::FrictionModel Friction, boundary::Boundary Bnd, integrate::Integrator Integ>
+void Simulator<Law, Friction, Bnd, Integ>::read_state(io::ByteReader& r) {
+  state::read_grains(r, s_);
+  const std::size_t n = s_.size(), nm = s_.n_mobile();
+  state::read_list(r, list_, n);
+  check_.reference() = r.get_vector<Vec3>(n);
+  if (check_.reference().size() != n) throw io::CheckpointError("checkpoint field reference positions has the wrong size");
+  walls_.history() = r.get_vector<real>();
+  index_of_id_ = r.get_vector<std::uint32_t>();
+  time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
+  set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
+  try {
+    boundary_.set_gravity(r.get<Vec3>());
+  } catch (const ParameterError&) {
+    throw io::CheckpointError("checkpoint: non-finite gravity");
+  }
+  check_.reset_nodes(range());  // derived from the reference positions only
+  pairs_.find_uniform(s_);      // derived from the radii and masses just read
+  walls_.invalidate();
+  split_.invalidate();
+  ++pair_epoch_;
+  // values and indices, so that a corrupted file cannot cause UB or out-of-bounds access later
+  state::check_grains(s_, check_.reference(), boundary_.domain(), materials_.ntypes());
+  if (!std::isfinite(time_)) throw io::CheckpointError("checkpoint: non-finite time");
+  state::check_list(list_, s_, index_of_id_);
+  if constexpr (boundary::HasWalls<Bnd>)
+    if (!walls_.history().empty() && walls_.history().size() != nm * boundary_.walls().size() * H)
+      throw io::CheckpointError("checkpoint: wall history has the wrong size");
+  try {
+    list_.find_images(s_, boundary_);  // derived: the images the pairs use now
+  } catch (const ParameterError&) {
+    throw io::CheckpointError("checkpoint: a listed pair spans more than one box length");
+  }
+}
+
+}  // namespace rheodem

@@ -12,6 +12,8 @@
 #include <cstddef>
 #include <tuple>
 
+#include "rheodem/sim/simulator.hpp"  // (which includes this file after the class)
+
 namespace rheodem {
 
 // The force computation on several threads (compute_forces, sim/simulator.hpp).
