@@ -8,14 +8,11 @@ cd "$(dirname "$0")/.."
 command -v clang++ >/dev/null || { echo "tsan: clang++ missing (apt-get install clang libomp-14-dev)"; exit 1; }
 archer=$(ls /usr/lib/llvm-*/lib/libarcher.so 2>/dev/null | head -1)
 [[ -n "$archer" ]] || { echo "tsan: libarcher.so missing (apt-get install libomp-14-dev)"; exit 1; }
-mkdir -p build-tsan
-clang++ -std=c++20 -O1 -g -fsanitize=thread -fopenmp -DRHEODEM_HAVE_OPENMP=1 -Iinclude -Itests -I/usr/include/eigen3 \
-  tests/test_main.cpp tests/sim/test_threads.cpp -o build-tsan/test_threads
-clang++ -std=c++20 -O1 -g -fsanitize=thread -fopenmp -DRHEODEM_HAVE_OPENMP=1 -Iinclude -Itests -I/usr/include/eigen3 \
-  tests/test_main.cpp tests/sim/test_faults.cpp -o build-tsan/test_faults
-clang++ -std=c++20 -O1 -g -fsanitize=thread -Iinclude -Itests tests/test_main.cpp tests/core/test_spin_barrier.cpp \
-  -o build-tsan/test_spin_barrier
-OMP_TOOL_LIBRARIES="$archer" TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" build-tsan/test_threads
-OMP_TOOL_LIBRARIES="$archer" TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" build-tsan/test_faults
-TSAN_OPTIONS="halt_on_error=1" build-tsan/test_spin_barrier
+# our own CMake build (the library's OpenMP target, libomp with clang), only the threaded tests
+cmake -S . -B build-tsan -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DRHEODEM_BUILD_EXAMPLES=OFF -DRHEODEM_BUILD_BENCH=OFF -DRHEODEM_NATIVE=OFF -DCMAKE_CXX_FLAGS="-fsanitize=thread" >/dev/null
+cmake --build build-tsan -j"$(nproc)" --target sim_test_threads sim_test_faults threads_test_spin_barrier
+OMP_TOOL_LIBRARIES="$archer" TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" build-tsan/tests/sim_test_threads
+OMP_TOOL_LIBRARIES="$archer" TSAN_OPTIONS="halt_on_error=1 ignore_noninstrumented_modules=1" build-tsan/tests/sim_test_faults
+TSAN_OPTIONS="halt_on_error=1" build-tsan/tests/threads_test_spin_barrier
 echo "tsan: clean"

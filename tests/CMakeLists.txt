@@ -74,3 +74,15 @@ foreach(h checkpoint options dump)
   target_link_libraries(fuzz_replay_${h} PRIVATE rheodem::rheodem rheodem_build_flags)
   add_test(NAME fuzz/replay_${h} COMMAND fuzz_replay_${h} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${h})
 endforeach()
+
+# The libFuzzer harnesses themselves (scripts/fuzz.sh: clang, with RHEODEM_FUZZ=ON and the
+# sanitizers in CMAKE_CXX_FLAGS).
+option(RHEODEM_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
+if(RHEODEM_FUZZ)
+  foreach(h checkpoint options dump)
+    add_executable(fuzz_${h} fuzz/fuzz_${h}.cpp)
+    target_compile_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${h} PRIVATE rheodem::rheodem)
+  endforeach()
+endif()
