@@ -105,6 +105,7 @@ void BM_contact_batched(benchmark::State& state) {
 using Sliding = friction::SlidingHistory;
 using SlideCdt = friction::Stack<friction::SlidingHistory, friction::RollingCdt>;
 using SlideEpsd = friction::Stack<friction::SlidingHistory, friction::RollingEpsd>;
+using Consistent = presets::ConsistentFriction;  // capped sliding, incremental spring, lever R, cdt
 }  // namespace
 
 BENCHMARK_TEMPLATE(BM_contact, Hertz, friction::None);
@@ -116,4 +117,6 @@ BENCHMARK_TEMPLATE(BM_contact, Hooke, SlideCdt);
 BENCHMARK_TEMPLATE(BM_contact_batched, Hertz, friction::None);
 BENCHMARK_TEMPLATE(BM_contact_batched, Hertz, Sliding);
 BENCHMARK_TEMPLATE(BM_contact_batched, Hertz, SlideCdt);
+BENCHMARK_TEMPLATE(BM_contact, HertzClamped, Consistent);
+BENCHMARK_TEMPLATE(BM_contact_batched, HertzClamped, Consistent);
 BENCHMARK_MAIN();

@@ -44,9 +44,14 @@ Lane random_lane(std::mt19937_64& rng, bool update) {
 }
 }  // namespace
 
-TEST_CASE("batched Hertz + history + cdt reproduce the scalar kernels lane by lane") {
-  contact::Hertz law;
-  Friction fr;
+namespace {
+// Largest relative difference between the batched and the scalar kernels of a composition over
+// random lanes that stick and slide, with and without history updates; cap: the Coulomb limit
+// of a normal force.
+template <class Law, class Fr, class Cap>
+double lane_difference(Cap cap) {
+  Law law;
+  Fr fr;
   const Material m{};
   const PairProps pp{0.5, 0.5, 0.01, 0};
   const auto lp = law.mix(m, m, pp);
@@ -73,16 +78,16 @@ TEST_CASE("batched Hertz + history + cdt reproduce the scalar kernels lane by la
       b.size = Batch::capacity;
       b.dt = 1e-6;
       b.update_history = update;
-      law.normal_batch(contact::UniformParams<contact::Hertz::Params>{&lp}, b);
-      fr.apply_batch(contact::UniformParams<Friction::Params>{&fp}, b, 0);
+      law.normal_batch(contact::UniformParams<typename Law::Params>{&lp}, b);
+      fr.apply_batch(contact::UniformParams<typename Fr::Params>{&fp}, b, 0);
       for (std::size_t c = 0; c < Batch::capacity; ++c) {
         auto& l = lanes[c];
         const auto nf = law.normal(lp, l.g);
         contact::PairForce pf;
         const double ft_trial = nf.kt * std::sqrt(l.hist[0] * l.hist[0] + l.hist[1] * l.hist[1] + l.hist[2] * l.hist[2]);
         fr.apply(fp, l.g, nf, std::span<real>(l.hist.data(), 3), pf);
-        (pf.force.norm() >= 0.999999 * 0.5 * std::abs(nf.fn) && ft_trial > 0.5 * std::abs(nf.fn) ? sliding : sticking)++;
-        const double fs = std::abs(nf.fn) + pf.force.norm();
+        (pf.force.norm() >= 0.999999 * cap(nf.fn) && ft_trial > cap(nf.fn) ? sliding : sticking)++;
+        const double fs = std::abs(nf.fn) + pf.force.norm() + 1e-30;
         const double ts = pf.torque_i.norm() + pf.torque_j.norm() + 1e-30;
         const double hs = std::abs(l.hist[0]) + std::abs(l.hist[1]) + std::abs(l.hist[2]) + 1e-30;
         worst = std::max({worst, rel(b.fn[c], nf.fn, fs), rel(b.fn_el[c], nf.fn_elastic, fs), rel(b.kt[c], nf.kt, nf.kt),
@@ -95,10 +100,19 @@ TEST_CASE("batched Hertz + history + cdt reproduce the scalar kernels lane by la
                           rel(b.hist[2][c], l.hist[2], hs)});
       }
     }
-  MESSAGE("worst relative difference " << worst << ", lanes sliding " << sliding << ", sticking " << sticking);
+  MESSAGE(Law::keyword << " + " << Fr::keyword << ": worst relative difference " << worst << ", lanes sliding " << sliding
+                        << ", sticking " << sticking);
   CHECK(sliding > 100);
   CHECK(sticking > 100);
-  CHECK(worst < 1e-13);
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("batched kernels reproduce the scalar kernels lane by lane") {
+  // LIGGGHTS-exact: Hertz + history + cdt (the two paths take gamma_t by two formulas)
+  CHECK(lane_difference<contact::Hertz, Friction>([](real fn) { return 0.5 * std::abs(fn); }) < 1e-13);
+  // consistent: the paths share each contact's arithmetic (HertzClamped::terms, SlidingCapped::step)
+  CHECK(lane_difference<contact::HertzClamped, presets::ConsistentFriction>([](real fn) { return 0.5 * std::max(fn, 0.0); }) < 1e-13);
 }
 
 namespace {
@@ -168,7 +182,9 @@ TEST_CASE("whole runs on the batched and the scalar path agree to rounding") {
                                  compare_paths<presets::FrictionalHertz>(2),    // two types: per-lane parameters
                                  compare_paths<presets::FrictionlessHertz>(1),  // frictionless
                                  compare_paths<presets::FrictionalHertz>(1, true),     // one size: uniform constants
-                                 compare_paths<presets::FrictionlessHertz>(1, true)};
+                                 compare_paths<presets::FrictionlessHertz>(1, true),
+                                 compare_paths<presets::ConsistentHertz>(1),   // the consistent composition
+                                 compare_paths<presets::ConsistentHertz>(2)};
   for (const auto& d : runs) {
     CHECK(d.force < 1e-13);
     CHECK(d.x < 1e-14);

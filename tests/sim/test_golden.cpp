@@ -171,5 +171,7 @@ TEST_CASE("golden: the consistent composition's frictional incline after 10000 s
   const auto g = golden_hashes([](int t) { return make_incline<presets::ConsistentHertz>(true, t); }, 10000,
                                "consistent incline");
   CHECK(g.two_threads == g.one_thread);
-  if (recorded_build()) CHECK(g.one_thread == 0xbed105b3e640d8b1ULL);
+  // (recorded on the batched path, which this composition takes since it has batch kernels;
+  // contact/test_batch checks that path against the scalar one to rounding)
+  if (recorded_build()) CHECK(g.one_thread == 0x00ecdbad422f73a2ULL);
 }

@@ -17,6 +17,7 @@
 // History (3 reals) flips sign when (i, j) is swapped, and is zeroed when the pair separates.
 #include <cmath>
 
+#include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
 #include "rheodem/contact/lever_arm.hpp"
 
@@ -38,33 +39,77 @@ struct SlidingCapped {
 
   void apply(const Params& p, const ContactGeometry& g, const NormalForce& nf, std::span<real> hist,
              PairForce& out) const {
-    Vec3 h(hist[0], hist[1], hist[2]);  // F_s (incremental) or xi (total)
-    if (g.update_history) {
-      const real len = h.norm();
-      h -= h.dot(g.n) * g.n;  // the stored part turns with the tangent plane, keeping its length
-      const real turned = h.norm();
-      if (turned > 0.0) h *= len / turned;
-      h += (Spring == TangentialSpring::incremental ? -nf.kt : 1.0) * g.dt * g.v_tr;  // (v_tr is tangential)
+    real fx, fy, fz;
+    const Vec3& n = g.n;
+    const Vec3& v = g.v_tr;
+    if (g.update_history)
+      step<true>(p.mu_s, g.dt, n[0], n[1], n[2], v[0], v[1], v[2], nf.kt, nf.gamma_t, nf.fn, hist[0], hist[1], hist[2], fx, fy, fz);
+    else
+      step<false>(p.mu_s, g.dt, n[0], n[1], n[2], v[0], v[1], v[2], nf.kt, nf.gamma_t, nf.fn, hist[0], hist[1], hist[2], fx, fy, fz);
+    out.add_tangential(Vec3(fx, fy, fz), g.n, g.c_i, g.c_j);
+  }
+
+  // The same over a block of contacts (contact/batch.hpp): history rows [h0, h0 + 3).
+  template <class ParamOf, std::size_t H>
+  void apply_batch(ParamOf&& param_of, ContactBatch<H>& b, std::size_t h0) const {
+    if (b.update_history)
+      block<true>(param_of, b, h0);
+    else
+      block<false>(param_of, b, h0);
+  }
+
+ private:
+  // One contact's steps 1-3 (the header's list), the arithmetic of both paths, branch-free and
+  // on scalars so that the block's loop is SIMD code. h: the history (F_s or xi), in and out;
+  // f: F_t.
+  template <bool Update>
+  static void step(real mu_s, real dt, real nx, real ny, real nz, real vx, real vy, real vz, real kt, real gt, real fn,
+                   real& hx, real& hy, real& hz, real& fx, real& fy, real& fz) {
+    real x = hx, y = hy, z = hz;
+    if constexpr (Update) {
+      // the stored part turns with the tangent plane, keeping its length
+      const real len = std::sqrt(x * x + y * y + z * z);
+      const real hn = x * nx + y * ny + z * nz;
+      x -= hn * nx, y -= hn * ny, z -= hn * nz;
+      const real turned = std::sqrt(x * x + y * y + z * z);
+      const real keep = turned > 0.0 ? len / (turned > 0.0 ? turned : 1.0) : 1.0;
+      const real k = (Spring == TangentialSpring::incremental ? -kt : 1.0) * dt;
+      x = x * keep + k * vx, y = y * keep + k * vy, z = z * keep + k * vz;
     }
-    const Vec3 fs = Spring == TangentialSpring::incremental ? h : Vec3(-nf.kt * h);
-    Vec3 ft = fs - nf.gamma_t * g.v_tr;
-    const real cap = p.mu_s * std::max(nf.fn, 0.0);
-    const real ft_mag = ft.norm();
-    if (ft_mag > cap) {
-      ft *= ft_mag > 0.0 ? cap / ft_mag : 0.0;
-      if constexpr (Spring == TangentialSpring::incremental)
-        h = ft;
-      else
-        h = nf.kt > 0.0 ? Vec3(-ft / nf.kt) : Vec3::Zero();
+    const real s = Spring == TangentialSpring::incremental ? 1.0 : -kt;  // F_s = s h
+    fx = s * x - gt * vx, fy = s * y - gt * vy, fz = s * z - gt * vz;
+    const real cap = mu_s * std::max(fn, 0.0);
+    const real mag = std::sqrt(fx * fx + fy * fy + fz * fz);
+    const bool slide = mag > cap;  // implies mag > 0, as cap >= 0
+    const real scale = slide ? cap / (slide ? mag : 1.0) : 1.0;
+    fx *= scale, fy *= scale, fz *= scale;
+    // sliding: the spring holds the sliding force
+    const real back = Spring == TangentialSpring::incremental ? 1.0 : (kt > 0.0 ? -1.0 / (kt > 0.0 ? kt : 1.0) : 0.0);
+    hx = slide ? fx * back : x, hy = slide ? fy * back : y, hz = slide ? fz * back : z;
+  }
+
+  template <bool Update, class ParamOf, std::size_t H>
+  static void block(ParamOf& param_of, ContactBatch<H>& b, std::size_t h0) {
+    real* const hx = b.hist[h0];
+    real* const hy = b.hist[h0 + 1];
+    real* const hz = b.hist[h0 + 2];
+#pragma omp simd
+    for (std::size_t c = 0; c < ContactBatch<H>::capacity; ++c) {
+      const real nx = b.nx[c], ny = b.ny[c], nz = b.nz[c];
+      real fx, fy, fz;
+      step<Update>(param_of(c).mu_s, b.dt, nx, ny, nz, b.vtx[c], b.vty[c], b.vtz[c], b.kt[c], b.gamma_t[c], b.fn[c], hx[c], hy[c],
+                   hz[c], fx, fy, fz);
+      // F_t and its torques, as PairForce::add_tangential
+      const real nxf_x = ny * fz - nz * fy, nxf_y = nz * fx - nx * fz, nxf_z = nx * fy - ny * fx;
+      b.fx[c] += fx, b.fy[c] += fy, b.fz[c] += fz;
+      b.tix[c] -= b.c_i[c] * nxf_x, b.tiy[c] -= b.c_i[c] * nxf_y, b.tiz[c] -= b.c_i[c] * nxf_z;
+      b.tjx[c] -= b.c_j[c] * nxf_x, b.tjy[c] -= b.c_j[c] * nxf_y, b.tjz[c] -= b.c_j[c] * nxf_z;
     }
-    hist[0] = h[0];
-    hist[1] = h[1];
-    hist[2] = h[2];
-    out.add_tangential(ft, g.n, g.c_i, g.c_j);
   }
 };
 
 static_assert(FrictionModel<SlidingCapped<>>);
 static_assert(FrictionModel<SlidingCapped<LeverArm::reduced, TangentialSpring::total>>);
+static_assert(BatchedFriction<SlidingCapped<>, 3>);
 
 }  // namespace rheodem::contact::friction

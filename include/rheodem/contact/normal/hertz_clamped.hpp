@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rheodem/contact/batch.hpp"
 #include "rheodem/contact/concepts.hpp"
 #include "rheodem/contact/normal/hertz.hpp"
 
@@ -71,11 +72,42 @@ struct HertzClamped {
     return {rheodem::y_eff(a, b), rheodem::g_eff(a, b), clamped_hertz_damping(ab.restitution)};
   }
 
-  // contact::Hertz's stiffnesses and damping (its beta is -zeta: the same bits), then the clamp
+  // One contact's normal stage: the arithmetic of both paths, normal() and normal_batch(), so
+  // that they cannot drift apart. contact::Hertz's stiffnesses and damping form, with
+  // gamma_t = gamma_n sqrt(S_t/S_n) = gamma_n sqrt(4 G*/Y*) (one square root fewer than
+  // sqrt(S_t m*), and loop-invariant with one grain type), then the clamp.
+  struct Terms {
+    real kn, kt, gamma_n, gamma_t, fn_el, fn;
+  };
+  static Terms terms(const Params& p, real r_eff, real overlap, real m_eff, real v_n, real damp_t) {
+    constexpr real sqrt_5_6 = 0.91287092917527685576;  // sqrt(5/6)
+    const real sqrt_rd = std::sqrt(r_eff * overlap);
+    const real sn = 2.0 * p.y_eff * sqrt_rd;
+    Terms t;
+    t.kn = 4.0 / 3.0 * p.y_eff * sqrt_rd;
+    t.kt = 8.0 * p.g_eff * sqrt_rd;
+    t.gamma_n = 2.0 * sqrt_5_6 * p.zeta * std::sqrt(sn * m_eff);
+    t.gamma_t = damp_t * t.gamma_n * std::sqrt(4.0 * p.g_eff / p.y_eff);
+    t.fn_el = t.kn * overlap;
+    t.fn = std::max(0.0, t.fn_el - t.gamma_n * v_n);
+    return t;
+  }
+
   NormalForce normal(const Params& p, const ContactGeometry& g) const {
-    NormalForce nf = hertz().normal({p.y_eff, p.g_eff, -p.zeta}, g);
-    nf.fn = std::max(0.0, nf.fn);
+    const Terms t = terms(p, g.r_eff, g.overlap, g.m_eff, g.v_n, tangential_damping ? 1.0 : 0.0);
+    NormalForce nf;
+    nf.kn = t.kn, nf.kt = t.kt, nf.gamma_n = t.gamma_n, nf.gamma_t = t.gamma_t, nf.fn_elastic = t.fn_el, nf.fn = t.fn;
     return nf;
+  }
+  // The same over a block of contacts (contact/batch.hpp).
+  template <class ParamOf, std::size_t H>
+  void normal_batch(ParamOf&& param_of, ContactBatch<H>& b) const {
+    const real damp_t = tangential_damping ? 1.0 : 0.0;
+#pragma omp simd
+    for (std::size_t c = 0; c < ContactBatch<H>::capacity; ++c) {
+      const Terms t = terms(param_of(c), b.r_eff[c], b.overlap[c], b.m_eff[c], b.v_n[c], damp_t);
+      b.kn[c] = t.kn, b.kt[c] = t.kt, b.gamma_n[c] = t.gamma_n, b.gamma_t[c] = t.gamma_t, b.fn_el[c] = t.fn_el, b.fn[c] = t.fn;
+    }
   }
 
   // Undamped Hertz collision time (the time-step guard's), as contact::Hertz.
@@ -88,5 +120,6 @@ struct HertzClamped {
 };
 
 static_assert(ContactLaw<HertzClamped>);
+static_assert(BatchedLaw<HertzClamped, 3>);
 
 }  // namespace rheodem::contact
