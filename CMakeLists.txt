@@ -17,7 +17,9 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-# The library: an INTERFACE target, consumed as rheodem::rheodem.
+# The library: INTERFACE targets. rheodem::rheodem is serial and imposes nothing on its
+# consumer beyond C++20 and Eigen; rheodem::openmp adds OpenMP and the threaded pair loop
+# (RHEODEM_HAVE_OPENMP), for a consumer who wants it.
 add_library(rheodem INTERFACE)
 add_library(rheodem::rheodem ALIAS rheodem)
 target_include_directories(rheodem INTERFACE
@@ -25,15 +27,20 @@ target_include_directories(rheodem INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(rheodem INTERFACE cxx_std_20)
 target_link_libraries(rheodem INTERFACE Eigen3::Eigen)
+set(rheodem_targets rheodem)
 if(RHEODEM_USE_OPENMP)
   find_package(OpenMP COMPONENTS CXX)
   if(OpenMP_CXX_FOUND)
-    target_link_libraries(rheodem INTERFACE OpenMP::OpenMP_CXX)
-    target_compile_definitions(rheodem INTERFACE RHEODEM_HAVE_OPENMP=1)
+    add_library(rheodem_openmp INTERFACE)
+    add_library(rheodem::openmp ALIAS rheodem_openmp)
+    set_target_properties(rheodem_openmp PROPERTIES EXPORT_NAME openmp)
+    target_link_libraries(rheodem_openmp INTERFACE rheodem OpenMP::OpenMP_CXX)
+    target_compile_definitions(rheodem_openmp INTERFACE RHEODEM_HAVE_OPENMP=1)
+    list(APPEND rheodem_targets rheodem_openmp)
   endif()
 endif()
 
-install(TARGETS rheodem EXPORT rheodemTargets)
+install(TARGETS ${rheodem_targets} EXPORT rheodemTargets)
 install(DIRECTORY include/rheodem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT rheodemTargets NAMESPACE rheodem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rheodem)
 configure_package_config_file(cmake/rheodemConfig.cmake.in
@@ -59,6 +66,9 @@ install(CODE "
 # vectorise sqrt and changes no computed value.
 add_library(rheodem_build_flags INTERFACE)
 target_compile_options(rheodem_build_flags INTERFACE -Wall -Wextra -fno-math-errno)
+if(TARGET rheodem_openmp)  # our own programs and tests run the threaded engine
+  target_link_libraries(rheodem_build_flags INTERFACE rheodem_openmp)
+endif()
 # -march=native only for our own executables (tests, examples, benchmarks): the installed package
 # adds no machine flag, so a consumer's binaries run on any CPU of their target.
 option(RHEODEM_NATIVE "Tune our own executables for this CPU (-march=native)" ON)

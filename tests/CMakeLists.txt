@@ -35,7 +35,10 @@ endforeach()
 
 # The golden hashes hold for one compiler, build type, set of flags and CPU tuning: the test
 # compares them only in the build that recorded them (tests/sim/test_golden.cpp).
-get_property(golden_defs TARGET rheodem PROPERTY INTERFACE_COMPILE_DEFINITIONS)
+set(golden_defs "")
+if(TARGET rheodem_openmp)  # (the tests run the threaded engine: rheodem_build_flags)
+  get_property(golden_defs TARGET rheodem_openmp PROPERTY INTERFACE_COMPILE_DEFINITIONS)
+endif()
 target_compile_definitions(sim_test_golden PRIVATE RHEODEM_BUILD_SIGNATURE="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} native=${RHEODEM_NATIVE} flags=[${CMAKE_CXX_FLAGS}] defs=[${golden_defs}]")
 
 # The example tests run the real executables.

@@ -3,6 +3,12 @@ project(rheodem_consumer LANGUAGES CXX)
 find_package(rheodem 0.1 REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE rheodem::rheodem)
+target_compile_definitions(consumer PRIVATE EXPECT_OPENMP=0)  # the plain target imposes no OpenMP
+if(TARGET rheodem::openmp)  # the opt-in threaded target
+  add_executable(consumer_openmp main.cpp)
+  target_link_libraries(consumer_openmp PRIVATE rheodem::openmp)
+  target_compile_definitions(consumer_openmp PRIVATE EXPECT_OPENMP=1)
+endif()
 if(README_EXAMPLE)
   add_executable(readme_example ${README_EXAMPLE})
   target_link_libraries(readme_example PRIVATE rheodem::rheodem)

@@ -26,6 +26,10 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${WORK_DIR}/consumer-build -DCMAKE_PR
     -DCMAKE_BUILD_TYPE=Release -DREADME_EXAMPLE=${WORK_DIR}/readme_example.cpp)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/consumer-build)
 run(${WORK_DIR}/consumer-build/consumer)
+if(NOT EXISTS ${WORK_DIR}/consumer-build/consumer_openmp)
+  message(FATAL_ERROR "the installed package has no rheodem::openmp target")
+endif()
+run(${WORK_DIR}/consumer-build/consumer_openmp)
 run(${WORK_DIR}/consumer-build/readme_example)
 
 # pkg-config: the README example built with the flags of rheodem.pc (serial) and of
