@@ -5,12 +5,14 @@
 #   scripts/install-deps.sh --tests    also what the test suite uses: doctest, Google Benchmark,
 #                                      LIGGGHTS (the peer the contact laws are compared with), GNU
 #                                      parallel, numpy/matplotlib, meshio (reads the ParaView frames
-#                                      back), pkg-config
+#                                      back), pkg-config, pybind11 and pytest (the Python module and
+#                                      its tests)
 #   scripts/install-deps.sh --ci       the tests' packages and clang with its sanitizer, fuzzer and
 #                                      OpenMP runtimes (CI's extra stages)
 set -euo pipefail
 pkgs=(g++ cmake ninja-build libeigen3-dev)
-tests=(doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf)
+tests=(doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf
+       pybind11-dev python3-dev python3-pytest)
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;
