@@ -8,8 +8,10 @@ function(run)
   endif()
   message(STATUS "${out}")
 endfunction()
+# Configured and installed without a build: only the header package (no compiled Python module).
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/lib-build -DRHEODEM_BUILD_TESTS=OFF
-    -DRHEODEM_BUILD_EXAMPLES=OFF -DRHEODEM_BUILD_BENCH=OFF -DCMAKE_INSTALL_PREFIX=${WORK_DIR}/prefix)
+    -DRHEODEM_BUILD_EXAMPLES=OFF -DRHEODEM_BUILD_BENCH=OFF -DRHEODEM_BUILD_PYTHON=OFF
+    -DCMAKE_INSTALL_PREFIX=${WORK_DIR}/prefix)
 run(${CMAKE_COMMAND} --install ${WORK_DIR}/lib-build)
 # The README's C++ example, as written there, is a second consumer program.
 file(READ ${SOURCE_DIR}/README.md readme)
