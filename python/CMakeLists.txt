@@ -31,3 +31,7 @@ set(RHEODEM_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VER
     CACHE STRING "Install directory of the Python module, relative to the prefix")
 install(TARGETS rheodem_python LIBRARY DESTINATION ${RHEODEM_PYTHON_INSTALL_DIR})
 message(STATUS "Python module: ${Python3_EXECUTABLE} (installs to <prefix>/${RHEODEM_PYTHON_INSTALL_DIR})")
+
+if(RHEODEM_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
