@@ -1,0 +1,287 @@
+#pragma once
+// The incline program as a function, incline::run(args): main.cpp calls it with the command line,
+// the Python module (rheodem.incline.run) with arguments built from keywords. Errors are printed
+// as the program prints them and kept in g_last_error for in-process callers.
+// incline: the main job. A layer of grains on a rough base of glued grains, periodic in x and y,
+// tilted briefly to 30 deg to start the flow, then held at theta until the flow is steady, then
+// measured: depth profiles (phi, velocity, fluctuations, stress, mu, I), the layer thickness,
+// the Bagnold fit, frames for OVITO (LAMMPS dump) and ParaView (.vtu/.pvd) and plots. See docs/incline.md.
+//
+// The run is a sequence of phases (settle, tilt, transient, measure). Its whole state (the
+// simulator, the phase, the steady-state detector, the profile sums, the time series, the dump
+// length) goes into DIR/checkpoint.ckpt every --checkpoint-every seconds and on SIGINT/SIGTERM;
+// --restart continues bit-identically.
+#include "outputs.hpp"
+
+namespace incline {
+
+// The error lines of the last run (empty when it succeeded).
+inline std::string g_last_error;
+
+// Prints an error line to stderr and keeps it in g_last_error.
+__attribute__((format(printf, 1, 2))) inline void report(const char* fmt, ...) {
+  char buf[1024];
+  std::va_list ap;
+  va_start(ap, fmt);
+  const int n = std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  std::string text(buf);
+  if (n >= static_cast<int>(sizeof buf)) {  // a long path: format again into a buffer of the size
+    text.assign(static_cast<std::size_t>(n) + 1, '\0');
+    va_start(ap, fmt);
+    std::vsnprintf(text.data(), text.size(), fmt, ap);
+    va_end(ap);
+    text.resize(static_cast<std::size_t>(n));
+  }
+  std::fputs(text.c_str(), stderr);
+  const auto b = text.find_first_not_of('\n'), e = text.find_last_not_of('\n');
+  if (b == std::string::npos) return;
+  if (!g_last_error.empty()) g_last_error += '\n';
+  g_last_error += text.substr(b, e - b + 1);
+}
+
+template <class Sim>
+int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& out, io::ByteReader* restart) {
+  InclineRun<Sim> run(o, sim, st, out);
+  if (restart) run.load_rest(*restart);
+  bool finished = false;
+  try {
+    finished = run.run();
+  } catch (const SimulationFault& e) {
+    report("\nincline: run stopped: %s\n", e.what());
+    if (fs::exists(out / "checkpoint.ckpt"))
+      report("the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
+    return 3;
+  }
+  run.write_outputs();
+  if (!finished) {
+    report("interrupted at step %llu: checkpoint %s (continue with --restart %s); partial outputs written\n",
+                 static_cast<unsigned long long>(sim.step_count()), (out / "checkpoint.ckpt").c_str(),
+                 (out / "checkpoint.ckpt").c_str());
+    return 130;
+  }
+  return 0;
+}
+
+template <class Sim>
+int start(const incline::Options& o, const fs::path& out, io::ByteReader* restart, std::size_t n, std::size_t nm) {
+  const double lx = o.geometry.lx_d * o.grains.diameter, ly = o.geometry.ly_d * o.grains.diameter;
+  RunState st;
+  ParticleStore s;
+  if (restart) {
+    s = ParticleStore::placeholder(n, nm);
+  } else {
+    io::ProgressBar bar(o.quiet);
+    bar.begin("base", 0, 0);
+    setup::GrainParams base_grains = o.grains;  // --base-size: a rougher (or finer) glued layer
+    base_grains.diameter *= o.base_size;
+    st.base = setup::make_rough_base(base_grains, lx, ly, o.seed, o.dt);
+    char note[96];
+    std::snprintf(note, sizeof note, "%zu glued grains, coverage %.3f", st.base.grains.size(), st.base.coverage);
+    bar.finish(0, note);
+    s = setup::make_layer(o.grains, o.geometry, st.base, o.seed);
+  }
+  boundary::PeriodicXY b(Vec3::Zero(), Vec3(lx, ly, 0));
+  b.set_gravity(Vec3(0, 0, -setup::standard_gravity));
+  b.add_wall({0.0, +1, 0});  // the plate under the glued grains
+  Sim sim(std::move(s), MaterialTable(o.grains.material(), o.grains.pair()), b,
+          SimulatorOptions{.dt = o.dt, .skin = 0.1 * o.grains.diameter, .threads = o.threads});
+  return execute(o, sim, st, out, restart);
+}
+
+// The interpreter for the plots: python3 from PATH when it has numpy and matplotlib, else
+// Debian's /usr/bin/python3 (often the one that has them); empty when neither has.
+inline std::string plotting_python() {
+  for (const char* py : {"python3", "/usr/bin/python3"})
+    if (io::run_program({py, "-c", "import numpy, matplotlib"}, true).exit_code == 0) return py;
+  return "";
+}
+
+// The checkpoint kinds of the four compositions, in the order of composition_index.
+inline const std::vector<std::string>& composition_kinds() {
+  static const std::vector<std::string> kinds = {
+      InclineRun<FrictionalSim>::kind(), InclineRun<FrictionlessSim>::kind(), InclineRun<ConsistentFrictionalSim>::kind(),
+      InclineRun<ConsistentFrictionlessSim>::kind()};
+  return kinds;
+}
+inline std::size_t composition_index(const incline::Options& o) {
+  return (o.contact == "consistent" ? 2 : 0) + (o.friction == "frictional" ? 0 : 1);
+}
+
+// The plot script: installed beside the program (PREFIX/share/rheodem/, found from the program's
+// own path, so any prefix works), else the source tree the program was built from.
+inline fs::path plot_script() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = self.parent_path() / RHEODEM_BIN_TO_DATA / "plot_incline.py";
+    if (fs::is_regular_file(installed, ec)) return installed.lexically_normal();
+  }
+  const fs::path source = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / "plot_incline.py";
+  return fs::is_regular_file(source, ec) ? source : fs::path();
+}
+
+// A fresh run may not write over another run's results or its resumable checkpoint.
+inline std::string refuse_fresh_run(const fs::path& out, bool overwrite) {
+  if (overwrite) return "";
+  if (fs::exists(out / "checkpoint.ckpt"))
+    return out.string() + " holds a resumable run (checkpoint.ckpt): continue it with --restart " +
+           (out / "checkpoint.ckpt").string() + ", or pass --overwrite to start afresh";
+  if (fs::exists(out / "summary.json"))
+    return out.string() + " already holds results (summary.json); choose another --out or pass --overwrite";
+  return "";
+}
+
+// The program on its arguments (without the program name); returns its exit status: 0 done,
+// 1 failed writing, 2 bad input, 3 the simulation stopped, 130 interrupted with a checkpoint.
+inline int run(const std::vector<std::string>& args) {
+  g_interrupted = false;
+  g_last_error.clear();
+  incline::Options o;
+  std::vector<std::uint8_t> payload;
+  std::optional<io::ByteReader> reader;
+  std::size_t n = 0, nm = 0, written_by = 0;
+  fs::path out;
+  try {
+    o = incline::parse(args);
+    if (o.help) {
+      std::fputs(incline::usage(), stdout);
+      return 0;
+    }
+    if (!o.restart.empty()) {
+      // Everything in the file is untrusted input: the stored arguments go through the same
+      // parser and checks as a command line, and every count is bounded by the bytes present.
+      const auto file = io::read_file_bytes(o.restart);
+      // any composition may have written it; the stored arguments say which
+      payload = io::unframe_checkpoint(file, composition_kinds(), o.restart, &written_by);
+      reader.emplace(payload.data(), payload.size(), o.restart);
+      const auto nargs = reader->get<std::uint64_t>();
+      if (nargs > 1000 || nargs > reader->remaining() / sizeof(std::uint64_t))
+        throw io::CheckpointError(o.restart + ": corrupted argument list");
+      std::vector<std::string> stored;
+      for (std::uint64_t k = 0; k < nargs; ++k) stored.push_back(reader->get_string());
+      o = incline::merge_restart(incline::parse(stored), o, args);
+      o.args = stored;
+      // the stored arguments must name the composition the state was written by (they are
+      // checksummed with it, but a checksum is no seal)
+      if (composition_index(o) != written_by)
+        throw io::CheckpointError(o.restart + ": its arguments ask for --friction " + o.friction + " --contact " +
+                                  o.contact + ", but its state was written by '" + composition_kinds()[written_by] +
+                                  "' (an edited checkpoint)");
+      n = reader->get<std::uint64_t>();
+      nm = reader->get<std::uint64_t>();
+      // every grain takes far more than 64 bytes of the payload: a larger count is a forgery
+      if (nm > n || n > reader->remaining() / 64)
+        throw io::CheckpointError(o.restart + ": corrupted grain counts (" + std::to_string(n) + " grains in " +
+                                  std::to_string(reader->remaining()) + " bytes)");
+      // the run continues next to its checkpoint, whatever directory it was started from or
+      // the stored --out says: its dump and outputs are there
+      const fs::path ckpt = fs::weakly_canonical(fs::absolute(o.restart));
+      out = ckpt.parent_path();
+      // the run saves and finally removes DIR/checkpoint.ckpt: a checkpoint under another name
+      // would continue over whatever run owns that file
+      if (ckpt.filename() != "checkpoint.ckpt")
+        throw io::CheckpointError(o.restart + ": a run continues only from the checkpoint.ckpt in its own directory (it "
+                                  "writes and removes that file and appends to the dump there); move it to " +
+                                  (out / "checkpoint.ckpt").string() + " if it belongs with the outputs there");
+    } else {
+      out = o.out;  // (checked for another run's results under the lock, below)
+    }
+  } catch (const io::CheckpointError& e) {
+    report("incline: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    report("incline: error: %s\n(see incline --help)\n", e.what());
+    return 2;
+  }
+  if (!o.dt_warning.empty()) std::fprintf(stderr, "incline: warning: %s\n", o.dt_warning.c_str());
+  // More threads than cores only take turns on them, waiting for each other at every step; the
+  // results are the same bits with any thread count, so the extra threads are simply dropped.
+  if (const int cores = static_cast<int>(rheodem::detail::usable_cores()); o.threads > cores) {
+    std::fprintf(stderr, "incline: warning: --threads %d is more than the %d cores this process may use: running with %d\n",
+                 o.threads, cores, cores);
+    o.threads = cores;
+  }
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    report("incline: error: cannot create --out %s: %s\n", out.c_str(), ec.message().c_str());
+    return 2;
+  }
+  std::optional<io::DirectoryLock> lock;
+  try {
+    lock.emplace(out);
+  } catch (const io::OutputError& e) {
+    report("incline: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    report("incline: error: %s\n", e.what());
+    return 2;
+  }
+  if (o.restart.empty()) {
+    // under the lock, so no other run can write here between the check and this run's writes;
+    // a directory refused here already existed, and only its (empty) lock file was touched
+    if (const std::string why = refuse_fresh_run(out, o.overwrite); !why.empty()) {
+      report("incline: error: %s\n", why.c_str());
+      return 2;
+    }
+    // an overwritten run's checkpoint, summary and frames go first: none may pass for this run's
+    fs::remove_all(out / "frames", ec);  // (a link named frames is removed, not followed)
+    if (ec) {
+      report("incline: error: cannot remove the previous %s: %s\n", (out / "frames").c_str(), ec.message().c_str());
+      return 1;
+    }
+    for (const char* f : {"checkpoint.ckpt", "summary.json", "frames.pvd"})
+      if (!fs::remove(out / f, ec) && ec) {
+        report("incline: error: cannot remove the previous %s: %s\n", (out / f).c_str(), ec.message().c_str());
+        return 1;
+      }
+  }
+  fs::remove(out / "checkpoint.ckpt.tmp", ec);  // left by a write that was killed; never a valid checkpoint
+  // restored on return, so an in-process caller (the Python module) keeps its own handlers
+  struct SignalGuard {
+    void (*old_int)(int) = std::signal(SIGINT, on_signal);
+    void (*old_term)(int) = std::signal(SIGTERM, on_signal);
+    ~SignalGuard() {
+      std::signal(SIGINT, old_int);
+      std::signal(SIGTERM, old_term);
+    }
+  } signal_guard;
+  int rc = 0;
+  try {
+    io::ByteReader* r = reader ? &*reader : nullptr;
+    switch (composition_index(o)) {
+      case 0: rc = start<FrictionalSim>(o, out, r, n, nm); break;
+      case 1: rc = start<FrictionlessSim>(o, out, r, n, nm); break;
+      case 2: rc = start<ConsistentFrictionalSim>(o, out, r, n, nm); break;
+      default: rc = start<ConsistentFrictionlessSim>(o, out, r, n, nm); break;
+    }
+  } catch (const io::CheckpointError& e) {  // a checkpoint (or its dump) that cannot be continued: bad input
+    report("\nincline: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    report("\nincline: error: %s\n", e.what());
+    if (fs::exists(out / "checkpoint.ckpt"))
+      report("the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
+    return 1;
+  }
+  if (rc != 0) return rc;
+  // every output is on disk (a failed write threw above): the checkpoint is superseded
+  if (!fs::remove(out / "checkpoint.ckpt", ec) && ec)
+    std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
+  std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj frames.pvd timeseries.csv base.csv\n", out.c_str());
+  if (o.plots) {
+    const fs::path script = plot_script();
+    const std::string py = plotting_python();
+    if (script.empty())
+      std::fprintf(stderr, "plots skipped: plot_incline.py is neither installed beside this program nor in its source tree\n");
+    else if (py.empty())
+      std::fprintf(stderr, "plots skipped: no python3 with numpy and matplotlib (apt-get install python3-matplotlib)\n");
+    else if (const auto p = io::run_program({py, script.string(), out.string()}); p.exit_code != 0)
+      std::fprintf(stderr, "incline: warning: the plot script exited with status %d; the other outputs are complete\n",
+                   p.exit_code);
+  }
+  return 0;
+}
+
+}  // namespace incline
