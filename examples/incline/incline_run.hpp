@@ -43,7 +43,7 @@ class InclineRun {
     io::write_file_atomic(out_ / "checkpoint.ckpt", io::frame_checkpoint(kind(), w.bytes()));
     last_checkpoint_ = clock::now();
   }
-  // Reads the part after the stored arguments and grain counts (which main() has consumed).
+  // Reads the part after the stored arguments and grain counts (which incline::run has consumed).
   void load_rest(io::ByteReader& r) {
     st_.read(r);
     detector_.read_state(r);
@@ -58,7 +58,7 @@ class InclineRun {
 
   // Runs the remaining phases; returns false if interrupted (a checkpoint has been written).
   // A finished run writes a last checkpoint before its final outputs, so that a failed final
-  // write can be finished later with --restart; main() removes it once every output is on disk.
+  // write can be finished later with --restart; incline::run removes it once every output is on disk.
   bool run() {
     if (!sim_.is_set_up()) sim_.setup();  // what the first step would do: a checkpoint before it is then complete
     open_dump();

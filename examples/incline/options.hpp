@@ -291,7 +291,7 @@ inline Options parse(const std::vector<std::string>& args) {
     o.dt_warning = ts.warning;
   });
   detail::check_run_size(o);
-  // every block needs a profile sample: at most one block per sample (the step counts as main.cpp's)
+  // every block needs a profile sample: at most one block per sample (the step counts as incline_run.hpp's)
   // (in double: a tiny --dt must not overflow an integer)
   const auto steps = [&](double t) { return std::floor(t / o.dt + 0.5); };
   const double samples = std::floor(steps(o.measure) / std::max(1.0, steps(o.sample_every)));
