@@ -22,10 +22,15 @@ endif()
 # NO_EXTRAS: no LTO, so the module's code is compiled as the C++ reference program's is (the
 # tests compare their results bit for bit), and the build stays affordable on small machines.
 pybind11_add_module(rheodem_python MODULE NO_EXTRAS
-  module.cpp errors.cpp fit.cpp profile.cpp correlation.cpp structure.cpp dump.cpp)
+  module.cpp errors.cpp fit.cpp profile.cpp correlation.cpp structure.cpp dump.cpp incline.cpp)
 set_target_properties(rheodem_python PROPERTIES OUTPUT_NAME rheodem
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/rheodem_module)
 target_link_libraries(rheodem_python PRIVATE rheodem::rheodem rheodem_build_flags)
+# rheodem.incline runs the incline program's code (examples/incline/program.hpp); its plot script
+# is found as the program finds it: beside the executable (here the interpreter), else the sources.
+target_include_directories(rheodem_python PRIVATE ${PROJECT_SOURCE_DIR}/examples/incline)
+target_compile_definitions(rheodem_python PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           RHEODEM_BIN_TO_DATA="../${CMAKE_INSTALL_DATADIR}/rheodem")
 # Debian's python3 has <prefix>/lib/python3.X/dist-packages on its path for /usr/local.
 set(RHEODEM_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Install directory of the Python module, relative to the prefix")

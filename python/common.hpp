@@ -18,6 +18,18 @@ namespace rheodem::python {
 
 namespace py = pybind11;
 
+// The parts of a ParameterError, read back from its message
+// "<parameter> = <value> is out of range; allowed: <allowed>" (empty when it has another form).
+struct ParameterParts {
+  std::string parameter, value, allowed;
+};
+inline ParameterParts parts_of(const ParameterError& e) {
+  const std::string what = e.what(), head = e.parameter() + " = ", sep = " is out of range; allowed: ";
+  const auto at = what.find(sep);
+  if (at == std::string::npos || !what.starts_with(head)) return {e.parameter(), "", ""};
+  return {e.parameter(), what.substr(head.size(), at - head.size()), what.substr(at + sep.size())};
+}
+
 // float64, C order; anything else (lists, float32, strided views) is converted once.
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
@@ -117,5 +129,6 @@ void bind_correlation(py::module_& m);
 void bind_fit(py::module_& m);
 void bind_structure(py::module_& m);
 void bind_dump(py::module_& m);
+void bind_incline(py::module_& m);
 
 }  // namespace rheodem::python

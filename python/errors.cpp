@@ -21,13 +21,10 @@ void bind_errors(py::module_& m) {
       if (p) std::rethrow_exception(p);
     } catch (const ParameterError& e) {
       py::object err = py::reinterpret_borrow<py::object>(parameter_error)(e.what());
-      err.attr("parameter") = e.parameter();
-      // The message is "<parameter> = <value> is out of range; allowed: <allowed>".
-      const std::string what = e.what(), head = e.parameter() + " = ", sep = " is out of range; allowed: ";
-      const auto at = what.find(sep);
-      const bool parsed = at != std::string::npos && what.starts_with(head);
-      err.attr("value") = parsed ? what.substr(head.size(), at - head.size()) : std::string();
-      err.attr("allowed") = parsed ? what.substr(at + sep.size()) : std::string();
+      const ParameterParts parts = parts_of(e);
+      err.attr("parameter") = parts.parameter;
+      err.attr("value") = parts.value;
+      err.attr("allowed") = parts.allowed;
       PyErr_SetObject(parameter_error.ptr(), err.ptr());
     }
   });

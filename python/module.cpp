@@ -1,5 +1,5 @@
-// The `rheodem` Python module: the analysis of rheodem on numpy arrays and the LAMMPS dump
-// reader. Each area is bound in its own source file (see common.hpp for the list).
+// The `rheodem` Python module: the analysis of rheodem on numpy arrays, the LAMMPS dump reader
+// and the incline program in-process (rheodem.incline.run). Each area is bound in its own source file (see common.hpp for the list).
 #include "common.hpp"
 
 #include "rheodem/core/config.hpp"
@@ -14,4 +14,5 @@ PYBIND11_MODULE(rheodem, m) {
   rp::bind_correlation(m);
   rp::bind_structure(m);
   rp::bind_dump(m);
+  rp::bind_incline(m);
 }

@@ -11,6 +11,11 @@ endif()
 add_executable(python_reference reference.cpp)
 target_link_libraries(python_reference PRIVATE rheodem::rheodem rheodem_build_flags)
 
+# test_incline compares rheodem.incline.run with the incline program when it is built.
+set(rheodem_incline_env "")
+if(TARGET incline)
+  set(rheodem_incline_env ";RHEODEM_INCLINE_EXE=$<TARGET_FILE:incline>")
+endif()
 file(GLOB rheodem_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
 foreach(t ${rheodem_python_tests})
   get_filename_component(name ${t} NAME_WE)
@@ -18,7 +23,7 @@ foreach(t ${rheodem_python_tests})
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(python/${name} PROPERTIES TIMEOUT 300 ENVIRONMENT
-    "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=$<TARGET_FILE_DIR:rheodem_python>;RHEODEM_PYTHON_REFERENCE=$<TARGET_FILE:python_reference>;RHEODEM_PYTHON_WORK=${CMAKE_CURRENT_BINARY_DIR}/work/${name}")
+    "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=$<TARGET_FILE_DIR:rheodem_python>;RHEODEM_PYTHON_REFERENCE=$<TARGET_FILE:python_reference>;RHEODEM_PYTHON_WORK=${CMAKE_CURRENT_BINARY_DIR}/work/${name}${rheodem_incline_env}")
 endforeach()
 
 # `cmake --install` puts an importable module under the prefix.
