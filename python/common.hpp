@@ -42,23 +42,24 @@ inline std::string shape_of(const py::array& a) {
   return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
-// Misaligned buffers (rare: views into packed records) are copied so Vec3 and double reads are legal.
-inline Array aligned(const Array& a) {
-  if (reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double) == 0) return a;
-  Array copy(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()));
-  std::copy(a.data(), a.data() + a.size(), copy.mutable_data());
-  return copy;
+// Buffers not aligned for double (views into packed bytes, rare) are refused: reading them as
+// double or Vec3 would be undefined behaviour.
+inline void check_aligned(const Array& a, const std::string& name) {
+  if (reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double) != 0)
+    throw ParameterError(name + " buffer", "not aligned for float64", "an aligned array (pass a.copy())");
 }
 
 // An (n, 3) array as n vectors. The span is valid while `a` lives.
 inline std::span<const Vec3> vec3s(const Array& a, const std::string& name) {
   if (a.ndim() != 2 || a.shape(1) != 3) throw ParameterError(name + " shape", shape_of(a), "(n, 3)");
+  check_aligned(a, name);
   return {reinterpret_cast<const Vec3*>(a.data()), static_cast<std::size_t>(a.shape(0))};
 }
 // A 1-d array (n,), optionally of a required length.
 inline std::span<const double> reals(const Array& a, const std::string& name, py::ssize_t n = -1) {
   if (a.ndim() != 1) throw ParameterError(name + " shape", shape_of(a), "(n,)");
   if (n >= 0 && a.shape(0) != n) throw ParameterError(name + " length", std::to_string(a.shape(0)), std::to_string(n));
+  check_aligned(a, name);
   return {a.data(), static_cast<std::size_t>(a.shape(0))};
 }
 

@@ -63,7 +63,7 @@ void bind_correlation(py::module_& m) {
            py::arg("grains"), py::arg("sample_dt"), py::arg("params") = msd_default_params, py::arg("groups") = 8,
            py::arg("slab_z_lo") = 0.0, py::arg("slab_width") = 0.0, py::arg("slab_count") = 0)
       .def(
-          "add", [](MsdAccumulator& a, const Array& x) { a.add(vec3s(aligned(x), "unwrapped positions")); },
+          "add", [](MsdAccumulator& a, const Array& x) { a.add(vec3s(x, "unwrapped positions")); },
           py::arg("unwrapped"), "One sample of unwrapped positions (n, 3), m, same grain order every time")
       .def("result", &MsdAccumulator::result)
       .def_property_readonly("samples", &MsdAccumulator::samples)
@@ -130,10 +130,8 @@ void bind_correlation(py::module_& m) {
       .def(
           "add",
           [](MultipleTauCorrelator& c, const Array& w, const std::optional<Array>& z) {
-            const Array wa = aligned(w);
-            if (!z) return c.add(reals(wa, "w"));
-            const Array za = aligned(*z);
-            c.add(reals(wa, "w"), reals(za, "z"));
+            if (!z) return c.add(reals(w, "w"));
+            c.add(reals(w, "w"), reals(*z, "z"));
           },
           py::arg("w"), py::arg("z") = py::none(), "One sample: w per grain (n,), heights z (n,) when slabs are on")
       .def("result", &MultipleTauCorrelator::result)

@@ -35,6 +35,8 @@ class Binner {
       throw ParameterError("contacts", "some of contact_i, contact_branch, contact_force", "all three or none");
     const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> idx(*ci);
     if (idx.ndim() != 1) throw ParameterError("contact_i shape", shape_of(idx), "(n,)");
+    if (reinterpret_cast<std::uintptr_t>(idx.data()) % alignof(std::int64_t) != 0)
+      throw ParameterError("contact_i buffer", "not aligned for int64", "an aligned array (pass a.copy())");
     const auto n = idx.shape(0);
     const auto br = vec3s(*cb, "contact_branch"), fo = vec3s(*cf, "contact_force");
     if (static_cast<py::ssize_t>(br.size()) != n || static_cast<py::ssize_t>(fo.size()) != n)

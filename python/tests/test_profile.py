@@ -105,6 +105,10 @@ def test_bad_arguments_raise():
         rheodem.ProfileBinner(z_lo=0.0, z_hi=1e-2, lx=-1.0, ly=1e-2)
     assert e.value.parameter == "ProfileParams.lx" and e.value.value == "-1 m" and e.value.allowed == "(0, inf) m"
     assert isinstance(e.value, ValueError)
+    skewed = np.zeros(x.size * 8 + 1, np.uint8)[1:].view(np.float64).reshape(x.shape)  # misaligned by 1 byte
+    assert not skewed.flags.aligned
+    with pytest.raises(rheodem.ParameterError, match="x buffer = not aligned for float64"):
+        b.add_sample(skewed, v, r, m)
     with pytest.raises(rheodem.ParameterError, match="weight"):
         rheodem.ProfileBinner(params(), weight="gaussian")
     with pytest.raises(TypeError, match="unknown keyword 'widht'"):
