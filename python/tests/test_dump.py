@@ -9,7 +9,7 @@ from helpers import assert_same, reference, vec3
 def test_frames_match_cpp_bit_for_bit():
     ref = reference()
     frames = list(rheodem.DumpReader(ref["dump.path"]))
-    assert len(frames) == 3 and frames == frames  # (identity only; frames are not comparable objects)
+    assert len(frames) == 3
     for k, f in enumerate(frames):
         key = f"dump.frame{k}"
         assert_same([f.timestep, f.time, *f.lo, *f.hi], ref[key + ".header"], "header")
