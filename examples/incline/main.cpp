@@ -19,6 +19,7 @@
 #include <optional>
 #include <thread>
 
+#include "../common/flow_outputs.hpp"
 #include "options.hpp"
 #include "rheodem/analysis/bagnold.hpp"
 #include "rheodem/analysis/block_average.hpp"
@@ -76,26 +77,8 @@ struct TsRow {
   std::int32_t state;
 };
 
-// The bulk numbers of one profile accumulation (the whole measurement or one block): the thickness
-// averages between 2 d above the base and 2 d below the profile's own free surface.
-struct BulkValues {
-  double h = NAN, phi = NAN, i = NAN, mu = NAN, gammadot = NAN, dvx2 = NAN, v_surface = NAN, dv_over_gammadot_d = NAN;
-};
-BulkValues bulk_values(const analysis::ProfileSnapshot& prof) {
-  BulkValues b;
-  if (prof.samples == 0) return b;
-  const double z_surface = prof.free_surface();
-  b.h = z_surface - prof.z_base;
-  b.phi = prof.bulk_average(prof.phi, z_surface);
-  b.mu = prof.bulk_average(prof.mu, z_surface);
-  b.i = prof.bulk_average(prof.inertial, z_surface);
-  b.gammadot = prof.bulk_average(prof.gammadot, z_surface);
-  b.dvx2 = prof.bulk_average(prof.dvx2, z_surface);
-  for (std::size_t k = 0; k < prof.size(); ++k)
-    if (prof.z[k] <= z_surface && std::isfinite(prof.vx[k])) b.v_surface = prof.vx[k];
-  b.dv_over_gammadot_d = analysis::cluster_length(prof, z_surface, 2 * prof.d).ratio_of_averages;
-  return b;
-}
+using flow::BulkValues;
+using flow::bulk_values;
 
 // Everything besides the simulator that a restart needs.
 struct RunState {
@@ -564,15 +547,9 @@ int InclineRun<Sim>::write_outputs() const {
   const double z_surface = prof.free_surface();
   const double h = z_surface - st_.base.top_z;
   const double theta = setup::deg2rad(o_.protocol.theta_deg);
-  // Hydrostatic pressure from the measured phi profile: weight per area of the grains above z.
-  std::vector<double> p_hyd(prof.size(), 0.0), z_over_d(prof.size());
-  double above = 0;
-  for (std::size_t k = prof.size(); k-- > 0;) {
-    const double ph = std::isfinite(prof.phi[k]) ? prof.phi[k] : 0.0;
-    p_hyd[k] = (above + 0.5 * ph * prof.width) * g.density * setup::standard_gravity * std::cos(theta);
-    above += ph * prof.width;
-    z_over_d[k] = (prof.z[k] - st_.base.top_z) / g.diameter;
-  }
+  const std::vector<double> p_hyd = flow::hydrostatic_pressure(prof, g.density, setup::standard_gravity, theta);
+  std::vector<double> z_over_d(prof.size());
+  for (std::size_t k = 0; k < prof.size(); ++k) z_over_d[k] = (prof.z[k] - st_.base.top_z) / g.diameter;
   {
     io::AtomicTextFile csv(out_ / "profiles.csv");
     csv << "# rheodem " << version << " incline profiles; z from the plate, base top at z_base = " << st_.base.top_z
@@ -595,23 +572,8 @@ int InclineRun<Sim>::write_outputs() const {
          << setup::to_string(static_cast<setup::FlowState>(r.state)) << '\n';
     ts.commit();
   }
-  // Bagnold fit over the flowing layer, z from the base top
-  analysis::BagnoldFit bag;
-  bool bag_ok = false;
-  std::string bag_error;
-  std::vector<double> zb, vb;
-  for (std::size_t k = 0; k < prof.size(); ++k) {
-    zb.push_back(prof.z[k] - st_.base.top_z);
-    vb.push_back(prof.vx[k]);
-  }
-  if (std::isfinite(h) && h > 0) {
-    try {
-      bag = analysis::fit_bagnold(zb, vb, h);
-      bag_ok = true;
-    } catch (const std::exception& e) {
-      bag_error = e.what();
-    }
-  }
+  const flow::BagnoldResult bagnold = flow::bagnold_of(prof, st_.base.top_z, h);
+  const analysis::BagnoldFit& bag = bagnold.fit;
   const BulkValues whole = bulk_values(prof);
   const double phi_bulk = whole.phi, mu_bulk = whole.mu, i_bulk = whole.i, gd_bulk = whole.gammadot;
   const double dv2_bulk = whole.dvx2, v_surface = whole.v_surface;
@@ -635,44 +597,13 @@ int InclineRun<Sim>::write_outputs() const {
   // Microscopic analysis: MSD along z and D_z, velocity autocorrelation of w, tau, Kubo, l_c
   const analysis::MsdResult msd = msd_.result();
   const analysis::CorrelationResult vacf = vacf_.result();
-  analysis::DiffusionFit dz;
-  analysis::KuboResult kubo;
-  std::vector<analysis::DiffusionFit> dz_slabs;
-  const bool have_micro = msd.samples > 16;
-  if (have_micro) {
-    dz = analysis::fit_diffusion(msd, analysis::Axis::z);
-    dz_slabs = analysis::fit_diffusion_per_slab(msd, analysis::Axis::z, {});
-    kubo = analysis::kubo_analysis(vacf);
-  }
+  const flow::Microscopic micro = flow::microscopic_of(msd, vacf);
   const analysis::ClusterLengthProfile lc = analysis::cluster_length(prof, z_surface, 2 * g.diameter);
   // the model's tau needs a measured l_c and shear rate (not available for an unfinished run)
   const double tau_predicted = std::isfinite(lc.ratio_of_averages) && lc.ratio_of_averages > 0 && gd_bulk > 0
                                    ? analysis::predicted_correlation_time(lc.ratio_of_averages, gd_bulk)
                                    : NAN;
-  {
-    io::AtomicTextFile m(out_ / "msd.csv");
-    m << "# mean-square displacement of the mobile grains, " << msd.samples << " samples every " << corr_interval()
-      << " s (multiple-tau)\nt_s,msd_x_m2,msd_y_m2,msd_z_m2,pairs\n";
-    m.precision(10);
-    for (std::size_t k = 0; k < msd.t.size(); ++k)
-      m << msd.t[k] << ',' << msd.total.x[k] << ',' << msd.total.y[k] << ',' << msd.total.z[k] << ',' << msd.total.pairs[k] << '\n';
-    m.commit();
-    io::AtomicTextFile c(out_ / "vacf.csv");
-    c << "# normalised autocorrelation of the normal velocity w, C(t) = <w(0) w(t)> / <w^2>\nt_s,C,pairs\n";
-    c.precision(10);
-    for (std::size_t k = 0; k < vacf.t.size(); ++k) c << vacf.t[k] << ',' << vacf.total.c[k] << ',' << vacf.total.pairs[k] << '\n';
-    c.commit();
-    io::AtomicTextFile sl(out_ / "slabs_microscopic.csv");
-    sl << "z_over_d_from_base,D_z_m2_per_s,D_z_error,diffusive,lc_over_d\n";
-    for (std::size_t k = 0; k < dz_slabs.size() && k < msd.slab_z.size(); ++k) {
-      double lck = NAN;
-      for (std::size_t q = 0; q < prof.size(); ++q)
-        if (std::abs(prof.z[q] - msd.slab_z[k]) < 0.5 * prof.width && q < lc.lc_over_d.size()) lck = lc.lc_over_d[q];
-      sl << (msd.slab_z[k] - st_.base.top_z) / g.diameter << ',' << dz_slabs[k].diffusion.value << ','
-         << dz_slabs[k].diffusion.error << ',' << (dz_slabs[k].diffusive ? 1 : 0) << ',' << lck << '\n';
-    }
-    sl.commit();
-  }
+  flow::write_microscopic_csvs(out_, msd, vacf, micro.dz_slabs, prof, lc, st_.base.top_z, g.diameter, corr_interval());
   const std::size_t nm = sim_.particles().n_mobile();
   const double wall = st_.wall_before + wall_now();
   const double mobile_steps = static_cast<double>(nm) * static_cast<double>(sim_.step_count());
@@ -726,16 +657,7 @@ int InclineRun<Sim>::write_outputs() const {
     w.array("dv_over_gammadot_d", block_column(&BulkValues::dv_over_gammadot_d));
     w.end_object();
   }
-  w.begin_object("bagnold");
-  w.value("ok", bag_ok);
-  if (bag_ok) {
-    w.value("A_per_sqrt_m_s", bag.a).value("A_error", bag.a_error);
-    w.value("A_dimensionless", bag.a * g.diameter / std::sqrt(setup::standard_gravity));
-    w.value("v0_m_per_s", bag.v0).value("relative_residual", bag.relative_residual).value("points", bag.points);
-  } else {
-    w.value("error", bag_error);
-  }
-  w.end_object();
+  flow::write_bagnold_json(w, bagnold, g.diameter);
   w.end_object();
   {
     const auto& a = st_.structure;
@@ -764,20 +686,7 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("lc_over_d_average_of_slabs", lc.average_of_ratios);
   w.value("dv_over_gammadot_d", lc.ratio_of_averages).value("dv_over_gammadot_d_error", lc_error);
   w.value("dv_bulk_m_per_s", std::sqrt(dv2_bulk)).value("dv_bulk_m_per_s_error", dv_error);
-  if (have_micro) {
-    w.value("D_z_msd_m2_per_s", dz.diffusion.value).value("D_z_msd_error", dz.diffusion.error);
-    w.value("D_z_msd_diffusive", dz.diffusive).value("D_z_fit_t_lo_s", dz.t_lo).value("D_z_fit_t_hi_s", dz.t_hi);
-    if (!dz.diffusive) w.value("D_z_msd_reason", dz.reason);
-    w.value("tau_exp_s", kubo.exponential.tau.value).value("tau_exp_error", kubo.exponential.tau.error);
-    w.value("tau_integral_s", kubo.tau_integral.value).value("tau_integral_error", kubo.tau_integral.error);
-    w.value("w_variance_m2_per_s2", kubo.variance.value);
-    w.value("D_z_kubo_m2_per_s", kubo.diffusion.value).value("D_z_kubo_error", kubo.diffusion.error);
-    w.value("kubo_truncated", kubo.truncated);
-    if (dz.diffusive) {
-      const auto cmp = analysis::compare_kubo_msd(kubo.diffusion, dz.diffusion);
-      w.value("kubo_over_msd", cmp.ratio).value("kubo_msd_pull", cmp.pull);
-    }
-  }
+  flow::write_microscopic_json(w, micro);
   w.value("tau_predicted_0.26_d_over_lc_gammadot_s", tau_predicted);
   w.end_object();
   w.begin_object("performance");
