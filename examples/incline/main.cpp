@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "../common/flow_outputs.hpp"
+#include "../common/plots.hpp"
 #include "options.hpp"
 #include "rheodem/analysis/bagnold.hpp"
 #include "rheodem/analysis/block_average.hpp"
@@ -755,13 +756,8 @@ int start(const incline::Options& o, const fs::path& out, io::ByteReader* restar
 }  // namespace
 
 namespace {
-// The interpreter for the plots: python3 from PATH when it has numpy and matplotlib, else
-// Debian's /usr/bin/python3 (often the one that has them); empty when neither has.
-std::string plotting_python() {
-  for (const char* py : {"python3", "/usr/bin/python3"})
-    if (io::run_program({py, "-c", "import numpy, matplotlib"}, true).exit_code == 0) return py;
-  return "";
-}
+using plots::plot_script;
+using plots::plotting_python;
 
 // The checkpoint kinds of the four compositions, in the order of composition_index.
 const std::vector<std::string>& composition_kinds() {
@@ -772,19 +768,6 @@ const std::vector<std::string>& composition_kinds() {
 }
 std::size_t composition_index(const incline::Options& o) {
   return (o.contact == "consistent" ? 2 : 0) + (o.friction == "frictional" ? 0 : 1);
-}
-
-// The plot script: installed beside the program (PREFIX/share/rheodem/, found from the program's
-// own path, so any prefix works), else the source tree the program was built from.
-fs::path plot_script() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = self.parent_path() / RHEODEM_BIN_TO_DATA / "plot_incline.py";
-    if (fs::is_regular_file(installed, ec)) return installed.lexically_normal();
-  }
-  const fs::path source = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / "plot_incline.py";
-  return fs::is_regular_file(source, ec) ? source : fs::path();
 }
 
 // A fresh run may not write over another run's results or its resumable checkpoint.

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/cli.hpp"
 #include "rheodem/core/error.hpp"
 #include "rheodem/setup/protocol.hpp"
 
@@ -110,22 +111,8 @@ profiles.png, timeseries.png, msd_vacf.png) when /usr/bin/python3 has matplotlib
 }
 
 namespace detail {
-inline double parse_double(const std::string& flag, const std::string& s) {
-  double v = 0;
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  auto [p, ec] = std::from_chars(b, e, v);
-  if (ec != std::errc() || p != e || s.empty())
-    throw rheodem::ParameterError(flag, "'" + s + "'", "a number");
-  return v;
-}
-inline long long parse_int(const std::string& flag, const std::string& s) {
-  long long v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || s.empty())
-    throw rheodem::ParameterError(flag, "'" + s + "'", "an integer");
-  return v;
-}
+using cli::parse_double;
+using cli::parse_int;
 // The library names a parameter by its meaning ("youngs_modulus"); the user knows its flag.
 template <class F>
 void with_flag_names(F&& validate) {
