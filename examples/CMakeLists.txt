@@ -10,6 +10,21 @@ install(TARGETS incline RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_incline.py DESTINATION ${CMAKE_INSTALL_DATADIR}/rheodem)
 target_compile_definitions(incline PRIVATE RHEODEM_BIN_TO_DATA="../${CMAKE_INSTALL_DATADIR}/rheodem")
 
+# rheodem-analyse: the incline's analysis of any LAMMPS/LIGGGHTS dump series; installed beside
+# incline, sharing its plot script. gzip-compressed dumps where zlib is found (zlib1g-dev).
+add_executable(rheodem-analyse analyse/main.cpp)
+target_link_libraries(rheodem-analyse PRIVATE rheodem::rheodem rheodem_build_flags)
+target_compile_definitions(rheodem-analyse PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           RHEODEM_BIN_TO_DATA="../${CMAKE_INSTALL_DATADIR}/rheodem")
+find_package(ZLIB QUIET)
+if(ZLIB_FOUND)
+  target_link_libraries(rheodem-analyse PRIVATE ZLIB::ZLIB)
+  target_compile_definitions(rheodem-analyse PRIVATE RHEODEM_HAVE_ZLIB=1)
+else()
+  message(STATUS "zlib not found: rheodem-analyse reads no gzip-compressed dumps (apt-get install zlib1g-dev)")
+endif()
+install(TARGETS rheodem-analyse RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
 add_subdirectory(paper_sweep)
 
 add_executable(timestep_scan timestep_scan.cpp)

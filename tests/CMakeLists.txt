@@ -45,6 +45,14 @@ if(RHEODEM_BUILD_EXAMPLES)
     add_dependencies(examples_${t} incline)
     set_tests_properties(examples/${t} PROPERTIES TIMEOUT 900)
   endforeach()
+  target_compile_definitions(examples_test_analyse PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>"
+                             RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
+  add_dependencies(examples_test_analyse incline rheodem-analyse)
+  find_package(ZLIB QUIET)  # (as examples/ links rheodem-analyse: its gzip case runs where that has zlib)
+  if(ZLIB_FOUND)
+    target_compile_definitions(examples_test_analyse PRIVATE RHEODEM_ANALYSE_ZLIB=1)
+  endif()
+  set_tests_properties(examples/test_analyse PROPERTIES TIMEOUT 900)
   add_test(NAME examples/test_sweep
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_sweep.py
                    --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>

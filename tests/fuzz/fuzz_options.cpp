@@ -1,9 +1,10 @@
-// libFuzzer harness for the incline example's command-line parsing: the input is split at NUL
-// bytes into arguments. Any input must parse or throw ParameterError: never crash.
+// libFuzzer harness for the command-line parsing of the incline and of rheodem-analyse: the input
+// is split at NUL bytes into arguments. Any input must parse or throw ParameterError: never crash.
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "../../examples/analyse/options.hpp"
 #include "../../examples/incline/options.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -14,6 +15,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     const incline::Options o = incline::parse(args);
+    (void)o;
+  } catch (const rheodem::ParameterError&) {
+  }
+  try {
+    const analyse::Options o = analyse::parse(args);
     (void)o;
   } catch (const rheodem::ParameterError&) {
   }
