@@ -41,7 +41,7 @@ inline rheodem::analysis::ProfileSnapshot honest_profile(const Accumulator& acc,
   rheodem::analysis::ProfileSnapshot p = acc.binner().snapshot();
   const rheodem::Mat3 nan = rheodem::Mat3::Constant(NAN);
   for (std::size_t k = 0; k < p.size(); ++k) {
-    p.sigma[k] = nan;  // (no contact data is read yet)
+    p.sigma[k] = nan;  // (atom dumps carry no contacts)
     p.pressure[k] = p.mu[k] = p.inertial[k] = NAN;
     if (!l.velocity) {
       p.vx[k] = p.vy[k] = p.vz[k] = p.dvx2[k] = p.dvx2_local[k] = p.dvz2[k] = p.gammadot[k] = NAN;

@@ -48,7 +48,12 @@ class GzipInput : public std::istream {
         const char* why = gzerror(file_, &code);
         throw std::runtime_error(name_ + ": corrupt gzip data (" + std::string(why ? why : "?") + ")");
       }
-      if (n == 0) return traits_type::eof();
+      if (n == 0) {
+        int code = Z_OK;
+        gzerror(file_, &code);
+        if (code != Z_OK) throw std::runtime_error(name_ + ": the gzip data end early (a truncated file)");
+        return traits_type::eof();
+      }
       setg(data_.data(), data_.data(), data_.data() + n);
       return traits_type::to_int_type(*gptr());
     }
