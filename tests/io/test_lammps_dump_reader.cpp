@@ -190,3 +190,31 @@ TEST_CASE("a dump written by LIGGGHTS itself reads as the LIGGGHTS comparison's 
   CHECK(frames == static_cast<std::size_t>(sc.nsteps + 1));
   CHECK(k == rows.size());
 }
+
+TEST_CASE("a dump local frame (pairs of LIGGGHTS 3.8's compute pair/gran/local pos id force) reads row by row") {
+  // as LIGGGHTS 3.8 wrote it (header with a trailing blank, 6 digits)
+  const std::string pairs =
+      "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS pp pp ff\n0 0.004\n0 0.004\n0 0.01\n"
+      "ITEM: ENTRIES c_pc[1] c_pc[2] c_pc[3] c_pc[4] c_pc[5] c_pc[6] c_pc[7] c_pc[8] c_pc[9] c_pc[10] c_pc[11] c_pc[12] \n"
+      "0.0001 0.002 0.0021 0.0039 0.002 0.002 4 3 1 0.224133 0 0.112066 \n"
+      "0.002 0.002 0.002 0.0023 0.002 0.00295 1 2 0 -2.54018e-05 0 -8.04392e-05 \n";
+  io::DumpReader r(write("pairs.dump", pairs + pairs));
+  io::DumpFrame f;
+  REQUIRE(r.next(f));
+  CHECK(f.local);
+  CHECK(f.atoms == 2);
+  REQUIRE(f.columns.size() == 12);
+  CHECK(f.columns[6] == "c_pc[7]");
+  CHECK((*f.column("c_pc[7]"))[1] == 1);
+  CHECK((*f.column("c_pc[12]"))[1] == -8.04392e-05);
+  CHECK(f.periodic[0]);
+  CHECK_FALSE(f.periodic[2]);
+  CHECK(f.positions().empty());  // no atom positions in a pair dump
+  REQUIRE(r.next(f));
+  CHECK_FALSE(r.next(f));
+  // an entries frame needs ITEM: ENTRIES; a truncated one counts entries
+  const std::string head = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS pp pp ff\n0 1\n0 1\n0 1\n";
+  CHECK(error_of(write("pairs_atoms.dump", head + "ITEM: ATOMS id x\n1 0\n2 0\n")).find("expected ITEM: ENTRIES") != std::string::npos);
+  CHECK(error_of(write("pairs_trunc.dump", head + "ITEM: ENTRIES a b\n1 0\n")).find("2 entries announced, 1 present") !=
+        std::string::npos);
+}

@@ -4,7 +4,9 @@
 // their periodicity flags, an optional ITEM: TIME, many frames per file. Frames are read one at a
 // time: a truncated or malformed frame is an error naming the file, the frame (1-based) and the
 // line, and the frames before it have been returned intact. rheodem's own dump
-// (io/lammps_dump.hpp) reads back through it. docs/foreign-dumps.md has an example.
+// (io/lammps_dump.hpp) reads back through it. `dump local` frames (ITEM: NUMBER OF ENTRIES,
+// ITEM: ENTRIES; e.g. LIGGGHTS's compute pair/gran/local) read the same way, with `local` set and
+// one row per entry. docs/foreign-dumps.md has an example.
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -30,8 +32,9 @@ struct DumpFrame {
   double time = NAN;                     // ITEM: TIME, NaN when the dump has none
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
   bool periodic[3] = {false, false, false};
-  std::size_t atoms = 0;
-  std::vector<std::string> columns;      // as named in ITEM: ATOMS
+  std::size_t atoms = 0;                 // rows: atoms, or entries of a `dump local` frame
+  bool local = false;                    // a `dump local` frame (ITEM: ENTRIES)
+  std::vector<std::string> columns;      // as named in ITEM: ATOMS (or ITEM: ENTRIES)
   std::vector<std::vector<double>> values;  // values[c][atom], in file order
 
   // The column's values, or nullptr when the dump does not have it.
@@ -106,9 +109,12 @@ class DumpReader {
     }
     if (line != "ITEM: TIMESTEP") fail("expected ITEM: TIMESTEP, found '" + shorten(line) + "'");
     f.timestep = integer(need(line, "the timestep"), "ITEM: TIMESTEP");
-    if (need(line, "ITEM: NUMBER OF ATOMS") != "ITEM: NUMBER OF ATOMS")
-      fail("expected ITEM: NUMBER OF ATOMS, found '" + shorten(line) + "'");
-    f.atoms = integer(need(line, "the number of atoms"), "ITEM: NUMBER OF ATOMS");
+    need(line, "ITEM: NUMBER OF ATOMS");
+    f.local = line == "ITEM: NUMBER OF ENTRIES";
+    if (line != "ITEM: NUMBER OF ATOMS" && !f.local)
+      fail("expected ITEM: NUMBER OF ATOMS (or ENTRIES), found '" + shorten(line) + "'");
+    const std::string rows = f.local ? "ITEM: ENTRIES" : "ITEM: ATOMS";
+    f.atoms = integer(need(line, f.local ? "the number of entries" : "the number of atoms"), "ITEM: NUMBER OF " + rows.substr(6));
     need(line, "ITEM: BOX BOUNDS");
     if (line.rfind("ITEM: BOX BOUNDS", 0) != 0) fail("expected ITEM: BOX BOUNDS, found '" + shorten(line) + "'");
     {
@@ -125,22 +131,22 @@ class DumpReader {
       if (b >> extra) fail("a triclinic box (a third number in the bounds): only orthogonal boxes are read");
       f.lo[k] = number(lo, "ITEM: BOX BOUNDS"), f.hi[k] = number(hi, "ITEM: BOX BOUNDS");
     }
-    need(line, "ITEM: ATOMS");
-    if (line.rfind("ITEM: ATOMS", 0) != 0) fail("expected ITEM: ATOMS, found '" + shorten(line) + "'");
+    need(line, rows);
+    if (line.rfind(rows, 0) != 0) fail("expected " + rows + ", found '" + shorten(line) + "'");
     {
-      std::istringstream h(line.substr(11));
+      std::istringstream h(line.substr(rows.size()));
       for (std::string s; h >> s;) {
         for (const auto& c : f.columns)
-          if (c == s) fail("column '" + s + "' appears twice in ITEM: ATOMS");
+          if (c == s) fail("column '" + s + "' appears twice in " + rows);
         f.columns.push_back(s);
       }
-      if (f.columns.empty()) fail("ITEM: ATOMS names no columns");
+      if (f.columns.empty()) fail(rows + " names no columns");
     }
     f.values.assign(f.columns.size(), {});
     for (auto& v : f.values) v.reserve(std::min<std::size_t>(f.atoms, 4096));  // (a count is not trusted)
     for (std::size_t a = 0; a < f.atoms; ++a) {
       if (!getline(line))
-        fail("truncated: " + std::to_string(f.atoms) + " atoms announced, " + std::to_string(a) + " present");
+        fail("truncated: " + std::to_string(f.atoms) + (f.local ? " entries" : " atoms") + " announced, " + std::to_string(a) + " present");
       const char* p = line.data();
       const char* const end = line.data() + line.size();
       for (std::size_t c = 0; c < f.columns.size(); ++c) {
@@ -148,14 +154,14 @@ class DumpReader {
         double v = 0;
         const auto [q, ec] = std::from_chars(p, end, v);
         if (ec != std::errc() || (q < end && *q != ' ' && *q != '\t' && *q != '\r'))
-          fail(p >= end ? "row of atom " + std::to_string(a + 1) + " has " + std::to_string(c) + " values, the header names " +
+          fail(p >= end ? (f.local ? "row of entry " : "row of atom ") + std::to_string(a + 1) + " has " + std::to_string(c) + " values, the header names " +
                               std::to_string(f.columns.size())
                         : "column '" + f.columns[c] + "': '" + shorten(std::string(p, std::min(end, p + 24))) + "' is not a number");
         f.values[c].push_back(v);
         p = q;
       }
       while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
-      if (p != end) fail("row of atom " + std::to_string(a + 1) + " has more values than the header's " +
+      if (p != end) fail((f.local ? "row of entry " : "row of atom ") + std::to_string(a + 1) + " has more values than the header's " +
                          std::to_string(f.columns.size()) + " columns");
     }
     return true;
