@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "contacts.hpp"
 #include "frames.hpp"
 #include "rheodem/analysis/block_average.hpp"
 #include "rheodem/analysis/correlator.hpp"
@@ -22,15 +23,23 @@ using rheodem::analysis::ProfileBinner;
 
 class Accumulator {
  public:
-  Accumulator(const Options& o, const Layout& l) : o_(o), l_(l) {}
+  // contacts: the pair dumps, or nullptr
+  Accumulator(const Options& o, const Layout& l, ContactSource* contacts) : o_(o), l_(l), contacts_(contacts) {}
 
   void add(const DumpFrame& f, const std::string& where) {
     const Grains g = grains_of(f, l_, o_, where);
     if (frames_ == 0) first_frame(f, g);
     else check_box(f, where);
     const std::vector<Vec3> x = heights(g);
-    binner_->add_sample(x, g.v, g.radius, g.mass);  // in the incline's order of sums
-    next_chunk().add_sample(x, g.v, g.radius, g.mass);
+    const auto c = contacts_ ? contacts_->at(f.timestep, g.id, f.lo, f.hi, f.periodic) : std::nullopt;
+    ProfileBinner<>& chunk = next_chunk();
+    if (c) {
+      binner_->add_sample(x, g.v, g.radius, g.mass, *c);
+      chunk.add_sample(x, g.v, g.radius, g.mass, *c);
+    } else {
+      binner_->add_sample(x, g.v, g.radius, g.mass);  // in the incline's order of sums
+      chunk.add_sample(x, g.v, g.radius, g.mass);
+    }
     micro(f, g, where);
     times_.push_back(time_of(f));
     ++frames_;
@@ -41,7 +50,7 @@ class Accumulator {
   double d() const { return d_; }
   double z_base() const { return z_base_; }
   const std::string& base_source() const { return base_source_; }
-  std::size_t mobile() const { return mobile_ids_.size(); }
+  std::size_t mobile() const { return flowing_; }  // grains of the first frame that are not glued
   std::size_t glued() const { return glued_; }
   double lx() const { return lx_; }
   double ly() const { return ly_; }
@@ -95,6 +104,7 @@ class Accumulator {
       }
     }
     if (n_flow == 0) throw DumpError("the first frame has no flowing grains (all are glued, or the frame is empty)");
+    flowing_ = n_flow;
     d_ = o_.diameter ? *o_.diameter : sum_d / static_cast<double>(n_flow);
     if (o_.z_base) {
       z_base_ = *o_.z_base, base_source_ = "--z-base";
@@ -203,7 +213,8 @@ class Accumulator {
 
   const Options& o_;
   Layout l_;
-  std::size_t frames_ = 0, glued_ = 0;
+  ContactSource* contacts_;
+  std::size_t frames_ = 0, glued_ = 0, flowing_ = 0;
   double d_ = 0, z_base_ = 0, lx_ = 0, ly_ = 0;
   std::string base_source_;
   std::optional<ProfileBinner<>> binner_;

@@ -11,6 +11,7 @@
 
 #include "../common/plots.hpp"
 #include "accumulate.hpp"
+#include "contacts.hpp"
 #include "options.hpp"
 #include "report.hpp"
 #include "rheodem/io/directory_lock.hpp"
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   const fs::path out = o.out;
   if (const std::string why = refuse(out, o.overwrite); !why.empty()) return input_error(why);
 
+  std::optional<analyse::ContactSource> contacts;
   std::optional<analyse::Accumulator> acc;
   analyse::Layout layout;
   analyse::InputInfo info;
@@ -64,7 +66,12 @@ int main(int argc, char** argv) {
     info.columns = f.columns;
     info.atoms = f.atoms;
     info.first_step = f.timestep;
-    acc.emplace(o, layout);
+    if (!o.contacts.empty()) {
+      if (!layout.id) throw io::DumpError(series.where() + ": --contacts needs an id column in the atom dump (pairs name grains by id)");
+      contacts.emplace(o);
+      for (const auto& c : contacts->files()) info.contact_files.push_back(c.string());
+    }
+    acc.emplace(o, layout, contacts ? &*contacts : nullptr);
     acc->add(f, series.where());
     // frames of a dump have about equal sizes: the first one's size estimates their number
     const double per_frame = static_cast<double>(std::max<std::uintmax_t>(1, series.bytes_read()));
@@ -81,6 +88,12 @@ int main(int argc, char** argv) {
     if (series.frames() == 1) info.last_step = info.first_step;
     info.frames = series.frames();
     info.repeats = series.repeats();
+    if (contacts) {
+      info.contact_frames_unused = contacts->unused();
+      if (info.contact_frames_unused > 0)
+        std::fprintf(stderr, "%s: note: %zu pair-dump frame(s) at no atom frame's timestep skipped\n", kProgram,
+                     info.contact_frames_unused);
+    }
     if (info.repeats > 0)
       std::fprintf(stderr, "%s: note: %zu frame(s) repeating the previous frame's timestep skipped\n", kProgram, info.repeats);
   } catch (const io::DumpError& e) {

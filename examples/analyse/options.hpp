@@ -1,6 +1,7 @@
 #pragma once
 // Command-line options of rheodem-analyse: parsing and validation, all before anything is read
 // or written; errors name the flag, the value and the allowed range (as the incline's do).
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <set>
@@ -20,6 +21,8 @@ struct Options {
   std::optional<long long> glued_type; // grains of this type are the glued base
   std::optional<double> z_base;        // m; default: the glued grains' mean top
   std::optional<double> dt;            // s per timestep, for dumps without ITEM: TIME
+  std::string contacts;                // pair dump(s): a path or pattern; "" for none
+  std::vector<std::string> contact_columns = {"x1", "y1", "z1", "x2", "y2", "z2", "id1", "id2", "periodic", "fx", "fy", "fz"};
   double bin_width_d = 1.0;
   int blocks = 5;
   std::string out;
@@ -44,6 +47,12 @@ usage: rheodem-analyse --theta DEG --out DIR [options] DUMP...
                        without it a rheodem dump's mobile column says which grains are glued
   --z-base M           base height, m (default: the glued grains' mean top, else the box bottom)
   --dt S               time per timestep, s, (0, 1], for dumps without ITEM: TIME
+  --contacts DUMP      pair dump(s) of the same run, a path or a pattern (LIGGGHTS: compute
+                       pair/gran/local pos id force + dump local), at the atom dumps' timesteps:
+                       the contact stress is binned, giving P, mu and I
+  --contact-columns L  names of the pair dump's ENTRIES columns, in order, comma-separated; must
+                       include x1 y1 z1 x2 y2 z2 id1 id2 fx fy fz (the force on id1)
+                       (default x1,y1,z1,x2,y2,z2,id1,id2,periodic,fx,fy,fz: LIGGGHTS's order)
   --bin-width D        profile slab width, in d, [0.05, 10]                 (default 1)
   --blocks N           blocks of the frames for the error bars, [2, 100]   (default 5)
   --out DIR            output directory (required)
@@ -85,6 +94,26 @@ inline Options parse(const std::vector<std::string>& args) {
     else if (a == "--dt") o.dt = parse_double(a, next());
     else if (a == "--bin-width") o.bin_width_d = parse_double(a, next());
     else if (a == "--out") o.out = next();
+    else if (a == "--contacts") {
+      o.contacts = next();
+      if (o.contacts.empty()) throw ParameterError(a, "''", "the path or pattern of a pair dump");
+    } else if (a == "--contact-columns") {
+      o.contact_columns.clear();
+      std::string list = next(), name;
+      for (std::size_t p = 0; p <= list.size(); ++p)
+        if (p == list.size() || list[p] == ',') {
+          if (name.empty()) throw ParameterError(a, "'" + list + "'", "comma-separated column names, none empty");
+          for (const auto& n : o.contact_columns)
+            if (n == name) throw ParameterError(a, "'" + list + "'", "each name once ('" + name + "' twice)");
+          o.contact_columns.push_back(name);
+          name.clear();
+        } else {
+          name += list[p];
+        }
+      for (const char* need : {"x1", "y1", "z1", "x2", "y2", "z2", "id1", "id2", "fx", "fy", "fz"})
+        if (std::find(o.contact_columns.begin(), o.contact_columns.end(), need) == o.contact_columns.end())
+          throw ParameterError(a, "'" + list + "'", std::string("a list naming x1 y1 z1 x2 y2 z2 id1 id2 fx fy fz (") + need + " is missing)");
+    }
     else if (a == "--glued-type") {
       o.glued_type = cli::parse_int(a, next());
       if (*o.glued_type < 0) throw ParameterError(a, std::to_string(*o.glued_type), ">= 0 (a LAMMPS atom type)");

@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 struct InputInfo {
   std::vector<std::string> files;
   std::vector<std::string> columns;  // of the first frame
-  std::size_t frames = 0, repeats = 0, atoms = 0;
+  std::vector<std::string> contact_files;
+  std::size_t frames = 0, repeats = 0, atoms = 0, contact_frames_unused = 0;
   std::uint64_t first_step = 0, last_step = 0;
 };
 
@@ -35,17 +36,20 @@ inline const char* kNoContacts =
     "no contact forces in the input: the stress is the kinetic part alone (a few percent of the total in a dense flow), so "
     "P, mu and the stress-based I are not computed; I_bulk_hydrostatic uses P from the weight of the grains above";
 
-// The profile with what the input cannot give set to NaN: the contact stress (and so P, mu, I)
-// without contacts, every velocity column without velocities.
-inline rheodem::analysis::ProfileSnapshot honest_profile(const Accumulator& acc, const Layout& l) {
-  rheodem::analysis::ProfileSnapshot p = acc.binner().snapshot();
+// The profile with what the input cannot give set to NaN: the total stress (and so P, mu, I)
+// of samples without contacts, every velocity column without velocities.
+inline rheodem::analysis::ProfileSnapshot honest(rheodem::analysis::ProfileSnapshot p, const Layout& l) {
   const rheodem::Mat3 nan = rheodem::Mat3::Constant(NAN);
   for (std::size_t k = 0; k < p.size(); ++k) {
-    p.sigma[k] = nan;  // (atom dumps carry no contacts)
-    p.pressure[k] = p.mu[k] = p.inertial[k] = NAN;
+    if (p.contact_samples == 0) {  // the binned stress would be the kinetic part alone
+      p.sigma[k] = nan;
+      p.pressure[k] = p.mu[k] = p.inertial[k] = NAN;
+    }
     if (!l.velocity) {
       p.vx[k] = p.vy[k] = p.vz[k] = p.dvx2[k] = p.dvx2_local[k] = p.dvz2[k] = p.gammadot[k] = NAN;
       p.sigma_kinetic[k] = nan;
+      p.sigma[k] = nan;
+      p.pressure[k] = p.mu[k] = p.inertial[k] = NAN;
     }
   }
   return p;
@@ -57,7 +61,8 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   using rheodem::io::AtomicTextFile;
   Unavailable missing;
   const double d = acc.d(), theta = rheodem::setup::deg2rad(o.theta_deg), g = rheodem::setup::standard_gravity;
-  const an::ProfileSnapshot prof = honest_profile(acc, l);
+  const an::ProfileSnapshot prof = honest(acc.binner().snapshot(), l);
+  const bool stress = prof.contact_samples > 0 && l.velocity;
   const double z_surface = prof.free_surface();
   const double h = z_surface - acc.z_base();
   // grain density for the hydrostatic pressure: --density, else the masses' own
@@ -72,7 +77,9 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   {
     AtomicTextFile csv(out / "profiles.csv");
     csv << "# rheodem " << rheodem::version << " analyse profiles of " << in.frames << " dump frames; z as in the dump, base at z_base = "
-        << acc.z_base() << " m; slab width " << prof.width << " m; no contact data: total stress, P, mu, I are NaN\n";
+        << acc.z_base() << " m; slab width " << prof.width << " m; "
+        << (stress ? std::to_string(prof.contact_samples) + " frames with contacts\n"
+                   : std::string("no contact data: total stress, P, mu, I are NaN\n"));
     prof.write_csv(csv, {{"z_over_d_from_base", z_over_d}, {"P_hydrostatic_Pa", p_hyd}, {"I_hydrostatic", i_hyd}});
     csv.commit();
   }
@@ -83,8 +90,7 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   std::vector<flow::BulkValues> blocks;
   std::vector<double> block_samples;
   for (const auto& b : acc.blocks(static_cast<std::size_t>(o.blocks))) {
-    an::ProfileSnapshot s = b.snapshot();
-    for (std::size_t k = 0; k < s.size(); ++k) s.mu[k] = s.inertial[k] = NAN;
+    const an::ProfileSnapshot s = honest(b.snapshot(), l);
     blocks.push_back(flow::bulk_values(s));
     block_samples.push_back(static_cast<double>(s.samples));
   }
@@ -124,8 +130,16 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
     missing.push_back({"results.v_surface_m_per_s", "no velocity columns (vx vy vz): no velocity profile, shear rate, "
                                                     "Bagnold fit or I"});
   }
-  missing.push_back({"results.mu_bulk", kNoContacts});
-  missing.push_back({"results.I_bulk", kNoContacts});
+  if (prof.samples > 0 && std::isfinite(h) && !std::isfinite(whole.phi))
+    missing.push_back({"results.phi_bulk", "the layer (H = " + rheodem::detail::format_short(h / d) +
+                                               " d) is too thin for bulk averages 2 d from the base and 2 d below the surface"});
+  const std::string no_stress = !l.velocity ? std::string("no velocities: no kinetic stress or shear rate")
+                                : o.contacts.empty() ? std::string(kNoContacts)
+                                                     : "the pair dumps have no frame at the atom frames' timesteps: no contact stress";
+  if (!stress) {
+    missing.push_back({"results.mu_bulk", no_stress});
+    missing.push_back({"results.I_bulk", no_stress});
+  }
 
   AtomicTextFile js(out / "summary.json");
   rheodem::io::JsonWriter w(js);
@@ -150,7 +164,11 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   w.value("first_timestep", static_cast<long long>(in.first_step)).value("last_timestep", static_cast<long long>(in.last_step));
   w.value("first_time_s", acc.times().empty() ? NAN : acc.times().front());
   w.value("last_time_s", acc.times().empty() ? NAN : acc.times().back());
-  w.value("contacts", false);
+  w.value("contacts", stress).value("contact_frames", prof.contact_samples);
+  w.begin_array("contact_files");
+  for (const auto& f : in.contact_files) w.value("", f);
+  w.end_array();
+  w.value("contact_frames_skipped", in.contact_frames_unused);
   w.end_object();
   w.begin_object("system");
   w.value("mobile_grains", acc.mobile()).value("base_grains", acc.glued());
@@ -160,9 +178,16 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   w.begin_object("results");
   w.value("H_d", h / d).value("H_d_error", block_error(&flow::BulkValues::h) / d);
   w.value("phi_bulk", whole.phi).value("phi_bulk_error", block_error(&flow::BulkValues::phi));
-  w.value("I_bulk", NAN).value("I_bulk_reason", kNoContacts);
-  w.value("I_bulk_hydrostatic", i_hyd_bulk);
-  w.value("mu_bulk", NAN).value("mu_bulk_reason", kNoContacts).value("tan_theta", std::tan(theta));
+  if (stress) {
+    w.value("I_bulk", whole.i).value("I_bulk_error", block_error(&flow::BulkValues::i));
+    w.value("I_bulk_hydrostatic", i_hyd_bulk);
+    w.value("mu_bulk", whole.mu).value("mu_bulk_error", block_error(&flow::BulkValues::mu));
+  } else {
+    w.value("I_bulk", NAN).value("I_bulk_reason", no_stress);
+    w.value("I_bulk_hydrostatic", i_hyd_bulk);
+    w.value("mu_bulk", NAN).value("mu_bulk_reason", no_stress);
+  }
+  w.value("tan_theta", std::tan(theta));
   w.value("gammadot_bulk_per_s", whole.gammadot).value("gammadot_bulk_per_s_error", block_error(&flow::BulkValues::gammadot));
   w.value("dvx2_bulk_m2_per_s2", whole.dvx2).value("dvx2_bulk_m2_per_s2_error", block_error(&flow::BulkValues::dvx2));
   w.value("v_surface_m_per_s", whole.v_surface).value("v_surface_m_per_s_error", block_error(&flow::BulkValues::v_surface));
@@ -172,6 +197,7 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   std::vector<double> h_d = block_column(&flow::BulkValues::h);
   for (auto& x : h_d) x /= d;
   w.array("H_d", h_d).array("phi_bulk", block_column(&flow::BulkValues::phi));
+  if (stress) w.array("I_bulk", block_column(&flow::BulkValues::i)).array("mu_bulk", block_column(&flow::BulkValues::mu));
   w.array("gammadot_bulk_per_s", block_column(&flow::BulkValues::gammadot));
   w.array("dvx2_bulk_m2_per_s2", block_column(&flow::BulkValues::dvx2));
   w.array("v_surface_m_per_s", block_column(&flow::BulkValues::v_surface));

@@ -2,7 +2,7 @@
 // profile numbers for the same frames; on a foreign-style dump (some columns only, glued grains
 // by type, one file per frame, no times, gzip) the same numbers again; without contacts mu and I
 // are null with a reason; bad input is refused, naming the flag, column or frame, before
-// anything is written.
+// anything is written; with a pair dump the contact stress gives P and mu.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include <sstream>
 #include <vector>
 
+#include "rheodem/setup/protocol.hpp"
 #include "support/run_command.hpp"
 
 using namespace rheodem_test;
@@ -303,4 +304,108 @@ TEST_CASE("rheodem-analyse --help lists the flags") {
   const auto r = run_command(analyse + " --help");
   CHECK(r.exit_code == 0);
   for (const char* f : {"--theta", "--diameter", "--density", "--glued-type", "--dt", "--out", "--overwrite"}) CHECK(r.output.find(f) != std::string::npos);
+}
+
+namespace {
+// A static simple-cubic stack (2 x 2 columns, n layers of diameter d, slabs aligned with the
+// layers) whose vertical contacts carry the weight of the grains above and a shear force -mu_in
+// times it, in LIGGGHTS's pair dump layout; the velocities shear at rate gd.
+struct Stack {
+  int n = 8;
+  double d = 1e-3, rho = 2500, mu_in = 0.3, gd = 10;
+};
+void write_stack(const Stack& s, const std::string& dir, std::uint64_t pair_step_shift = 0) {
+  const double m = s.rho * M_PI / 6 * s.d * s.d * s.d, g = rheodem::setup::standard_gravity;
+  auto id = [](int a, int b, int k) { return k * 4 + a * 2 + b + 1; };
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "ITEM: BOX BOUNDS pp pp ff\n0 %.17g\n0 %.17g\n0 %.17g\n", 2 * s.d, 2 * s.d, (s.n + 2) * s.d);
+  const std::string box = buf;
+  std::string atoms, pairs;
+  for (std::uint64_t step : {0, 100, 200}) {
+    atoms += "ITEM: TIMESTEP\n" + std::to_string(step) + "\nITEM: NUMBER OF ATOMS\n" + std::to_string(4 * s.n) + "\n" + box +
+             "ITEM: ATOMS id type x y z vx vy vz radius\n";
+    for (int k = 0; k < s.n; ++k)
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) {
+          std::snprintf(buf, sizeof buf, "%d 1 %.17g %.17g %.17g %.17g 0 0 %.17g\n", id(a, b, k), (a + 0.5) * s.d, (b + 0.5) * s.d,
+                        (k + 0.5) * s.d, s.gd * (k + 0.5) * s.d, s.d / 2);
+          atoms += buf;
+        }
+    pairs += "ITEM: TIMESTEP\n" + std::to_string(step + pair_step_shift) + "\nITEM: NUMBER OF ENTRIES\n" + std::to_string(4 * (s.n - 1)) +
+             "\n" + box + "ITEM: ENTRIES c_pc[1] c_pc[2] c_pc[3] c_pc[4] c_pc[5] c_pc[6] c_pc[7] c_pc[8] c_pc[9] c_pc[10] c_pc[11] c_pc[12]\n";
+    for (int k = 0; k + 1 < s.n; ++k)
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) {
+          const double f = (s.n - 1 - k) * m * g;  // on the upper grain (id1), from the one below
+          std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g %.17g %.17g %.17g %d %d 0 %.17g 0 %.17g\n", (a + 0.5) * s.d,
+                        (b + 0.5) * s.d, (k + 1.5) * s.d, (a + 0.5) * s.d, (b + 0.5) * s.d, (k + 0.5) * s.d, id(a, b, k + 1),
+                        id(a, b, k), -s.mu_in * f, f);
+          pairs += buf;
+        }
+  }
+  write_text(dir + "/atoms.dump", atoms);
+  write_text(dir + "/pairs.dump", pairs);
+}
+}  // namespace
+
+TEST_CASE("with a pair dump the contact stress is binned: on a static stack P is the weight above and mu the force ratio") {
+  const Stack s;
+  const std::string dir = workdir() + "/stack", out = dir + "/out";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_stack(s, dir);
+  const std::string base = analyse + " --theta 0 --density 2500 --z-base 0 --no-plots --quiet --overwrite --out " + out;
+  const auto r = run_command(base + " --contacts " + dir + "/pairs.dump " + dir + "/atoms.dump");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string js = read_file(out + "/summary.json");
+  CHECK(json_number(js, {"input", "contact_frames"}) == 3);
+  CHECK(json_raw(js, {"input", "contacts"}) == "true");
+  // line coarse graining of the contacts against the weight of the grains above (from phi):
+  // equal in every slab that holds both halves of its contacts (all above the lowest)
+  const auto p = read_csv(out + "/profiles.csv");
+  for (int k = 1; k < s.n; ++k) {
+    CAPTURE(k);
+    CHECK(p.at("P_Pa")[k] > 0);
+    CHECK(p.at("P_Pa")[k] == doctest::Approx(p.at("P_hydrostatic_Pa")[k]).epsilon(1e-9));
+    CHECK(p.at("mu")[k] == doctest::Approx(s.mu_in).epsilon(1e-9));
+  }
+  CHECK(json_number(js, {"results", "mu_bulk"}) == doctest::Approx(s.mu_in).epsilon(1e-9));
+  CHECK(json_number(js, {"results", "I_bulk"}) == doctest::Approx(json_number(js, {"results", "I_bulk_hydrostatic"})).epsilon(1e-9));
+  CHECK(r.output.find("not computed: results.mu_bulk") == std::string::npos);
+
+  // pair frames at other timesteps: no contact stress, and the reason says so
+  write_stack(s, dir, 50);
+  const auto r2 = run_command(base + " --contacts " + dir + "/pairs.dump " + dir + "/atoms.dump");
+  CHECK(r2.exit_code == 0);
+  const std::string js2 = read_file(out + "/summary.json");
+  CHECK(json_raw(js2, {"results", "mu_bulk"}) == "null");
+  CHECK(json_raw(js2, {"results", "mu_bulk_reason"}).find("timesteps") != std::string::npos);
+  CHECK(json_number(js2, {"input", "contact_frames_skipped"}) == 3);
+
+  // errors: a layout --contact-columns does not describe, an id1 that is no grain, an atom dump
+  // given as the pair dump, a list without a needed name
+  write_stack(s, dir);
+  std::string pairs = read_file(dir + "/pairs.dump");
+  write_text(dir + "/pairs_bad_id.dump", pairs.replace(pairs.find(" 5 1 0 "), 7, " 999 1 0 "));
+  const std::string err = dir + "/err";
+  struct Case {
+    std::string args, must_mention;
+  };
+  const Case cases[] = {
+      {"--contact-columns x1,y1,z1,x2,y2,z2,id1,id2,fx,fy,fz --contacts " + dir + "/pairs.dump", "--contact-columns"},
+      {"--contacts " + dir + "/pairs_bad_id.dump", "id1 = 999"},
+      {"--contacts " + dir + "/atoms.dump", "not a pair dump"},
+      {"--contact-columns x1,y1,z1,x2,y2,z2,id1,fx,fy,fz --contacts " + dir + "/pairs.dump", "id2 is missing"},
+      {"--contacts '" + dir + "/none*.dump'", "matches no file"},
+  };
+  for (const auto& c : cases) {
+    fs::remove_all(err);
+    const auto e = run_command(analyse + " --theta 0 --density 2500 --quiet --no-plots --out " + err + " " + c.args + " " + dir + "/atoms.dump");
+    CAPTURE(c.args);
+    INFO(e.output);
+    CHECK(e.exit_code == 2);
+    CHECK(e.output.find(c.must_mention) != std::string::npos);
+    CHECK(!fs::exists(err));
+  }
 }
