@@ -48,6 +48,8 @@ if(RHEODEM_BUILD_EXAMPLES)
   target_compile_definitions(examples_test_analyse PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>"
                              RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
   add_dependencies(examples_test_analyse incline rheodem-analyse)
+  target_compile_definitions(examples_test_analyse_liggghts PRIVATE RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
+  add_dependencies(examples_test_analyse_liggghts rheodem-analyse)
   find_package(ZLIB QUIET)  # (as examples/ links rheodem-analyse: its gzip case runs where that has zlib)
   if(ZLIB_FOUND)
     target_compile_definitions(examples_test_analyse PRIVATE RHEODEM_ANALYSE_ZLIB=1)

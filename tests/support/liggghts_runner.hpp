@@ -73,9 +73,9 @@ inline std::string find_executable(const std::string& name) {
   while (start <= path.size()) {
     std::size_t end = path.find(':', start);
     if (end == std::string_view::npos) end = path.size();
-    std::string dir(path.substr(start, end - start));
-    if (dir.empty()) dir = ".";
-    std::filesystem::path cand = std::filesystem::path(dir) / name;
+    const std::string_view part = path.substr(start, end - start);
+    // (a path, not a string assigned ".": GCC 12 warns falsely (-Wrestrict) on that assignment)
+    const std::filesystem::path cand = (part.empty() ? std::filesystem::path(".") : std::filesystem::path(part)) / name;
     if (is_executable_file(cand)) return cand.string();
     start = end + 1;
   }
