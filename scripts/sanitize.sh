@@ -16,4 +16,7 @@ RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_inclin
   -tce='*short frictional flow*,*Kubo integral*'
 # the hostile-input cases, except the restart from every phase (ten runs; the restart above covers it)
 RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_incline_reliability -tce='*in any phase*'
+# rheodem-analyse end to end (its incline run is short), and on LIGGGHTS's own dumps (77: no LIGGGHTS)
+RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_analyse
+RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_analyse_liggghts || [[ $? == 77 ]]
 echo "sanitizers: clean"
