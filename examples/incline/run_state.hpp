@@ -14,6 +14,8 @@
 #include <optional>
 #include <thread>
 
+#include "../common/flow_outputs.hpp"
+#include "../common/plots.hpp"
 #include "options.hpp"
 #include "rheodem/analysis/bagnold.hpp"
 #include "rheodem/analysis/block_average.hpp"
@@ -71,26 +73,8 @@ struct TsRow {
   std::int32_t state;
 };
 
-// The bulk numbers of one profile accumulation (the whole measurement or one block): the thickness
-// averages between 2 d above the base and 2 d below the profile's own free surface.
-struct BulkValues {
-  double h = NAN, phi = NAN, i = NAN, mu = NAN, gammadot = NAN, dvx2 = NAN, v_surface = NAN, dv_over_gammadot_d = NAN;
-};
-inline BulkValues bulk_values(const analysis::ProfileSnapshot& prof) {
-  BulkValues b;
-  if (prof.samples == 0) return b;
-  const double z_surface = prof.free_surface();
-  b.h = z_surface - prof.z_base;
-  b.phi = prof.bulk_average(prof.phi, z_surface);
-  b.mu = prof.bulk_average(prof.mu, z_surface);
-  b.i = prof.bulk_average(prof.inertial, z_surface);
-  b.gammadot = prof.bulk_average(prof.gammadot, z_surface);
-  b.dvx2 = prof.bulk_average(prof.dvx2, z_surface);
-  for (std::size_t k = 0; k < prof.size(); ++k)
-    if (prof.z[k] <= z_surface && std::isfinite(prof.vx[k])) b.v_surface = prof.vx[k];
-  b.dv_over_gammadot_d = analysis::cluster_length(prof, z_surface, 2 * prof.d).ratio_of_averages;
-  return b;
-}
+using flow::BulkValues;
+using flow::bulk_values;
 
 // Everything besides the simulator that a restart needs.
 struct RunState {
