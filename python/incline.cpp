@@ -23,12 +23,12 @@ const std::vector<std::string>& value_keywords() {
       "theta", "H", "lx", "ly", "tilt_angle", "tilt_duration", "max_transient", "measure", "friction", "contact",
       "mu_s", "mu_r", "E", "nu", "restitution", "diameter", "density", "polydispersity", "polydispersity_shape",
       "base_size", "dt", "seed", "sample_every", "bin_width", "blocks", "corr_every", "dump_every", "out", "threads",
-      "checkpoint_every", "restart", "stop_at_step"};
+      "checkpoint_every", "restart", "continue_from", "stop_at_step"};
   return k;
 }
 // Switches: True gives the flag (plots=False gives --no-plots).
 const std::vector<std::string>& switch_keywords() {
-  static const std::vector<std::string> k = {"quiet", "overwrite", "plots"};
+  static const std::vector<std::string> k = {"quiet", "overwrite", "plots", "keep_state"};
   return k;
 }
 

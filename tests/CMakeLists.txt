@@ -43,7 +43,7 @@ target_compile_definitions(sim_test_golden PRIVATE RHEODEM_BUILD_SIGNATURE="${CM
 
 # The example tests run the real executables.
 if(RHEODEM_BUILD_EXAMPLES)
-  foreach(t test_incline test_incline_reliability)
+  foreach(t test_incline test_incline_reliability test_incline_continuation)
     target_compile_definitions(examples_${t} PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>")
     add_dependencies(examples_${t} incline)
     set_tests_properties(examples/${t} PROPERTIES TIMEOUT 900)

@@ -22,7 +22,7 @@ class InclineRun {
         vacf_(mobile_ids_.size(), corr_interval(), {}, 8, micro_slabs()) {}
 
   // the version counts layouts of the checkpoint: an older one is refused, not misread
-  static std::string kind() { return "rheodem-incline/3/" + Sim::kind(); }
+  static std::string kind() { return "rheodem-incline/4/" + Sim::kind(); }
 
   void save_checkpoint() {
     sync_dump();

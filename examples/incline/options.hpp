@@ -44,6 +44,8 @@ struct Options {
   bool help = false;
   double checkpoint_every = 300;        // s of wall time between checkpoints (0: only on a signal)
   std::string restart;                  // checkpoint file to continue from
+  std::string continue_from;            // a finished run's state.ckpt to start this run from
+  bool keep_state = false;              // keep DIR/state.ckpt when the run is finished
   std::uint64_t stop_at_step = UINT64_MAX;  // stop (as if interrupted) once this many steps are done
   std::vector<std::string> args;        // the arguments parsed (stored in checkpoints)
 };
@@ -99,7 +101,12 @@ numerics and output
   --restart FILE       continue the run saved in FILE, bit-identically; only --quiet, --no-plots,
                        --threads, --checkpoint-every and --stop-at-step may be given with it
   --stop-at-step N     stop after N steps in total, as if interrupted (writes a checkpoint);
-                       0: before the first step
+                       0: before the first step (a continued run counts its parent's steps)
+  --keep-state         keep the finished run's state in DIR/state.ckpt, to continue from
+  --continue-from FILE start from the state.ckpt of a finished run of the same grains and
+                       geometry (--friction, --contact, grain flags, --lx, --ly, --H, --base-size,
+                       --seed equal), at this run's --theta: no fill, settling or start-up tilt,
+                       straight to the transient (docs/incline.md)
   --no-plots           do not call the plotting script
   --quiet              no progress bar
   --help               this text
@@ -226,6 +233,11 @@ inline Options parse(const std::vector<std::string>& args) {
       o.restart = next();
       if (o.restart.empty()) throw ParameterError(a, "''", "the path of a checkpoint file");
     }
+    else if (a == "--keep-state") o.keep_state = true;
+    else if (a == "--continue-from") {
+      o.continue_from = next();
+      if (o.continue_from.empty()) throw ParameterError(a, "''", "the path of a finished run's state.ckpt");
+    }
     else if (a == "--stop-at-step") {
       const long long n = detail::parse_int(a, next());
       if (n < 0) throw ParameterError(a, std::to_string(n), ">= 0");
@@ -269,6 +281,8 @@ inline Options parse(const std::vector<std::string>& args) {
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");
   require_range("--checkpoint-every", o.checkpoint_every, 0.0, 1e7, false, false, "s");
   if (o.out.empty()) throw ParameterError("--out", "''", "a directory path");
+  if (!o.restart.empty() && !o.continue_from.empty())
+    throw ParameterError("--continue-from", "given with --restart", "one of them: --restart continues a run, --continue-from starts one");
   // the time step against the stable limit, at the largest speed expected (a free fall through
   // the layer thickness); checked here so a bad --dt is refused before anything is written
   const double v_max = std::sqrt(2 * rheodem::setup::standard_gravity * o.geometry.h_i_d * o.grains.diameter) + 1.0;

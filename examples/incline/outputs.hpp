@@ -70,7 +70,8 @@ int InclineRun<Sim>::write_outputs() const {
   flow::write_microscopic_csvs(out_, msd, vacf, micro.dz_slabs, prof, lc, st_.base.top_z, g.diameter, corr_interval());
   const std::size_t nm = sim_.particles().n_mobile();
   const double wall = st_.wall_before + wall_now();
-  const double mobile_steps = static_cast<double>(nm) * static_cast<double>(sim_.step_count());
+  const std::uint64_t steps = sim_.step_count() - st_.steps_before;  // this run's (not a parent's)
+  const double mobile_steps = static_cast<double>(nm) * static_cast<double>(steps);
   io::AtomicTextFile js(out_ / "summary.json");
   io::JsonWriter w(js);
   w.begin_object();
@@ -98,6 +99,8 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("state", setup::to_string(st_.state)).value("interrupted", st_.phase != Phase::done);
   w.value("tilt_end_s", st_.t_tilt_end).value("steady_since_s", st_.t_steady);
   w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("restarts", st_.restarts);
+  if (st_.parent.empty()) w.null("continued_from");
+  else w.value("continued_from", st_.parent);
   w.end_object();
   w.begin_object("results");
   // each <key>_error is the standard error of the mean of the block values (results.blocks)
@@ -154,7 +157,7 @@ int InclineRun<Sim>::write_outputs() const {
   w.value("tau_predicted_0.26_d_over_lc_gammadot_s", tau_predicted);
   w.end_object();
   w.begin_object("performance");
-  w.value("steps", static_cast<long long>(sim_.step_count())).value("wall_time_s", wall);
+  w.value("steps", static_cast<long long>(steps)).value("wall_time_s", wall);
   w.value("mobile_particle_steps_per_s", mobile_steps / std::max(1e-9, wall));
   w.value("neighbor_rebuilds", static_cast<long long>(sim_.rebuild_count()));
   w.end_object();

@@ -11,6 +11,7 @@
 // simulator, the phase, the steady-state detector, the profile sums, the time series, the dump
 // length) goes into DIR/checkpoint.ckpt every --checkpoint-every seconds and on SIGINT/SIGTERM;
 // --restart continues bit-identically.
+#include "continuation.hpp"
 #include "outputs.hpp"
 
 namespace incline {
@@ -63,12 +64,15 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
   return 0;
 }
 
+// saved: a checkpoint to continue (--restart), or with parent a finished run's state to start
+// from (--continue-from), positioned after its stored arguments and grain counts n, nm.
 template <class Sim>
-int start(const incline::Options& o, const fs::path& out, io::ByteReader* restart, std::size_t n, std::size_t nm) {
+int start(const incline::Options& o, const fs::path& out, io::ByteReader* saved, std::size_t n, std::size_t nm,
+          const incline::Options* parent = nullptr) {
   const double lx = o.geometry.lx_d * o.grains.diameter, ly = o.geometry.ly_d * o.grains.diameter;
   RunState st;
   ParticleStore s;
-  if (restart) {
+  if (saved) {
     s = ParticleStore::placeholder(n, nm);
   } else {
     io::ProgressBar bar(o.quiet);
@@ -86,7 +90,12 @@ int start(const incline::Options& o, const fs::path& out, io::ByteReader* restar
   b.add_wall({0.0, +1, 0});  // the plate under the glued grains
   Sim sim(std::move(s), MaterialTable(o.grains.material(), o.grains.pair()), b,
           SimulatorOptions{.dt = o.dt, .skin = 0.1 * o.grains.diameter, .threads = o.threads});
-  return execute(o, sim, st, out, restart);
+  if (parent) {
+    InclineRun<Sim>(*parent, sim, st, out).load_rest(*saved);  // the parent's whole state, as its restart reads it
+    begin_continuation(o, sim, st, fs::absolute(o.continue_from).lexically_normal().string());
+    return execute(o, sim, st, out, nullptr);
+  }
+  return execute(o, sim, st, out, saved);
 }
 
 using plots::plot_script;
@@ -123,6 +132,7 @@ inline int run(const std::vector<std::string>& args) {
   incline::Options o;
   std::vector<std::uint8_t> payload;
   std::optional<io::ByteReader> reader;
+  std::optional<incline::Options> parent;  // --continue-from: the parent run's options
   std::size_t n = 0, nm = 0, written_by = 0;
   fs::path out;
   try {
@@ -131,32 +141,39 @@ inline int run(const std::vector<std::string>& args) {
       std::fputs(incline::usage(), stdout);
       return 0;
     }
-    if (!o.restart.empty()) {
-      // Everything in the file is untrusted input: the stored arguments go through the same
-      // parser and checks as a command line, and every count is bounded by the bytes present.
-      const auto file = io::read_file_bytes(o.restart);
+    // Everything in a saved file is untrusted input: the stored arguments go through the same
+    // parser and checks as a command line, and every count is bounded by the bytes present.
+    auto open_saved = [&](const std::string& path) {
+      const auto file = io::read_file_bytes(path);
       // any composition may have written it; the stored arguments say which
-      payload = io::unframe_checkpoint(file, composition_kinds(), o.restart, &written_by);
-      reader.emplace(payload.data(), payload.size(), o.restart);
+      payload = io::unframe_checkpoint(file, composition_kinds(), path, &written_by);
+      reader.emplace(payload.data(), payload.size(), path);
       const auto nargs = reader->get<std::uint64_t>();
       if (nargs > 1000 || nargs > reader->remaining() / sizeof(std::uint64_t))
-        throw io::CheckpointError(o.restart + ": corrupted argument list");
+        throw io::CheckpointError(path + ": corrupted argument list");
       std::vector<std::string> stored;
       for (std::uint64_t k = 0; k < nargs; ++k) stored.push_back(reader->get_string());
-      o = incline::merge_restart(incline::parse(stored), o, args);
-      o.args = stored;
-      // the stored arguments must name the composition the state was written by (they are
-      // checksummed with it, but a checksum is no seal)
-      if (composition_index(o) != written_by)
-        throw io::CheckpointError(o.restart + ": its arguments ask for --friction " + o.friction + " --contact " +
-                                  o.contact + ", but its state was written by '" + composition_kinds()[written_by] +
+      return stored;
+    };
+    // the stored arguments must name the composition the state was written by (they are
+    // checksummed with it, but a checksum is no seal)
+    auto check_composition = [&](const incline::Options& saved, const std::string& path) {
+      if (composition_index(saved) != written_by)
+        throw io::CheckpointError(path + ": its arguments ask for --friction " + saved.friction + " --contact " +
+                                  saved.contact + ", but its state was written by '" + composition_kinds()[written_by] +
                                   "' (an edited checkpoint)");
       n = reader->get<std::uint64_t>();
       nm = reader->get<std::uint64_t>();
       // every grain takes far more than 64 bytes of the payload: a larger count is a forgery
       if (nm > n || n > reader->remaining() / 64)
-        throw io::CheckpointError(o.restart + ": corrupted grain counts (" + std::to_string(n) + " grains in " +
+        throw io::CheckpointError(path + ": corrupted grain counts (" + std::to_string(n) + " grains in " +
                                   std::to_string(reader->remaining()) + " bytes)");
+    };
+    if (!o.restart.empty()) {
+      const auto stored = open_saved(o.restart);
+      o = incline::merge_restart(incline::parse(stored), o, args);
+      o.args = stored;
+      check_composition(o, o.restart);
       // the run continues next to its checkpoint, whatever directory it was started from or
       // the stored --out says: its dump and outputs are there
       const fs::path ckpt = fs::weakly_canonical(fs::absolute(o.restart));
@@ -168,6 +185,18 @@ inline int run(const std::vector<std::string>& args) {
                                   "writes and removes that file and appends to the dump there); move it to " +
                                   (out / "checkpoint.ckpt").string() + " if it belongs with the outputs there");
     } else {
+      if (!o.continue_from.empty()) {
+        parent.emplace(incline::parse(open_saved(o.continue_from)));
+        check_continuation(*parent, o, o.continue_from);
+        check_composition(*parent, o.continue_from);
+        RunState first;  // a finished run's state only: an unfinished one is continued with --restart
+        io::ByteReader peek = *reader;
+        first.read(peek);
+        if (first.phase != Phase::done)
+          throw io::CheckpointError(o.continue_from + ": the state of a run stopped in its " + phase_name(first.phase) +
+                                    " phase, not of a finished run (continue that run with --restart; a finished run "
+                                    "keeps its state with --keep-state)");
+      }
       out = o.out;  // (checked for another run's results under the lock, below)
     }
   } catch (const io::CheckpointError& e) {
@@ -214,7 +243,7 @@ inline int run(const std::vector<std::string>& args) {
       report("incline: error: cannot remove the previous %s: %s\n", (out / "frames").c_str(), ec.message().c_str());
       return 1;
     }
-    for (const char* f : {"checkpoint.ckpt", "summary.json", "frames.pvd"})
+    for (const char* f : {"checkpoint.ckpt", "state.ckpt", "summary.json", "frames.pvd"})
       if (!fs::remove(out / f, ec) && ec) {
         report("incline: error: cannot remove the previous %s: %s\n", (out / f).c_str(), ec.message().c_str());
         return 1;
@@ -233,11 +262,12 @@ inline int run(const std::vector<std::string>& args) {
   int rc = 0;
   try {
     io::ByteReader* r = reader ? &*reader : nullptr;
+    const incline::Options* p = parent ? &*parent : nullptr;
     switch (composition_index(o)) {
-      case 0: rc = start<FrictionalSim>(o, out, r, n, nm); break;
-      case 1: rc = start<FrictionlessSim>(o, out, r, n, nm); break;
-      case 2: rc = start<ConsistentFrictionalSim>(o, out, r, n, nm); break;
-      default: rc = start<ConsistentFrictionlessSim>(o, out, r, n, nm); break;
+      case 0: rc = start<FrictionalSim>(o, out, r, n, nm, p); break;
+      case 1: rc = start<FrictionlessSim>(o, out, r, n, nm, p); break;
+      case 2: rc = start<ConsistentFrictionalSim>(o, out, r, n, nm, p); break;
+      default: rc = start<ConsistentFrictionlessSim>(o, out, r, n, nm, p); break;
     }
   } catch (const io::CheckpointError& e) {  // a checkpoint (or its dump) that cannot be continued: bad input
     report("\nincline: error: %s\n", e.what());
@@ -249,9 +279,17 @@ inline int run(const std::vector<std::string>& args) {
     return 1;
   }
   if (rc != 0) return rc;
-  // every output is on disk (a failed write threw above): the checkpoint is superseded
-  if (!fs::remove(out / "checkpoint.ckpt", ec) && ec)
+  // every output is on disk (a failed write threw above): the checkpoint is superseded, or kept
+  // as the finished state that another run may start from (--continue-from)
+  if (o.keep_state) {
+    fs::rename(out / "checkpoint.ckpt", out / "state.ckpt", ec);
+    if (ec) {
+      report("incline: error: cannot keep the state as %s: %s\n", (out / "state.ckpt").c_str(), ec.message().c_str());
+      return 1;
+    }
+  } else if (!fs::remove(out / "checkpoint.ckpt", ec) && ec) {
     std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
+  }
   std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj frames.pvd timeseries.csv base.csv\n", out.c_str());
   if (o.plots) {
     const fs::path script = plot_script();

@@ -92,6 +92,8 @@ struct RunState {
     double q6 = 0, qbar6 = 0, crystal = 0, layering_upper = 0, crystal_upper = 0;
     std::int32_t frames = 0;
   } structure;
+  std::string parent;            // the state.ckpt a continued run started from (empty: a fresh run)
+  std::uint64_t steps_before = 0;  // the simulator's steps when this run began (its parent's)
 
   void write(io::ByteWriter& w) const {
     w.put<std::uint64_t>(base.grains.size());
@@ -103,6 +105,8 @@ struct RunState {
     w.put_vector(timeseries);
     w.put(dump_bytes);
     w.put(structure);
+    w.put_string(parent);
+    w.put(steps_before);
   }
   void read(io::ByteReader& r) {
     const auto nb = r.get<std::uint64_t>();
@@ -129,6 +133,8 @@ struct RunState {
     timeseries = r.get_vector<TsRow>();
     dump_bytes = r.get<std::uint64_t>();
     structure = r.get<StructureSums>();
+    parent = r.get_string();
+    steps_before = r.get<std::uint64_t>();
   }
 };
 

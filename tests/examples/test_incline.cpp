@@ -343,7 +343,7 @@ TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
         .write(reinterpret_cast<const char*>(framed.data()), static_cast<std::streamsize>(framed.size()));
   };
   // a frame of a known kind around an empty payload: a clean refusal (it read past the kinds once)
-  write_framed("empty.ckpt", "rheodem-incline/3/" + ConsistentFrictionlessKind::kind(), {});
+  write_framed("empty.ckpt", "rheodem-incline/4/" + ConsistentFrictionlessKind::kind(), {});
   const auto empty = run_command(exe + " --restart " + dir + "/empty.ckpt --quiet");
   CHECK(empty.exit_code == 2);
   CHECK(empty.output.find("empty.ckpt") != std::string::npos);
@@ -353,7 +353,7 @@ TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
   w.put<std::uint64_t>(2);
   w.put_string("--contact");
   w.put_string("consistent");
-  write_framed("edited.ckpt", "rheodem-incline/3/" + FrictionalKind::kind(), w.bytes());
+  write_framed("edited.ckpt", "rheodem-incline/4/" + FrictionalKind::kind(), w.bytes());
   const auto edited = run_command(exe + " --restart " + dir + "/edited.ckpt --quiet");
   CHECK(edited.exit_code == 2);
   CHECK(edited.output.find("an edited checkpoint") != std::string::npos);

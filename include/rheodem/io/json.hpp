@@ -49,6 +49,11 @@ class JsonWriter {
     return *this;
   }
   JsonWriter& value(const std::string& key, const char* v) { return value(key, std::string(v)); }
+  JsonWriter& null(const std::string& key) {  // a quantity that does not apply or could not be computed
+    prefix(key);
+    os_ << "null";
+    return *this;
+  }
   JsonWriter& array(const std::string& key, const std::vector<double>& v) {
     begin_array(key);
     for (double x : v) value("", x);
