@@ -105,8 +105,8 @@ numerics and output
   --keep-state         keep the finished run's state in DIR/state.ckpt, to continue from
   --continue-from FILE start from the state.ckpt of a finished run of the same grains and
                        geometry (--friction, --contact, grain flags, --lx, --ly, --H, --base-size,
-                       --seed equal), at this run's --theta: no fill, settling or start-up tilt,
-                       straight to the transient (docs/incline.md)
+                       --seed equal), at the angle of --theta here; no fill, settling or start-up
+                       tilt, straight to the transient (docs/incline.md)
   --no-plots           do not call the plotting script
   --quiet              no progress bar
   --help               this text
