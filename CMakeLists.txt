@@ -10,6 +10,7 @@ option(RHEODEM_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(RHEODEM_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(RHEODEM_BUILD_PYTHON "Build the Python module (needs pybind11)" ${PROJECT_IS_TOP_LEVEL})
 option(RHEODEM_USE_OPENMP "Use OpenMP when it is found" ON)
+option(RHEODEM_FUZZ "Build the libFuzzer harnesses with the tests (clang only; scripts/fuzz.sh)" OFF)
 
 # Our own build defaults to Release; a project that adds rheodem with add_subdirectory keeps its own.
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -90,7 +90,6 @@ endforeach()
 
 # The libFuzzer harnesses themselves (scripts/fuzz.sh: clang, with RHEODEM_FUZZ=ON and the
 # sanitizers in CMAKE_CXX_FLAGS).
-option(RHEODEM_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
 if(RHEODEM_FUZZ)
   foreach(h checkpoint options dump)
     add_executable(fuzz_${h} fuzz/fuzz_${h}.cpp)

@@ -113,6 +113,10 @@ TEST_CASE("batched kernels reproduce the scalar kernels lane by lane") {
   CHECK(lane_difference<contact::Hertz, Friction>([](real fn) { return 0.5 * std::abs(fn); }) < 1e-13);
   // consistent: the paths share each contact's arithmetic (HertzClamped::terms, SlidingCapped::step)
   CHECK(lane_difference<contact::HertzClamped, presets::ConsistentFriction>([](real fn) { return 0.5 * std::max(fn, 0.0); }) < 1e-13);
+  // its other options: the lever arm R - d/2 and LIGGGHTS's total spring
+  using Total = contact::friction::Stack<contact::friction::SlidingCapped<contact::LeverArm::reduced, contact::friction::TangentialSpring::total>,
+                                         contact::friction::RollingCdt>;
+  CHECK(lane_difference<contact::HertzClamped, Total>([](real fn) { return 0.5 * std::max(fn, 0.0); }) < 1e-13);
 }
 
 namespace {

@@ -142,6 +142,37 @@ TEST_CASE("bad checkpoint files give a clear error") {
         }).find("cannot open") != std::string::npos);
 }
 
+TEST_CASE("a state with a non-finite reference position is refused before use, and the simulator stays as it was") {
+  Frictional sim(grains(), mats, tilted(), opts);
+  sim.run(500);
+  io::ByteWriter w;
+  sim.write_state(w);
+  std::vector<std::uint8_t> bytes = w.bytes();
+  // find the reference positions: after the counts, the twelve grain fields and the list
+  io::ByteReader scan(bytes.data(), bytes.size());
+  scan.get<std::uint64_t>(), scan.get<std::uint64_t>();
+  for (int k = 0; k < 5; ++k) scan.get_vector<Vec3>();
+  for (int k = 0; k < 4; ++k) scan.get_vector<real>();
+  scan.get_vector<std::uint32_t>(), scan.get_vector<std::uint32_t>(), scan.get_vector<Vec3i>();
+  scan.get_vector<std::uint32_t>(), scan.get_vector<std::uint32_t>(), scan.get_vector<real>();
+  const std::size_t at = bytes.size() - scan.remaining() + sizeof(std::uint64_t) + 2 * sizeof(real);  // z of the first one
+  const real inf = INFINITY;
+  std::memcpy(bytes.data() + at, &inf, sizeof inf);
+  // the target has run on its own: after the refusal it must go on exactly as an untouched copy
+  Frictional target(grains(), mats, tilted(), opts);
+  target.run(300);
+  Frictional untouched = target;
+  const std::string e = error_of([&] {
+    io::ByteReader r(bytes.data(), bytes.size());
+    target.read_state(r);
+  });
+  CHECK(e.find("non-finite") != std::string::npos);
+  target.run(200);
+  untouched.run(200);
+  rheodem_test::check_same_state(untouched, target);
+  CHECK(target.step_count() == untouched.step_count());
+}
+
 TEST_CASE("random corruption never crashes the reader") {
   const std::string dir = workdir();
   Frictional sim(grains(), mats, tilted(), opts);

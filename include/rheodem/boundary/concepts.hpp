@@ -5,6 +5,9 @@
 // simulator's wall pass (sim/wall_forces.hpp) needs nothing else, so a moving or inclined wall
 // is a new wall type, not an edit of the simulator.
 #include <concepts>
+#include <ranges>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "rheodem/core/vec.hpp"
@@ -20,10 +23,12 @@ struct Box {
 };
 
 // A wall: `type` (its material, mixed with the grain's like any pair), and at a point x the
-// signed distance from its surface (positive on the grains' side), the unit normal pointing to
-// that side, and the surface's velocity. The wall pass only considers grains whose reference
-// position is within a few skins of a wall, so a wall may move by less than a skin between
-// neighbour rebuilds.
+// signed distance from its surface (positive on the grains' side; a true distance, which grows by
+// at most |dx| when x moves by dx), the unit normal pointing to that side, and the surface's
+// velocity. The wall pass considers only the grains whose position at the last neighbour
+// rebuild was within their radius plus about 20 skins of a wall, and chooses them again only at
+// a rebuild: a wall that moves must have the simulator rebuild (Simulator::invalidate()) before
+// it has moved that far.
 template <class W>
 concept Wall = requires(const W& w, const Vec3& x) {
   { w.type } -> std::convertible_to<std::uint32_t>;
@@ -58,10 +63,18 @@ concept HasRangeBodyForces = Boundary<B> && requires(const B& b, ParticleStore& 
   { b.add_body_forces(s, t, a, a) } -> std::same_as<void>;
 };
 
-// Walls: b.walls() lists them, all of one Wall type B::wall_type.
+// Walls: b.walls() lists them. Any boundary with walls() has walls; whether they are valid
+// walls (a std::vector of one Wall type) is checked where they are used (ValidWalls), so that a
+// wrong wall type is a compile error, never walls silently ignored.
 template <class B>
-concept HasWalls = Boundary<B> && Wall<typename B::wall_type> && requires(const B& b) {
-  { b.walls() } -> std::convertible_to<const std::vector<typename B::wall_type>&>;
+concept HasWalls = Boundary<B> && requires(const B& b) { b.walls(); };
+
+template <HasWalls B>
+using wall_type_t = std::ranges::range_value_t<std::remove_cvref_t<decltype(std::declval<const B&>().walls())>>;
+
+template <class B>
+concept ValidWalls = HasWalls<B> && Wall<wall_type_t<B>> && requires(const B& b) {
+  { b.walls() } -> std::convertible_to<const std::vector<wall_type_t<B>>&>;
 };
 
 }  // namespace rheodem::boundary

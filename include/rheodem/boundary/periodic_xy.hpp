@@ -75,7 +75,6 @@ class PeriodicXY {
     gravity_ = Vec3(g * std::sin(theta_rad), 0.0, -g * std::cos(theta_rad));
   }
 
-  using wall_type = FlatWall;
   const std::vector<FlatWall>& walls() const { return walls_; }
   void add_wall(const FlatWall& w) {
     if (w.normal_sign != 1 && w.normal_sign != -1)
@@ -92,6 +91,6 @@ class PeriodicXY {
 };
 
 static_assert(Boundary<PeriodicXY>);
-static_assert(HasWalls<PeriodicXY>);
+static_assert(ValidWalls<PeriodicXY>);
 
 }  // namespace rheodem::boundary

@@ -67,8 +67,8 @@ struct FaultPoint {
                               std::to_string(step) + ": the integration diverged; " + advice(false),
                           step, time, id);
   }
-  // An overlap beyond the limit (a fraction of the smaller radius); id_j: the partner, or none
-  // for a wall.
+  // An overlap beyond the limit (a fraction of the smaller radius); partner: the other grain's id,
+  // or "a wall".
   [[noreturn]] void overlap(std::uint32_t id_i, const std::string& partner, real ratio, real limit) const {
     throw SimulationFault("overlap of grains " + std::to_string(id_i) + " and " + partner + " reached " +
                               detail::format_short(100 * ratio) + " % of the smaller radius at step " + std::to_string(step) +

@@ -179,7 +179,7 @@ class PairForces {
   // Pass 2: forces of the contacts [c0, c1) of cp, accumulated into f_out and tq_out; returns
   // the largest relative overlap seen.
   WorstOverlap forces(const CompactPairs& cp, std::size_t c0, std::size_t c1, bool update_history, const ParticleStore& s,
-                      List& list, Model& model, const threads::ForceScatter& out, std::vector<ContactRecord>* record,
+                      List& list, const Model& model, const threads::ForceScatter& out, std::vector<ContactRecord>* record,
                       Block& blk) const {
     if constexpr (batched)
       if (batch_kernels_) return batched_forces(cp, c0, c1, update_history, s, list, model, out, record, blk);
@@ -229,7 +229,7 @@ class PairForces {
   // scalar gather (grain data by index), a SIMD geometry loop, the policies' SIMD kernels, and a
   // scalar scatter of forces, torques and history.
   WorstOverlap batched_forces(const CompactPairs& cp, std::size_t c_begin, std::size_t c_end, bool update_history,
-                              const ParticleStore& s, List& list, Model& model, const threads::ForceScatter& out,
+                              const ParticleStore& s, List& list, const Model& model, const threads::ForceScatter& out,
                               std::vector<ContactRecord>* record, Block& blk) const {
     constexpr std::size_t cap = Block::cap;
     const std::size_t nm = s.n_mobile(), nt = model.ntypes;

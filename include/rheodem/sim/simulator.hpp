@@ -54,6 +54,10 @@ class Simulator {
   static constexpr real lever_share = ContactModel<Law, Friction>::lever_share;
   // Whether the pair forces can take the batched (SIMD) path: every contact stage has a kernel.
   static constexpr bool batched = PairForces<Law, Friction>::batched;
+  // A boundary with walls() must give valid walls (boundary/concepts.hpp): never ignore them.
+  static_assert(!boundary::HasWalls<Bnd> || boundary::ValidWalls<Bnd>,
+                "the boundary's walls() must return a const std::vector<W>& of a type W satisfying boundary::Wall "
+                "(type, distance(x), normal(x), velocity(x))");
 
   Simulator(ParticleStore particles, MaterialTable materials, Bnd boundary, SimulatorOptions options,
             Law law = {}, Friction friction = {}, Integ integrator = {})
@@ -245,9 +249,8 @@ class Simulator {
       }
     return check_.scan(t, nt, i0, i1, s_, rules, timing ? &times_ : nullptr, a);
   }
-  // Whether the force region must first choose the grains that can reach a wall (after a rebuild,
-  // or a change of the walls): it does so from the positions after the first half step, so that
-  // step's check then runs in a region of its own.
+  // Whether the grains that can reach a wall must be chosen again (after a rebuild, a restart or
+  // a change of the walls): such a step runs its rebuild check and its forces in two regions.
   bool wall_candidates_due() const {
     if constexpr (boundary::HasWalls<Bnd>)
       return !record_ && !boundary_.walls().empty() && walls_.due(boundary_.walls().size());
@@ -430,14 +433,13 @@ class Simulator {
     std::size_t T = 1;       // threads
     std::uint64_t epoch = 0; // pair_done_'s epoch of this region
     bool update_history = false, walls_here = false, body_here = false, kick = false;
-    double kick_time = 0;    // thread 0's time in the last half step (time_phases)
   };
   struct RegionOutcome {
     bool skipped = false;    // the check asked for a rebuild first: no forces
     bool kicked = false, walls = false, body = false;  // the last half step, walls and gravity done
   };
   RegionOutcome threaded_forces(bool update_history, bool kick, bool* check);
-  void force_phase(std::size_t t, double start, RegionPlan& plan);
+  void force_phase(std::size_t t, double start, const RegionPlan& plan);
 
   // Whether a thread of the pair region found an overlap beyond the limit or a grain beyond a
   // wall (the faults thrown after it).
@@ -466,7 +468,8 @@ class Simulator {
     threads::ForceRecords foreign;   // forces on other threads' grains
     threads::ForceRecords deferred;  // forces on my grains that get records
     double end_time = 0;                        // when the thread left the force region (time_phases)
-    std::size_t saved0 = SIZE_MAX, saved1 = 0;  // grains whose velocities I saved before a kick (compute_forces)
+    std::size_t saved0 = SIZE_MAX, saved1 = 0;  // grains whose velocities I saved before a kick (force_phase)
+    double kick_time = 0;                       // seconds of my last half step in this region (time_phases)
     std::vector<ContactRecord> records;         // record_contacts(true) only
     WorstOverlap worst;
     std::size_t beyond_wall = SIZE_MAX, which_wall = 0;     // first own grain found beyond a wall
@@ -485,7 +488,7 @@ class Simulator {
   }
 
   // Wall contacts of the candidate grains; grains are independent, so threads split them (the
-  // threaded pair region does its own grains' walls itself, see compute_forces).
+  // threaded pair region does its own grains' walls itself: sim/threaded_forces.hpp).
   void compute_wall_forces(bool update_history) {
     const std::size_t nw = boundary_.walls().size();
     if (nw == 0) return;
@@ -519,7 +522,7 @@ class Simulator {
   RebuildCheck check_;                       // whether the list must be rebuilt
   threads::SpinFlags pair_done_;                      // per thread of the force region: its pair pass is done
   std::uint64_t region_epoch_ = 0;           // force regions so far (pair_done_'s epoch)
-  std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (compute_forces)
+  std::vector<Vec3> v_saved_, omega_saved_;  // velocities before a kick that may have to be undone (force_phase)
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
   std::vector<std::uint32_t> perm_, index_of_id_;
   WallForces<H> walls_;                  // wall contacts, their histories and candidate grains

@@ -101,39 +101,44 @@ void Simulator<Law, Friction, Bnd, Integ>::write_state(io::ByteWriter& w) const 
   w.put(boundary_.gravity());
 }
 
+// Reads into a copy and checks every value and index before anything derived is computed from
+// them: a refused file leaves this simulator as it was, and a corrupted one cannot reach
+// undefined behaviour (a NaN cast to an index, an index out of bounds).
 template <contact::ContactLaw Law, contact::FrictionModel Friction, boundary::Boundary Bnd, integrate::Integrator Integ>
 void Simulator<Law, Friction, Bnd, Integ>::read_state(io::ByteReader& r) {
-  state::read_grains(r, s_);
-  const std::size_t n = s_.size(), nm = s_.n_mobile();
-  state::read_list(r, list_, n);
-  check_.reference() = r.get_vector<Vec3>(n);
-  if (check_.reference().size() != n) throw io::CheckpointError("checkpoint field reference positions has the wrong size");
-  walls_.history() = r.get_vector<real>();
-  index_of_id_ = r.get_vector<std::uint32_t>();
-  time_ = r.get<real>(); steps_ = r.get<std::uint64_t>(); rebuilds_ = r.get<std::uint64_t>();
-  set_up_ = r.get<std::uint8_t>() != 0; force_rebuild_ = r.get<std::uint8_t>() != 0;
+  Simulator next(*this);
+  state::read_grains(r, next.s_);
+  const std::size_t n = next.s_.size(), nm = next.s_.n_mobile();
+  state::read_list(r, next.list_, n);
+  next.check_.reference() = r.get_vector<Vec3>(n);
+  if (next.check_.reference().size() != n) throw io::CheckpointError("checkpoint field reference positions has the wrong size");
+  next.walls_.history() = r.get_vector<real>();
+  next.index_of_id_ = r.get_vector<std::uint32_t>();
+  next.time_ = r.get<real>(); next.steps_ = r.get<std::uint64_t>(); next.rebuilds_ = r.get<std::uint64_t>();
+  next.set_up_ = r.get<std::uint8_t>() != 0; next.force_rebuild_ = r.get<std::uint8_t>() != 0;
   try {
-    boundary_.set_gravity(r.get<Vec3>());
+    next.boundary_.set_gravity(r.get<Vec3>());
   } catch (const ParameterError&) {
     throw io::CheckpointError("checkpoint: non-finite gravity");
   }
-  check_.reset_nodes(range());  // derived from the reference positions only
-  pairs_.find_uniform(s_);      // derived from the radii and masses just read
-  walls_.invalidate();
-  split_.invalidate();
-  ++pair_epoch_;
-  // values and indices, so that a corrupted file cannot cause UB or out-of-bounds access later
-  state::check_grains(s_, check_.reference(), boundary_.domain(), materials_.ntypes());
-  if (!std::isfinite(time_)) throw io::CheckpointError("checkpoint: non-finite time");
-  state::check_list(list_, s_, index_of_id_);
+  state::check_grains(next.s_, next.check_.reference(), next.boundary_.domain(), materials_.ntypes());
+  if (!std::isfinite(next.time_)) throw io::CheckpointError("checkpoint: non-finite time");
+  state::check_list(next.list_, next.s_, next.index_of_id_);
   if constexpr (boundary::HasWalls<Bnd>)
-    if (!walls_.history().empty() && walls_.history().size() != nm * boundary_.walls().size() * H)
+    if (!next.walls_.history().empty() && next.walls_.history().size() != nm * next.boundary_.walls().size() * H)
       throw io::CheckpointError("checkpoint: wall history has the wrong size");
   try {
-    list_.find_images(s_, boundary_);  // derived: the images the pairs use now
+    next.list_.find_images(next.s_, next.boundary_);  // derived: the images the pairs use now
   } catch (const ParameterError&) {
     throw io::CheckpointError("checkpoint: a listed pair spans more than one box length");
   }
+  // derived from what was just read and checked
+  next.check_.reset_nodes(next.range());  // from the reference positions
+  next.pairs_.find_uniform(next.s_);      // from the radii and masses
+  next.walls_.invalidate();
+  next.split_.invalidate();
+  ++next.pair_epoch_;
+  *this = std::move(next);
 }
 
 }  // namespace rheodem

@@ -75,7 +75,7 @@ auto Simulator<Law, Friction, Bnd, Integ>::threaded_forces(bool update_history, 
     const double joined = now_s();
     for (std::size_t t = 0; t < T && t < PhaseTimes::kMaxThreads; ++t) times_.grain_wait[t] += joined - scratch_[t].end_time;
   }
-  if (opt_.time_phases) times_.integrate += plan.kick_time, times_.forces -= plan.kick_time;
+  if (opt_.time_phases) times_.integrate += scratch_[0].kick_time, times_.forces -= scratch_[0].kick_time;
   // the frozen grains' records, in thread order after thread 0's own contributions
   for (std::size_t u = 1; u < T; ++u)
     for (const threads::ForceRecord& r : scratch_[u].foreign)
@@ -101,7 +101,7 @@ auto Simulator<Law, Friction, Bnd, Integ>::threaded_forces(bool update_history, 
 // pass for the split): its pair pass, then the per-grain phases of its grains (records, walls,
 // gravity, last half step).
 template <contact::ContactLaw Law, contact::FrictionModel Friction, boundary::Boundary Bnd, integrate::Integrator Integ>
-void Simulator<Law, Friction, Bnd, Integ>::force_phase(const std::size_t t, const double start, RegionPlan& plan) {
+void Simulator<Law, Friction, Bnd, Integ>::force_phase(const std::size_t t, const double start, const RegionPlan& plan) {
   const std::size_t n = s_.size(), nm = s_.n_mobile();
   // own grains: the owner range; thread 0 also owns the frozen grains (cell order puts the
   // grains that touch a glued base first, so their base contacts need no hand-over)
@@ -182,10 +182,10 @@ void Simulator<Law, Friction, Bnd, Integ>::force_phase(const std::size_t t, cons
           }
           integrator_.kick(s_, opt_.dt, c0, c1);
         }
-        if (opt_.time_phases && t == 0) plan.kick_time += now_s() - t5;
+        if (opt_.time_phases && t == 0) ts.kick_time += now_s() - t5;
       }
   };
-  ts.saved0 = SIZE_MAX, ts.saved1 = 0;
+  ts.saved0 = SIZE_MAX, ts.saved1 = 0, ts.kick_time = 0;
   finish(late0, g1);
   const double t3 = now_s();
   double t4 = t3;

@@ -26,7 +26,7 @@ struct ForceScatter {
   std::size_t g0, g1;     // own mobile grains
   std::size_t frozen0;    // own frozen grains: [frozen0, n) (n: none)
   ForceRecords* foreign;  // nullptr: every grain is own (one thread)
-  const std::uint8_t* defer = nullptr;  // per mobile grain: 1 = own, but gets records from lower threads
+  const std::uint8_t* defer = nullptr;  // per mobile grain: nonzero (the first sender + 1) = own, but gets records from lower threads
   ForceRecords* deferred = nullptr;     // my contributions to those
   // rows [direct_lo, direct_hi) add every force of their pairs straight into the store
   std::size_t direct_lo = 0, direct_hi = SIZE_MAX;

@@ -83,9 +83,14 @@ struct SlidingCapped {
     const bool slide = mag > cap;  // implies mag > 0, as cap >= 0
     const real scale = slide ? cap / (slide ? mag : 1.0) : 1.0;
     fx *= scale, fy *= scale, fz *= scale;
-    // sliding: the spring holds the sliding force
-    const real back = Spring == TangentialSpring::incremental ? 1.0 : (kt > 0.0 ? -1.0 / (kt > 0.0 ? kt : 1.0) : 0.0);
-    hx = slide ? fx * back : x, hy = slide ? fy * back : y, hz = slide ? fz * back : z;
+    // sliding: the spring holds the sliding force (total: xi = -F_t / k_t)
+    if constexpr (Spring == TangentialSpring::incremental) {
+      hx = slide ? fx : x, hy = slide ? fy : y, hz = slide ? fz : z;
+    } else {
+      const bool stiff = kt > 0.0;
+      const real k = stiff ? kt : 1.0;
+      hx = slide ? (stiff ? -fx / k : 0.0) : x, hy = slide ? (stiff ? -fy / k : 0.0) : y, hz = slide ? (stiff ? -fz / k : 0.0) : z;
+    }
   }
 
   template <bool Update, class ParamOf, std::size_t H>
