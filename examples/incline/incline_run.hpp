@@ -348,10 +348,16 @@ class InclineRun {
   // The frame of this step in the LAMMPS dump (OVITO) and as frames/step_N.vtu with the
   // frames.pvd collection (ParaView); final: the run's last frame.
   void write_dump_frame(bool final) {
-    const double z_hi = binner_.params().z_hi;
-    io::write_lammps_dump_frame(dump_, sim_.particles(), sim_.boundary().domain(), 0.0, z_hi,
-                                static_cast<long>(sim_.step_count()), sim_.time(),
-                                [&](std::uint32_t id) { return sim_.index_of(id); });
+    // a measurement that ends on a step of the --dump-every schedule has its final frame in the
+    // dump already (measure_chunk): the same step is not appended twice
+    const std::uint64_t every = o_.dump_every > 0 ? std::max<std::uint64_t>(1, steps_of(o_.dump_every)) : 0;
+    const bool in_dump = final && every > 0 && st_.phase == Phase::done && st_.phase_steps > 0 && st_.phase_steps % every == 0;
+    if (!in_dump) {
+      const double z_hi = binner_.params().z_hi;
+      io::write_lammps_dump_frame(dump_, sim_.particles(), sim_.boundary().domain(), 0.0, z_hi,
+                                  static_cast<long>(sim_.step_count()), sim_.time(),
+                                  [&](std::uint32_t id) { return sim_.index_of(id); });
+    }
     if (!dump_) throw io::OutputError("cannot write " + dump_path().string() + " (disk full?)");
     std::error_code ec;
     fs::create_directories(out_ / "frames", ec);

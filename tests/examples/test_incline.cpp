@@ -321,6 +321,15 @@ TEST_CASE("the ParaView frames (.pvd + .vtu) read back with meshio: every grain 
   }
 }
 
+TEST_CASE("a measurement that ends on a dump step writes that frame once") {
+  // --dump-every = --measure: the schedule's only frame is the final one
+  const std::string out = workdir() + "/dump_once";
+  run_small(out, "--dump-every 0.1");
+  const std::string dump = read_file(out + "/dump.lammpstrj");
+  CHECK(count_of(dump, "ITEM: TIMESTEP\n") == 1);
+  CHECK(count_of(read_file(out + "/frames.pvd"), "<DataSet ") == 1);
+}
+
 TEST_CASE("a corrupted or foreign checkpoint is refused with a clear error") {
   const std::string dir = workdir() + "/badckpt";
   fs::create_directories(dir);
