@@ -4,6 +4,7 @@
     sweep.py plan     [--quick|--full|--tiny] [--dir DIR]      print the grid and its estimated cost
     sweep.py run      [--quick|--full|--tiny] [--dir DIR] [-j N] run the missing runs, N at a time
     sweep.py joblist  [--quick|--full|--tiny] [--dir DIR]      jobs.txt + SLURM array script + GNU parallel lines
+    (--grid FILE instead of a scale: a grid of one's own, any incline flag per run: user_grid.py)
     sweep.py collect  [--dir DIR]                               merge the summaries into DIR/results.csv
     sweep.py figures  [--dir DIR]                               Fig. 1b-d, 2a-d, S1-S3 (PNG + CSV) in DIR/figures
 
@@ -29,6 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from background import yield_to_foreground  # noqa: E402
+import user_grid  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -59,13 +61,14 @@ class Run:
     seed: int = 1
     series: list = field(default_factory=list)  # main | frictionless | frictionless_poly | mu_s
     poly: float = 0.0      # polydispersity (relative half-width of the uniform diameter spread)
+    options: dict = field(default_factory=dict)  # further incline flags, by keyword (a user grid: user_grid.py)
 
     @property
     def name(self) -> str:
         if self.friction == "frictionless":
             p = f"_p{100 * self.poly:g}" if self.poly > 0 else ""
-            return f"fl{p}_H{self.H:g}_th{self.theta:g}"
-        return f"fr_mus{self.mu_s:g}_mur{self.mu_r:g}_H{self.H:g}_th{self.theta:g}"
+            return f"fl{p}_H{self.H:g}_th{self.theta:g}{user_grid.options_tag(self.options)}"
+        return f"fr_mus{self.mu_s:g}_mur{self.mu_r:g}_H{self.H:g}_th{self.theta:g}{user_grid.options_tag(self.options)}"
 
     def incline_args(self) -> list:
         a = ["--theta", f"{self.theta:g}", "--H", f"{self.H:g}", "--lx", f"{self.lx:g}", "--ly", f"{self.ly:g}",
@@ -76,7 +79,7 @@ class Run:
               "--tilt-duration", f"{self.tilt_duration:g}", "--seed", str(self.seed)]
         if self.poly > 0:
             a += ["--polydispersity", f"{self.poly:g}"]
-        return a
+        return a + user_grid.option_args(self.options)
 
     def mobile_grains(self) -> float:
         return 0.6 * self.lx * self.ly * self.H / (math.pi / 6)
@@ -89,7 +92,7 @@ class Run:
 
     def to_json(self) -> dict:
         return {k: getattr(self, k) for k in ("friction", "mu_s", "mu_r", "H", "theta", "lx", "ly", "measure",
-                                               "max_transient", "tilt_duration", "seed", "series", "poly")}
+                                               "max_transient", "tilt_duration", "seed", "series", "poly", "options")}
 
 
 def frange(lo, hi, step):
@@ -190,12 +193,28 @@ def find_fit_tool(args) -> Path:
 def sweep_dir(args) -> Path:
     if args.dir:
         return Path(args.dir).resolve()
+    if getattr(args, "grid", None):
+        return (REPO / "out" / f"sweep_grid_{Path(args.grid).stem}").resolve()
     return (REPO / "out" / f"sweep_{args.scale or 'quick'}").resolve()
 
 
 def load_grid(args, d: Path, write: bool) -> dict:
     """The grid of the sweep in d: the one named on the command line, else the one stored there."""
     stored = d / "sweep.json"
+    if getattr(args, "grid", None):  # a user-written grid (user_grid.py)
+        try:
+            g = user_grid.load(Path(args.grid), find_incline(args), Run)
+        except user_grid.GridError as e:
+            print(f"sweep: error: {e}", file=sys.stderr)
+            raise SystemExit(2)
+        if write:
+            d.mkdir(parents=True, exist_ok=True)
+            stored.write_text(json.dumps({"scale": "grid", "description": g["description"],
+                                          "runs": {r.name: r.to_json() for r in g["runs"]}}, indent=1) + "\n")
+        return g
+    if stored.is_file() and json.loads(stored.read_text())["scale"] == "grid" and args.scale is None:
+        js = json.loads(stored.read_text())  # a user grid planned before: its runs as stored
+        return {"scale": "grid", "description": js["description"], "runs": [Run(**v) for v in js["runs"].values()]}
     scale = args.scale
     if scale is None:
         if stored.is_file():
@@ -1228,6 +1247,8 @@ def main(argv=None):
                     help="quick scale: 10 d x 10 d, H_i 8 and 12 d, measure 1 s (< 45 min on 2 cores)")
     sc.add_argument("--full", dest="scale", action="store_const", const="full", help="the paper's grid (20 d x 20 d)")
     sc.add_argument("--tiny", dest="scale", action="store_const", const="tiny", help="3 short runs, for tests")
+    sc.add_argument("--grid", metavar="FILE", help="a grid of one's own (JSON; examples/paper_sweep/user_grid.py): any "
+                                                  "incline flag per run")
     common.add_argument("--dir", help="sweep directory (default out/sweep_SCALE in the repository)")
     common.add_argument("--incline", help="incline executable (default build/examples/incline; env RHEODEM_INCLINE)")
     common.add_argument("--fit-tool", help="paper_sweep_fit executable (default build/examples/paper_sweep/paper_sweep_fit;"

@@ -215,6 +215,28 @@ def main():
             check(q.returncode == 0 and summaries(d2) == before, "slurm_array.sh runs its line (a finished run: no-op)")
             p = sweep("run", "--dir", str(d2), *tools)
             check("3 already finished, 0 to run" in p.stderr, "sweep.py run sees the job-list runs as finished")
+
+        # 7. a grid of one's own: any incline flag per run, passed on; bad keys and values refused
+        d3 = work / "usergrid"
+        grid = work / "my_grid.json"
+        small = {"friction": "frictional", "H": 6, "theta": 24, "lx": 6, "ly": 6, "measure": 0.1, "max_transient": 0.3,
+                 "tilt_duration": 0.1}
+        grid.write_text(json.dumps({"description": "two runs of one's own",
+                                    "runs": [small, dict(small, restitution=0.6, contact="consistent")]}))
+        p = sweep("run", "--grid", str(grid), "--dir", str(d3), *tools)
+        names = sorted(x.name for x in (d3 / "runs").iterdir()) if (d3 / "runs").is_dir() else []
+        check(p.returncode == 0 and len(names) == 2, "a user grid's two runs are run")
+        other = [n for n in names if "_o" in n]
+        js = json.loads((d3 / "runs" / other[0] / "summary.json").read_text()) if other else {}
+        check(js.get("parameters", {}).get("contact") == "consistent" and js["parameters"].get("restitution") == 0.6,
+              "the grid's extra flags reach the program (its summary: contact consistent, restitution 0.6)")
+        p = sweep("plan", "--dir", str(d3), *tools)
+        check(p.returncode == 0 and p.stdout.count(" done") == 2, "the stored user grid is planned again without --grid")
+        for bad, why in (({"bogus": 1}, "bogus"), ({"out": "x"}, "out"), ({"restitution": 2}, "--restitution")):
+            grid.write_text(json.dumps({"runs": [dict(small, **bad)]}))
+            p = sweep("plan", "--grid", str(grid), "--dir", str(work / "refused"), *tools, expect=(2,))
+            check(p.returncode == 2 and why in p.stderr and not (work / "refused").exists(),
+                  f"a user grid with {bad} is refused, naming {why}, before anything is written")
     finally:
         if not a.keep and not a.work:
             shutil.rmtree(work, ignore_errors=True)
