@@ -46,6 +46,14 @@ def shift(a, ea, b, eb):
 mean_and_error = dt_study_table.mean_and_error
 
 
+def write_table(docs, lines):
+    """DOCS/table.md, and the same on stdout."""
+    os.makedirs(docs, exist_ok=True)
+    with open(os.path.join(docs, "table.md"), "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
 def table(docs, reference, seeds):
     pairs = []
     for s in seeds:
@@ -87,10 +95,7 @@ def table(docs, reference, seeds):
             b, _ = mean_and_error([values(p[2])[j][0] for p in pairs])
             cells.append("%+.3g ± %.2g (%+.1f %%, %s)" % (d, e, 100 * d / b, "**yes**" if abs(d) >= 2 * e else "no"))
         out.append("| " + " | ".join(cells) + " |")
-    os.makedirs(docs, exist_ok=True)
-    with open(os.path.join(docs, "table.md"), "w", encoding="utf-8") as f:
-        f.write("\n".join(out) + "\n")
-    print("\n".join(out))
+    write_table(docs, out)
 
 
 def main():

@@ -14,7 +14,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import contact_study  # noqa: E402  (QUANTITIES, values, shift)
+import contact_study  # noqa: E402  (QUANTITIES, values, shift, write_table)
 import dt_study  # noqa: E402  (run_one, finished, copy_small)
 
 PARENT = ("fric_t24_keep_s1", ["--theta", "24", "--seed", "1", "--keep-state"])
@@ -62,10 +62,7 @@ def table(docs):
         out.append("| " + " | ".join(row) + " |")
     if not pairs:
         out.append("| (no finished pairs yet) |" + " |" * (len(head) - 1))
-    os.makedirs(docs, exist_ok=True)
-    with open(os.path.join(docs, "table.md"), "w", encoding="utf-8") as f:
-        f.write("\n".join(out) + "\n")
-    print("\n".join(out))
+    contact_study.write_table(docs, out)
 
 
 def main():
