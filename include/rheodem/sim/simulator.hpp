@@ -342,26 +342,8 @@ class Simulator {
     split_.invalidate();
     ++pair_epoch_;
     ++rebuilds_;
-    // Two serial tasks that do not depend on each other: with several threads, one thread resets
-    // the displacement check while another indexes the ids and splits the grains for the pair
-    // loop (which compute_forces would do next), so the rebuild's serial part takes the longer of
-    // the two instead of their sum
-    const int T = thread_count();
-    if (T > 1) {
-#pragma omp parallel sections num_threads(2)
-      {
-#pragma omp section
-        check_.reset_nodes(range);  // (radii change only with a rebuild: particles())
-#pragma omp section
-        {
-          index_ids();
-          split_threads(static_cast<std::size_t>(T));
-        }
-      }
-    } else {
-      index_ids();
-      check_.reset_nodes(range);
-    }
+    index_ids();
+    check_.reset_nodes(range);  // (radii change only with a rebuild: particles())
   }
   void index_ids() {
     index_of_id_.assign(s_.size(), 0);
