@@ -136,8 +136,8 @@ TEST_CASE("on the incline's own dump, rheodem-analyse gives the incline's profil
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string mine = read_file(out + "/summary.json"), theirs = read_file(run + "/summary.json");
-  // the repeated last frame is skipped: the 20 frames are the incline's 20 samples
-  CHECK(json_number(mine, {"input", "repeated_frames_skipped"}) == 1);
+  // every frame once (the incline writes a measurement's last frame once): the 20 frames are its 20 samples
+  CHECK(json_number(mine, {"input", "repeated_frames_skipped"}) == 0);
   CHECK(json_number(mine, {"results", "profile_samples"}) == json_number(theirs, {"results", "profile_samples"}));
   CHECK(json_number(mine, {"system", "base_top_m"}) == doctest::Approx(json_number(theirs, {"system", "base_top_m"})).epsilon(1e-9));
   for (const char* key : {"H_d", "phi_bulk", "gammadot_bulk_per_s", "dvx2_bulk_m2_per_s2", "v_surface_m_per_s", "H_d_error",
@@ -179,8 +179,8 @@ TEST_CASE("a foreign-style dump series: some columns only, glued grains by type,
   fs::remove_all(out);
   fs::create_directories(dir);
   const auto frames = frames_of(run + "/dump.lammpstrj");
-  REQUIRE(frames.size() == 21);
-  // frame.1.dump ... frame.21.dump: only natural order puts frame.10 after frame.9
+  REQUIRE(frames.size() == 20);
+  // frame.1.dump ... frame.20.dump: only natural order puts frame.10 after frame.9
   for (std::size_t k = 0; k < frames.size(); ++k) write_text(dir + "/frame." + std::to_string(k + 1) + ".dump", foreign_frame(frames[k]));
   const std::string common = " --theta 24 --density 2500 --no-plots --quiet --overwrite";
   const auto r = run_command(analyse + common + " --glued-type 2 --diameter 1e-3 --dt 1e-5 --out " + out + " '" + dir + "/frame.*.dump'");
