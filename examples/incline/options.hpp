@@ -178,15 +178,10 @@ inline Options parse(const std::vector<std::string>& args) {
   Options o;
   o.args = args;
   std::optional<double> mu_s, mu_r;
-  std::set<std::string> seen;
-  for (std::size_t k = 0; k < args.size(); ++k) {
-    const std::string& a = args[k];
-    if (a.rfind("--", 0) == 0 && !seen.insert(a).second)
-      throw ParameterError(a, "given twice", "each flag at most once");
-    auto next = [&]() -> std::string {
-      if (k + 1 >= args.size()) throw ParameterError(a, "(missing)", "a value after " + a);
-      return args[++k];
-    };
+  cli::FlagWalk walk(args);
+  for (; !walk.done(); walk.advance()) {
+    const std::string& a = walk.flag();
+    auto next = [&]() -> std::string { return walk.value(); };
     if (a == "--help" || a == "-h") o.help = true;
     else if (a == "--quiet") o.quiet = true;
     else if (a == "--no-plots") o.plots = false;

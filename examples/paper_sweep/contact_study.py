@@ -109,11 +109,7 @@ def main():
     ap.add_argument("--dry-run", action="store_true")
     a = ap.parse_args()
     if not a.table_only:
-        if not a.incline or not os.access(a.incline, os.X_OK):
-            sys.exit("contact_study.py: --incline %s is not an executable" % a.incline)
-        os.makedirs(a.out, exist_ok=True)
-        print("contact study at low priority: %s" % (", ".join(dt_study.yield_to_foreground()) or "not available"),
-              flush=True)
+        dt_study.begin_study("contact study", a.incline, a.out)
         for s in a.seeds:
             dt_study.run_one(a.incline, a.out, a.docs, name(s), ["--theta", "24", "--contact", "consistent", "--seed", str(s)],
                              a.dry_run)

@@ -74,11 +74,7 @@ def main():
     ap.add_argument("--dry-run", action="store_true")
     a = ap.parse_args()
     if not a.table_only:
-        if not a.incline or not os.access(a.incline, os.X_OK):
-            sys.exit("continuation_study.py: --incline %s is not an executable" % a.incline)
-        os.makedirs(a.out, exist_ok=True)
-        print("continuation study at low priority: %s" % (", ".join(dt_study.yield_to_foreground()) or "not available"),
-              flush=True)
+        dt_study.begin_study("continuation study", a.incline, a.out)
         # the parent's state lives in OUT (too large for DOCS): it runs whenever that is missing
         name, args = PARENT
         state = os.path.join(a.out, name, "state.ckpt")

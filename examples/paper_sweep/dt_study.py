@@ -96,6 +96,14 @@ def frictionless_ordered(out, docs):
     return False
 
 
+def begin_study(label, incline, out):
+    """What every study does first: check the program, make OUT, and drop to idle priority."""
+    if not incline or not os.access(incline, os.X_OK):
+        sys.exit("%s: --incline %s is not an executable" % (label, incline))
+    os.makedirs(out, exist_ok=True)
+    log("%s at low priority: %s" % (label, ", ".join(yield_to_foreground()) or "not available"))
+
+
 def run_one(incline, out, docs, name, args, dry_run):
     run_dir = os.path.join(out, name)
     if finished(run_dir):
@@ -148,10 +156,7 @@ def main():
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--dry-run", action="store_true")
     a = ap.parse_args()
-    if not os.access(a.incline, os.X_OK):
-        sys.exit("dt_study.py: --incline %s is not an executable" % a.incline)
-    os.makedirs(a.out, exist_ok=True)
-    log("dt study at low priority: %s" % (", ".join(yield_to_foreground()) or "not available"))
+    begin_study("dt study", a.incline, a.out)
     log("dt study: T_R = %.6g s, dt = %s s" % (rayleigh_time(), ", ".join("%.4g" % (f * rayleigh_time()) for f in FRACTIONS)))
     for seed in a.seeds:
         for name, args in family_runs("frictional", seed, False):

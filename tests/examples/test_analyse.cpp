@@ -42,26 +42,6 @@ const std::string& incline_run() {
   return out;
 }
 
-// The data rows of a CSV (comment lines skipped) as columns by name.
-std::map<std::string, std::vector<double>> read_csv(const std::string& path) {
-  std::istringstream in(read_file(path));
-  std::string line;
-  std::vector<std::string> names;
-  std::map<std::string, std::vector<double>> cols;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (names.empty()) {
-      names = cells;
-      continue;
-    }
-    for (std::size_t k = 0; k < cells.size() && k < names.size(); ++k) cols[names[k]].push_back(std::strtod(cells[k].c_str(), nullptr));
-  }
-  return cols;
-}
-
 // The frames of a dump as text blocks (each from its ITEM: TIME or ITEM: TIMESTEP line).
 std::vector<std::string> frames_of(const std::string& dump) {
   std::vector<std::string> f;

@@ -64,22 +64,6 @@ std::string pile_script() {
   return o.str();
 }
 
-std::map<std::string, std::vector<double>> read_csv(const std::string& path) {
-  std::istringstream in(read_file(path));
-  std::string line;
-  std::vector<std::string> names;
-  std::map<std::string, std::vector<double>> cols;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (names.empty()) names = cells;
-    else
-      for (std::size_t k = 0; k < cells.size() && k < names.size(); ++k) cols[names[k]].push_back(std::strtod(cells[k].c_str(), nullptr));
-  }
-  return cols;
-}
 }  // namespace
 
 TEST_CASE("LIGGGHTS's own atom and pair dumps: the binned contact stress carries the weight of the pile") {

@@ -2,6 +2,9 @@
 // Helpers for tests that run an example executable: run a command capturing its output and exit
 // code, read a file, and look up a number in a flat-ish JSON summary by its key path.
 #include <array>
+#include <cstdlib>
+#include <map>
+#include <vector>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -34,6 +37,25 @@ inline std::string read_file(const std::string& path) {
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
+}
+
+// The data rows of a CSV file (comment lines skipped) as columns by the header's names.
+inline std::map<std::string, std::vector<double>> read_csv(const std::string& path) {
+  std::istringstream in(read_file(path));
+  std::string line;
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (names.empty())
+      names = cells;
+    else
+      for (std::size_t k = 0; k < cells.size() && k < names.size(); ++k) cols[names[k]].push_back(std::strtod(cells[k].c_str(), nullptr));
+  }
+  return cols;
 }
 
 // The text after `"key": ` following the first occurrence of each key in `path` in turn
