@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: builds rheodem (installing missing packages) and runs a small inclined-plane flow
-# (theta = 24 deg, H_i = 10 d, 10 d x 10 d base; about 1.5 minutes on 2 cores after the build). Extra arguments
+# (theta = 24 deg, H_i = 10 d, 10 d x 10 d base; about 20 s on 2 cores after the build). Extra arguments
 # go to the incline example (see: build/examples/incline --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -80,7 +80,7 @@ grains (defaults: the paper's glass beads)
   --polydispersity-shape uniform|gaussian                                   (default uniform)
   --base-size X        diameter of the glued base grains / grain diameter, [0.5, 3] (default 1)
 numerics and output
-  --dt S               time step, s (default: 5 % of the Rayleigh/Hertz time); above the 10 % guideline
+  --dt S               time step, s (default: 10 % of the Rayleigh/Hertz time, the guideline); above
                        it runs with a warning; refused above 20 %, where a collision's restitution is
                        off by more than 5 % (docs/timestep.md)
   --seed N             random seed (base, insertion)                        (default 1)

@@ -111,7 +111,7 @@ def main():
     if not a.table_only:
         dt_study.begin_study("contact study", a.incline, a.out)
         for s in a.seeds:
-            dt_study.run_one(a.incline, a.out, a.docs, name(s), ["--theta", "24", "--contact", "consistent", "--seed", str(s)],
+            dt_study.run_one(a.incline, a.out, a.docs, name(s), ["--theta", "24", "--contact", "consistent", "--seed", str(s)] + dt_study.dt_args(0.05),
                              a.dry_run)
     table(a.docs, a.reference, a.seeds)
 

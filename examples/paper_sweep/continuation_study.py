@@ -17,7 +17,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import contact_study  # noqa: E402  (QUANTITIES, values, shift, write_table)
 import dt_study  # noqa: E402  (run_one, finished, copy_small)
 
-PARENT = ("fric_t24_keep_s1", ["--theta", "24", "--seed", "1", "--keep-state"])
+PARENT = ("fric_t24_keep_s1", ["--theta", "24", "--seed", "1", "--keep-state"] + dt_study.dt_args(0.05))
 ANGLES = [22, 26]
 
 
@@ -83,8 +83,8 @@ def main():
         dt_study.copy_small(os.path.join(a.out, name), a.docs, name)
         for theta in ANGLES:
             dt_study.run_one(a.incline, a.out, a.docs, continued(theta),
-                             ["--theta", str(theta), "--seed", "1", "--continue-from", state], a.dry_run)
-            dt_study.run_one(a.incline, a.out, a.docs, fresh(theta), ["--theta", str(theta), "--seed", "1"], a.dry_run)
+                             ["--theta", str(theta), "--seed", "1", "--continue-from", state] + dt_study.dt_args(0.05), a.dry_run)
+            dt_study.run_one(a.incline, a.out, a.docs, fresh(theta), ["--theta", str(theta), "--seed", "1"] + dt_study.dt_args(0.05), a.dry_run)
     table(a.docs)
 
 

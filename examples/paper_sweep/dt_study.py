@@ -37,6 +37,12 @@ def rayleigh_time(polydispersity=0.0, d=1e-3, e=1e6, nu=0.3, rho=2500.0):
     return math.pi * 0.5 * d * (1 - polydispersity) * math.sqrt(rho / g) / (0.1631 * nu + 0.8766)
 
 
+def dt_args(fraction, polydispersity=0.0):
+    """The --dt flag for a fraction of the Rayleigh time. Every study passes it, the 5 % runs
+    included, so that its runs do not depend on the program's default."""
+    return ["--dt", "%.6e" % (fraction * rayleigh_time(polydispersity))]
+
+
 def log(msg):
     print(time.strftime("%Y-%m-%d %H:%M:%S ") + msg, flush=True)
 
@@ -71,7 +77,7 @@ def family_runs(family, seed, polydisperse):
     pd = 0.05 if family == "frictionless" and polydisperse else 0.0
     for f in FRACTIONS:
         pct = int(round(100 * f))
-        dt = [] if pct == 5 else ["--dt", "%.6e" % (f * rayleigh_time(pd))]  # 5 %: the program's default
+        dt = dt_args(f, pd)
         if family == "frictional":
             name, args = "fric_t24_dt%02d_s%d" % (pct, seed), ["--theta", "24"]
         elif polydisperse:

@@ -37,11 +37,14 @@ REPO = HERE.parents[1]
 
 # ---------------------------------------------------------------------------------------------
 # Cost model (measured, see docs/sweep.md): a frictional run costs about 1 / RATE CPU seconds per
-# mobile-grain time step, on one core; dt = 6.84e-6 s for the paper's grains. Used for `plan` and
+# mobile-grain time step, on one core; dt = 1.368e-5 s (10 % of T_R, the default) for the paper's grains. Used for `plan` and
 # for the ETA before the first run of a session finishes.
-DT_S = 6.84157448e-6
-RATE_FRICTIONAL = 14.0e6   # mobile particle-steps per CPU second (10 d x 10 d quick sweep, median, 2 runs on 2 cores)
-RATE_FRICTIONLESS = 16.5e6  # no tangential history, no rolling resistance (same sweep, median)
+DT_S = 1.368314896e-5
+# The rates were measured at dt = 5 % of T_R; at the default 10 % a step rebuilds the neighbour list
+# about twice as often and the rate is 0.90 of that (docs/sweep.md), applied to both families.
+RATE_AT_10_PERCENT = 0.90
+RATE_FRICTIONAL = 14.0e6 * RATE_AT_10_PERCENT   # mobile particle-steps per CPU second (10 d x 10 d quick sweep, median, 2 runs on 2 cores)
+RATE_FRICTIONLESS = 16.5e6 * RATE_AT_10_PERCENT  # no tangential history, no rolling resistance (same sweep, median)
 SETTLE_S = {"frictional": 0.15, "frictionless": 0.7}  # settling under gravity before the tilt (measured)
 TRANSIENT_S = {"frictional": 5.0, "frictionless": 3.2}  # tilt end -> measurement start, steady flows (measured)
 

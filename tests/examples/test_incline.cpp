@@ -164,13 +164,17 @@ TEST_CASE("--help lists the flags with units") {
 
 TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint, on 2 threads, gives identical outputs") {
   const std::string common =
-      " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 --dump-every 0.02 --no-plots --quiet";
+      " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 --dump-every 0.03 --no-plots --quiet";
   const std::string a = workdir() + "/straight", b = workdir() + "/restarted";
   fs::remove_all(a);
   fs::remove_all(b);
   REQUIRE(run_command(exe + common + " --out " + a).exit_code == 0);
-  // stop inside the measurement phase (settle ~22k, tilt 14.6k, transient 43.9k steps)
-  const auto stopped = run_command(exe + common + " --out " + b + " --stop-at-step 88000");
+  // stop half way through the 0.1 s measurement phase
+  const std::string js = read_file(a + "/summary.json");
+  const double dt = json_number(js, {"parameters", "dt_s"});
+  const auto stop = static_cast<std::uint64_t>(json_number(js, {"performance", "steps"})) -
+                    static_cast<std::uint64_t>(0.05 / dt + 0.5);
+  const auto stopped = run_command(exe + common + " --out " + b + " --stop-at-step " + std::to_string(stop));
   CHECK(stopped.exit_code == 130);
   REQUIRE(fs::exists(b + "/checkpoint.ckpt"));
   CHECK(read_file(b + "/summary.json").find("\"interrupted\": true") != std::string::npos);
@@ -193,7 +197,12 @@ TEST_CASE("a run stopped mid-measurement and restarted from its checkpoint, on 2
     CHECK(read_file(f.path().string()) == read_file(b + "/frames/" + f.path().filename().string()));
     ++frames;
   }
-  CHECK(frames == 6);  // every 0.02 s of the 0.1 s measurement, and the final frame
+  // every 0.03 s of the 0.1 s measurement, and the final frame (0.1 s is not a whole number of
+  // schedule steps)
+  const auto every = static_cast<std::uint64_t>(0.03 / dt + 0.5), total = static_cast<std::uint64_t>(0.1 / dt + 0.5);
+  REQUIRE(total % every != 0);
+  CHECK(frames == total / every + 1);
+  CHECK(frames == 4);
   // the summary (block error bars included) is the same apart from the wall time, the count of
   // restarts and the thread count
   auto run_independent = [](const std::string& json) {
@@ -225,7 +234,7 @@ TEST_CASE("--contact consistent runs the consistent composition, says so, and re
   CHECK(read_file(l + "/profiles.csv") != read_file(c + "/profiles.csv"));
   // its checkpoint is found among the compositions' kinds and continues it, not the LIGGGHTS one
   fs::remove_all(r);
-  CHECK(run_command(exe + common + " --contact consistent --out " + r + " --stop-at-step 60000").exit_code == 130);
+  CHECK(run_command(exe + common + " --contact consistent --out " + r + " --stop-at-step 30000").exit_code == 130);
   const auto resumed = run_command(exe + " --restart " + r + "/checkpoint.ckpt --quiet --no-plots");
   INFO(resumed.output);
   REQUIRE(resumed.exit_code == 0);
@@ -237,12 +246,12 @@ TEST_CASE("--contact consistent runs the consistent composition, says so, and re
 }
 
 TEST_CASE("the MSD and correlation lag times are in the sampling interval actually used: --corr-every in whole steps") {
-  // 5e-5 s is 7.31 steps of the default dt: sampled every 7 steps, 4 % less than requested
+  // 1e-4 s is 7.31 steps of the default dt: sampled every 7 steps, 4 % less than requested
   const std::string out = workdir() + "/corr_interval";
-  const std::string js = run_small(out, "--corr-every 5e-5");
+  const std::string js = run_small(out, "--corr-every 1e-4");
   const double dt = json_number(js, {"parameters", "dt_s"});
   const double interval = json_number(js, {"microscopic", "sample_every_s"});
-  REQUIRE(std::floor(5e-5 / dt + 0.5) == 7);
+  REQUIRE(std::floor(1e-4 / dt + 0.5) == 7);
   CHECK(interval == doctest::Approx(7 * dt).epsilon(1e-12));
   // msd.csv: the first rows are lags of 1, 2, 3 ... samples
   std::istringstream msd(read_file(out + "/msd.csv"));
@@ -262,7 +271,14 @@ TEST_CASE("the MSD and correlation lag times are in the sampling interval actual
 
 TEST_CASE("the ParaView frames (.pvd + .vtu) read back with meshio: every grain with its data") {
   const std::string out = workdir() + "/vtu";
-  const std::string js = run_small(out, "--dump-every 0.05");
+  const std::string js = run_small(out, "--dump-every 0.04");
+  // frames every 0.04 s of the 0.1 s measurement, and the final one (0.1 s is no whole number of
+  // 0.04 s schedules in steps either)
+  const double dt = json_number(js, {"parameters", "dt_s"});
+  const auto every = static_cast<std::uint64_t>(0.04 / dt + 0.5), total = static_cast<std::uint64_t>(0.1 / dt + 0.5);
+  REQUIRE(total % every != 0);
+  const auto expected_frames = static_cast<long>(total / every + 1);
+  CHECK(expected_frames == 3);
   // the LAMMPS dump carries each frame's time (ITEM: TIME, as LAMMPS's dump_modify time yes)
   const std::string dump = read_file(out + "/dump.lammpstrj");
   CHECK(count_of(dump, "ITEM: TIMESTEP\n") == 3);
@@ -294,7 +310,7 @@ TEST_CASE("the ParaView frames (.pvd + .vtu) read back with meshio: every grain 
   long nframes = 0;
   in >> word >> nframes;
   CHECK(word == "frames");
-  CHECK(nframes == 3);  // at 0.05 and 0.1 s of the measurement; the final frame is the 0.1 s one or just after
+  CHECK(nframes == expected_frames);
   std::getline(in, line);
   for (long k = 0; k < nframes; ++k) {
     CAPTURE(k);

@@ -71,13 +71,13 @@ TEST_CASE("a decelerating flow is arrested") {
   CHECK(det.state() == FlowState::arrested);
 }
 
-TEST_CASE("the time-step check: default 5 %, a warning above the 10 % guideline, a refusal above 20 %") {
+TEST_CASE("the time-step check: default 10 %, the guideline,, a warning above the 10 % guideline, a refusal above 20 %") {
   GrainParams g;
   const TimeStepLimit lim = time_step_limit(g, 2.0);
   const double t = std::min(lim.rayleigh, lim.hertz);
   CHECK(lim.guideline == doctest::Approx(0.1 * t).epsilon(1e-12).scale(0));
   CHECK(lim.refusal == doctest::Approx(0.2 * t).epsilon(1e-12).scale(0));
-  CHECK(checked_time_step(g, 0.0, 2.0) == doctest::Approx(0.05 * t).epsilon(1e-12).scale(0));
+  CHECK(checked_time_step(g, 0.0, 2.0) == doctest::Approx(0.1 * t).epsilon(1e-12).scale(0));
   // at or below the guideline: no warning
   const TimeStep ok = check_time_step(g, lim.guideline, 2.0);
   CHECK(ok.dt == lim.guideline);

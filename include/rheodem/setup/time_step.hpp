@@ -19,7 +19,8 @@ namespace rheodem::setup {
 //  * refusal, 20 %: above it a head-on Hertz impact at the incline's speeds loses its
 //    restitution by more than 5 % (e = 0.5; velocity Verlet goes unstable, e > 1, from about
 //    70 %), measured by examples/timestep_scan (docs/timestep.md);
-//  * recommended (the default), 5 %.
+//  * recommended (the default), 10 %: the largest dt at which the incline's measured quantities
+//    agree with 5 % within their seed scatter (docs/timestep.md, the time-step study).
 inline constexpr real time_step_guideline_fraction = 0.1;
 inline constexpr real time_step_refusal_fraction = 0.2;
 
@@ -34,7 +35,7 @@ inline TimeStepLimit time_step_limit(const GrainParams& g, real v_max) {
   const real tr = rayleigh_time(g.material(), r_min);
   const real th = hertz_time(g.material(), r_min, std::max(v_max, real(0.1)));
   const real t = std::min(tr, th);
-  return {tr, th, time_step_guideline_fraction * t, time_step_refusal_fraction * t, 0.5 * time_step_guideline_fraction * t};
+  return {tr, th, time_step_guideline_fraction * t, time_step_refusal_fraction * t, time_step_guideline_fraction * t};
 }
 
 // A checked time step: the dt to use, and a warning (empty unless dt is above the guideline)
