@@ -30,6 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from background import yield_to_foreground  # noqa: E402
+import paper_grid  # noqa: E402
 import user_grid  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -65,13 +66,15 @@ class Run:
     series: list = field(default_factory=list)  # main | frictionless | frictionless_poly | mu_s
     poly: float = 0.0      # polydispersity (relative half-width of the uniform diameter spread)
     options: dict = field(default_factory=dict)  # further incline flags, by keyword (a user grid: user_grid.py)
+    blocks: int = 0        # --blocks for the error bars (0: the program's default)
 
     @property
     def name(self) -> str:
+        s = f"_s{self.seed}" if self.seed != 1 else ""  # a grid's further seeds (seed 1 keeps the plain name)
         if self.friction == "frictionless":
             p = f"_p{100 * self.poly:g}" if self.poly > 0 else ""
-            return f"fl{p}_H{self.H:g}_th{self.theta:g}{user_grid.options_tag(self.options)}"
-        return f"fr_mus{self.mu_s:g}_mur{self.mu_r:g}_H{self.H:g}_th{self.theta:g}{user_grid.options_tag(self.options)}"
+            return f"fl{p}_H{self.H:g}_th{self.theta:g}{s}{user_grid.options_tag(self.options)}"
+        return f"fr_mus{self.mu_s:g}_mur{self.mu_r:g}_H{self.H:g}_th{self.theta:g}{s}{user_grid.options_tag(self.options)}"
 
     def incline_args(self) -> list:
         a = ["--theta", f"{self.theta:g}", "--H", f"{self.H:g}", "--lx", f"{self.lx:g}", "--ly", f"{self.ly:g}",
@@ -80,6 +83,8 @@ class Run:
             a += ["--mu-s", f"{self.mu_s:g}", "--mu-r", f"{self.mu_r:g}"]
         a += ["--measure", f"{self.measure:g}", "--max-transient", f"{self.max_transient:g}",
               "--tilt-duration", f"{self.tilt_duration:g}", "--seed", str(self.seed)]
+        if self.blocks:
+            a += ["--blocks", str(self.blocks)]
         if self.poly > 0:
             a += ["--polydispersity", f"{self.poly:g}"]
         return a + user_grid.option_args(self.options)
@@ -95,7 +100,8 @@ class Run:
 
     def to_json(self) -> dict:
         return {k: getattr(self, k) for k in ("friction", "mu_s", "mu_r", "H", "theta", "lx", "ly", "measure",
-                                               "max_transient", "tilt_duration", "seed", "series", "poly", "options")}
+                                               "max_transient", "tilt_duration", "seed", "series", "poly", "options",
+                                               "blocks")}
 
 
 def frange(lo, hi, step):
@@ -109,7 +115,7 @@ def frange(lo, hi, step):
 # ---------------------------------------------------------------------------------------------
 # The grids. Runs with identical parameters (the mu_s = 0.5 member of the friction series and the
 # main grid) are one run carrying both series tags.
-def make_grid(scale: str) -> dict:
+def make_grid(scale: str, d: Path = None) -> dict:
     runs = []
 
     def add(series, **kw):
@@ -123,28 +129,11 @@ def make_grid(scale: str) -> dict:
         runs.append(r)
 
     if scale == "full":
-        # The paper: base 20 d x 20 d; frictional theta from 20 deg (arrest, for thick layers) to
-        # 40 deg every 2 deg at H_i = 10, 20, 30 d, and 60 d at five angles (Fig. 2b); frictionless
-        # grains every degree over 4..16 deg (the steady range is found by `collect`); the
-        # supplement's friction series at H_i = 20 d.
-        geo = dict(lx=20, ly=20, measure=2.0, max_transient=20.0)
-        for H in (10, 20, 30):
-            for th in frange(20, 40, 2):
-                add("main", friction="frictional", mu_s=0.5, mu_r=0.01, H=H, theta=th, **geo)
-        for th in (22, 24, 26, 28, 32):
-            add("main", friction="frictional", mu_s=0.5, mu_r=0.01, H=60, theta=th, **geo)
-        for H in (10, 20):
-            for th in frange(4, 16, 1):
-                add("frictionless", friction="frictionless", mu_s=0.0, mu_r=0.0, H=H, theta=th, **geo)
-        # Monodisperse frictionless layers crystallise (docs/structure.md); 5 % polydispersity keeps
-        # them amorphous, the series the frictionless fits use (docs/reproduction.md).
-        for H in (10, 20):
-            for th in frange(10, 20, 1):
-                add("frictionless_poly", friction="frictionless", mu_s=0.0, mu_r=0.0, H=H, theta=th, poly=0.05, **geo)
-        for mus in (0.3, 0.5, 0.7, 1.0):
-            for th in frange(16, 36, 2):
-                add("mu_s", friction="frictional", mu_s=mus, mu_r=0.01, H=20, theta=th, **geo)
-        desc = "paper scale: base 20 d x 20 d, measure 2 s, max transient 20 s"
+        # The paper's scale, placed adaptively (paper_grid.py): coarse scans per family, then
+        # fills and second seeds as the finished runs' states say where the steady band is.
+        paper_grid.build(add, (d or Path(".")) / "runs", lambda **kw: Run(**kw).name)
+        desc = ("paper scale: base 20 d x 20 d, H_i = 10-60 d, measure 2 s in 8 blocks, max transient 20 s; "
+                "adaptive (the grid grows as its stages finish)")
     elif scale == "quick":
         # Sized to finish in < 45 min on 2 cores (docs/sweep.md: measured costs).
         geo = dict(lx=10, ly=10, measure=1.0, max_transient=6.0)
@@ -228,7 +217,7 @@ def load_grid(args, d: Path, write: bool) -> dict:
         old = json.loads(stored.read_text())["scale"]
         if old != scale:
             print(f"sweep: note: {d} was planned as --{old}; using --{scale} (finished runs are kept)", file=sys.stderr)
-    g = make_grid(scale)
+    g = make_grid(scale, d)
     if write:
         d.mkdir(parents=True, exist_ok=True)
         stored.write_text(json.dumps({"scale": scale, "description": g["description"],
@@ -357,10 +346,62 @@ def prepare(args):
     return d, g, exe
 
 
+KEPT_OUTPUTS = ("summary.json", "profiles.csv", "slabs_microscopic.csv", "msd.csv", "vacf.csv", "layering.csv",
+                "timeseries.csv")  # a finished run's small outputs: what `run --keep` copies (no dumps, no checkpoints)
+
+
+def summary_last():
+    """The kept outputs with summary.json last: it is what marks a run finished."""
+    return sorted(KEPT_OUTPUTS, key=lambda f: f == "summary.json")
+
+
+def keep_outputs(d: Path, keep: Path, name: str):
+    """Copies a finished run's small outputs and the grid to keep/ (each file through a temporary
+    file and a rename, so an interrupted copy never leaves a half file), so that `collect` and
+    `figures --dir keep` work from them."""
+    for src, dest in [(d / "sweep.json", keep / "sweep.json")] + \
+            [(d / "runs" / name / f, keep / "runs" / name / f) for f in summary_last()]:
+        if src.is_file():
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            tmp = dest.with_name(dest.name + ".tmp")
+            tmp.write_bytes(src.read_bytes())
+            os.replace(tmp, dest)
+
+
+def sync_kept(d: Path, keep: Path):
+    """Before a run: a finished run missing in KEEP is kept now; one kept in KEEP but missing in the
+    sweep directory (a new machine, a fresh out/) is copied back, so it counts as finished."""
+    names = set()
+    for top in (d / "runs", keep / "runs"):
+        if top.is_dir():
+            names |= {p.name for p in top.iterdir() if p.is_dir()}
+    for n in sorted(names):
+        here, kept = run_status(d / "runs" / n), run_status(keep / "runs" / n)
+        if here == "done" and kept != "done":
+            keep_outputs(d, keep, n)
+        elif kept == "done" and here not in ("done", "checkpoint"):
+            for f in summary_last():
+                if (keep / "runs" / n / f).is_file():
+                    (d / "runs" / n).mkdir(parents=True, exist_ok=True)
+                    (d / "runs" / n / f).write_bytes((keep / "runs" / n / f).read_bytes())
+
+
 def cmd_run(args):
+    if args.keep:
+        sync_kept(sweep_dir(args), Path(args.keep))
     d, g, exe = prepare(args)
     if args.idle:
         print("run: low priority: %s" % (", ".join(yield_to_foreground()) or "not available"), flush=True)
+    while True:
+        rc = run_batch(args, d, g, exe)
+        # an adaptive grid (--full) grows when a stage finishes: run its new runs too
+        before = {r.name for r in g["runs"]}
+        g = load_grid(args, d, write=True)
+        if rc != 0 and rc != 3 or {r.name for r in g["runs"]} == before:
+            return rc
+
+
+def run_batch(args, d: Path, g: dict, exe: Path) -> int:
     runs = g["runs"]
     if args.only:
         runs = [r for r in runs if any(o in r.name for o in args.only)]
@@ -384,6 +425,9 @@ def cmd_run(args):
     extra = ["--stop-at-step", str(args.stop_at_step)] if args.stop_at_step else []
     running = {}  # Popen -> (run, log file, start time)
     queue = list(todo)
+    adaptive = g["scale"] == "full"
+    if adaptive:  # cheapest first: a family's cheap coarse stage finishes early and its next stage starts
+        queue.sort(key=lambda x: x[0].est_cpu_s())
     stop = {"flag": False}
     results = []
 
@@ -432,6 +476,16 @@ def cmd_run(args):
                 prog.cost_done += r.est_cpu_s()
                 cost_left -= r.est_cpu_s()
                 results.append((r.name, "finished"))
+                if args.keep:
+                    keep_outputs(d, Path(args.keep), r.name)
+                if adaptive and not args.only:  # its family's next stage may be known now
+                    known = {q.name for q in g["runs"]}
+                    g = load_grid(args, d, write=True)
+                    new = [(q, run_status(d / "runs" / q.name)) for q in g["runs"] if q.name not in known]
+                    if new:
+                        queue = sorted(queue + new, key=lambda x: x[0].est_cpu_s())
+                        prog.total += len(new)
+                        cost_left += sum(q.est_cpu_s() for q, _ in new)
             elif rc == 130 or (ck.is_file() and "run stopped:" not in why):
                 # 130: interrupted, checkpoint written. Another error with a checkpoint and no
                 # simulation fault (e.g. writing the partial outputs failed) is resumable too.
@@ -1264,6 +1318,9 @@ def main(argv=None):
     pr = sub.add_parser("run", parents=[common], help="run the missing runs (resumable)")
     pr.add_argument("--only", nargs="+", help="only runs whose name contains one of these strings")
     pr.add_argument("--retry-failed", action="store_true", help="rerun the runs that stopped on an error")
+    pr.add_argument("--keep", metavar="KEEP", help="copy each finished run's small outputs (summary, profiles, "
+                                                   "microscopic CSVs; no dumps, no checkpoints) to KEEP/runs/NAME/, "
+                                                   "for committing; collect and figures work on --dir KEEP")
     pr.add_argument("--idle", action="store_true",
                     help="run at the lowest priority (SCHED_IDLE; started under setsid, also the session's autogroup at "
                          "nice 19), so that builds and timings beside it are not slowed")

@@ -105,6 +105,38 @@ def main():
                                      for r in poly), f"{scale} grid: polydisperse frictionless series fl_p5_* with 5 %")
         check(mono_fl and all("--polydispersity" not in r.incline_args() for r in mono_fl) and
               not {r.name for r in poly} & {r.name for r in mono_fl}, f"{scale} grid: monodisperse runs kept apart")
+    # The adaptive paper grid on synthetic states: the fills cover the arrest side every 1 deg and
+    # the band every 2 deg, the second seeds go to the band's edges, and nothing is added while a
+    # stage is unfinished.
+    with tempfile.TemporaryDirectory() as tmp:
+        rd = Path(tmp) / "runs"
+
+        def finish(theta, state, I=0.1):
+            n = sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=10, theta=theta, **sw.paper_grid.GEOMETRY).name
+            (rd / n).mkdir(parents=True, exist_ok=True)
+            (rd / n / "summary.json").write_text(json.dumps({"protocol": {"interrupted": False, "state": state},
+                                                             "results": {"I_bulk": I}}))
+
+        def h10_angles():
+            rs = [r for r in sw.make_grid("full", Path(tmp))["runs"] if r.H == 10 and r.friction == "frictional"]
+            return sorted(r.theta for r in rs if r.seed == 1), sorted(r.theta for r in rs if r.seed == 2)
+
+        check(h10_angles() == ([20, 24, 28, 32, 36, 40], []), "paper grid: stage 1 alone while it runs")
+        for th, st in ((20, "arrested"), (24, "steady"), (28, "steady"), (32, "steady"), (36, "accelerating")):
+            finish(th, st)
+        check(h10_angles() == ([20, 24, 28, 32, 36, 40], []), "paper grid: no fill while a coarse run is unfinished")
+        finish(40, "accelerating")
+        fills = [21, 22, 23, 25, 26, 27, 30, 34]
+        check(h10_angles() == (sorted([20, 24, 28, 32, 36, 40] + fills), []),
+              f"paper grid: fills every 1 deg above the last arrested angle, every 2 deg in the band ({h10_angles()})")
+        for th in fills:
+            finish(th, "arrested" if th <= 22 else "steady")
+        check(h10_angles()[1] == [23, 24, 34], f"paper grid: second seeds at the band's edges ({h10_angles()[1]})")
+        check(any(r.name == "fr_mus0.5_mur0.01_H10_th23_s2" and "--seed" in r.incline_args() and
+                  r.incline_args()[r.incline_args().index("--seed") + 1] == "2" and
+                  r.incline_args()[r.incline_args().index("--blocks") + 1] == "8"
+                  for r in sw.make_grid("full", Path(tmp))["runs"]), "paper grid: a second seed is named _s2, 8 blocks")
+
     work = Path(a.work) if a.work else Path(tempfile.mkdtemp(prefix="rheodem_sweep_test_"))
     if work.exists():
         shutil.rmtree(work)
@@ -140,9 +172,14 @@ def main():
         check(len(rows) == 3 and all(r["status"] == "checkpoint" and r["interrupted"] == "True" for r in rows),
               "collect marks the interrupted runs (status checkpoint, interrupted True)")
 
-        # 2. continue from the checkpoints
-        p = sweep("run", "--dir", str(d), *tools)
+        # 2. continue from the checkpoints, keeping each finished run's small outputs
+        keep = work / "kept"
+        p = sweep("run", "--dir", str(d), *tools, "--keep", str(keep))
         check(p.returncode == 0, "run continues the 3 runs")
+        kept = sorted(f.name for f in (keep / "runs").glob("*/*")) if (keep / "runs").is_dir() else []
+        check((keep / "sweep.json").is_file() and kept.count("summary.json") == 3 and kept.count("profiles.csv") == 3
+              and not any(f.endswith((".ckpt", ".lammpstrj", ".vtu")) for f in kept),
+              f"run --keep copies the small outputs of the 3 finished runs, no dumps or checkpoints ({kept})")
         check("3 to run (3 from a checkpoint)" in p.stderr, "the runs restart from their checkpoints")
         logs = [f.read_text() for f in sorted((d / "logs").glob("*.log"))]
         check(len(logs) == 3 and all("restart from checkpoint" in t and "--restart" in t for t in logs),
@@ -155,6 +192,12 @@ def main():
         p = sweep("run", "--dir", str(d), *tools)
         check(p.returncode == 0 and "3 already finished, 0 to run" in p.stderr, "a second run recomputes nothing")
         check(summaries(d) == first, "no summary.json rewritten")
+
+        # 3b. a fresh sweep directory (a new machine) with the kept outputs: nothing recomputed
+        d_new = work / "sweep_new"
+        p = sweep("run", "--tiny", "--dir", str(d_new), *tools, "--keep", str(keep))
+        check(p.returncode == 0 and "3 already finished, 0 to run" in p.stderr,
+              f"run --keep on a fresh directory takes the kept runs as finished ({p.stderr.strip()[-200:]})")
 
         # 4. collect
         p = sweep("collect", "--dir", str(d))

@@ -1,0 +1,116 @@
+"""The paper-scale grid (sweep.py --full): base 20 d x 20 d, H_i = 10, 20, 30, 40 and 60 d, placed
+adaptively (docs/sweep.md).
+
+Each family (grain kind x H_i) is scanned in stages; a stage's runs are known only once the
+previous stage of that family has finished, so the grid grows as results come in, the same way on
+every machine (it depends on the finished runs' states alone):
+  1. coarse: every 4 deg over the family's range;
+  2. fill:   every 1 deg over the arrest side (from the highest non-flowing coarse angle below the
+             band to 4 deg above the band's lowest steady angle) and every 2 deg over the rest of
+             the band up to the highest steady coarse angle + 2 deg;
+  3. seeds:  seeds 2 at the two lowest and the highest steady angles (within 1 deg of the band's
+             edges, and the lowest-I points, which the low-I exponents use).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+# family key -> (kind, H_i, coarse angles). The frictional range is the paper's, 20-40 deg (plus
+# 16 deg for the thick layers' arrest side); the frictionless ranges are where tan(theta) meets
+# their mu(I) (quick sweep: steady at 11-18 deg, 5 % polydisperse, H_i = 8 d).
+FRICTIONAL_H = (10, 20, 30, 40, 60)
+FRICTIONLESS_H = (10, 20)
+MU_S_SERIES = (0.3, 0.7, 1.0)  # at H_i = 20 d (the paper's Fig. S1); mu_s = 0.5 is the main series
+
+GEOMETRY = dict(lx=20, ly=20, measure=2.0, max_transient=20.0, blocks=8)
+
+
+def families():
+    """(key, Run keyword arguments without theta/seed, coarse angles, series tag)."""
+    out = []
+    for H in FRICTIONAL_H:
+        lo = 16 if H >= 30 else 20
+        out.append((f"fr_H{H}", dict(friction="frictional", mu_s=0.5, mu_r=0.01, H=H), list(range(lo, 41, 4)), "main"))
+    for H in FRICTIONLESS_H:
+        out.append((f"flp5_H{H}", dict(friction="frictionless", mu_s=0.0, mu_r=0.0, H=H, poly=0.05),
+                    list(range(8, 25, 4)), "frictionless_poly"))
+        # monodisperse frictionless layers, where they do not order (the structure rule flags those)
+        out.append((f"fl_H{H}", dict(friction="frictionless", mu_s=0.0, mu_r=0.0, H=H),
+                    [12, 16, 20], "frictionless"))
+    for mus in MU_S_SERIES:
+        out.append((f"fr_mus{mus:g}_H20", dict(friction="frictional", mu_s=mus, mu_r=0.01, H=20),
+                    list(range(16, 41, 4)), "mu_s"))
+    return out
+
+
+def state_of(runs_dir: Path, name: str):
+    """The finished run's flow state, 'failed' for a run that stopped on an error, None while it is
+    not finished."""
+    rd = runs_dir / name
+    if (rd / "sweep_failed.txt").is_file():
+        return "failed"
+    try:
+        js = json.loads((rd / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if js.get("protocol", {}).get("interrupted", True):
+        return None
+    return js["protocol"].get("state")
+
+
+def inertial_number(runs_dir: Path, name: str):
+    try:
+        v = json.loads((runs_dir / name / "summary.json").read_text())["results"].get("I_bulk")
+    except (OSError, ValueError, KeyError):
+        return None
+    return v if isinstance(v, (int, float)) and v == v else None
+
+
+def fill_angles(coarse, states):
+    """Stage 2 angles from the coarse angles' states (all known): the arrest side every 1 deg, the
+    rest of the steady band every 2 deg."""
+    steady = [a for a in coarse if states[a] == "steady"]
+    if not steady:
+        # no steady coarse angle: look between the highest arrested and the lowest other angle
+        below = [a for a in coarse if states[a] == "arrested"]
+        above = [a for a in coarse if states[a] not in ("arrested",)]
+        if not below or not above or min(above) < max(below):
+            return []
+        return list(range(max(below) + 1, min(above), 1))
+    lo, hi = min(steady), max(steady)
+    below = [a for a in coarse if a < lo]
+    start = max(below) + 1 if below else lo
+    fill = set(range(start, min(lo + 4, hi + 2) + 1, 1))
+    fill |= set(range(lo + 4, hi + 3, 2))
+    return sorted(a for a in fill if a not in coarse)
+
+
+def seed_angles(steady_with_i):
+    """Stage 3 angles: (theta, I) of the steady runs -> the two lowest angles (the band's arrest
+    edge, the lowest I) and the highest."""
+    th = sorted(a for a, _ in steady_with_i)
+    if not th:
+        return []
+    return sorted(set(th[:2] + th[-1:]))
+
+
+def build(add, runs_dir: Path, name_of):
+    """Adds the grid's runs known so far; add(series, **Run keywords), name_of(**Run keywords) -> name."""
+    for key, kind, coarse, series in families():
+        def run(theta, seed=1, stage=None):
+            kw = dict(kind, theta=theta, seed=seed, **GEOMETRY)
+            add(series, **kw)
+            return name_of(**kw)
+        names = {a: run(a) for a in coarse}
+        states = {a: state_of(runs_dir, n) for a, n in names.items()}
+        if any(s is None for s in states.values()):
+            continue  # stage 1 of this family is still running
+        fills = fill_angles(coarse, states)
+        names.update({a: run(a) for a in fills})
+        states.update({a: state_of(runs_dir, names[a]) for a in fills})
+        if any(s is None for s in states.values()):
+            continue
+        steady = [(a, inertial_number(runs_dir, names[a])) for a in names if states[a] == "steady"]
+        for a in seed_angles(steady):
+            run(a, seed=2)
