@@ -100,6 +100,7 @@ void bind_profile(py::module_& m) {
   def_array(s, "vz", &ProfileSnapshot::vz, "m/s");
   def_array(s, "dvx2", &ProfileSnapshot::dvx2, "<(v_x - v_x(slab))^2>, m^2/s^2");
   def_array(s, "dvx2_local", &ProfileSnapshot::dvx2_local, "the same about the local mean profile, m^2/s^2");
+  def_array(s, "dvy2", &ProfileSnapshot::dvy2, "m^2/s^2");
   def_array(s, "dvz2", &ProfileSnapshot::dvz2, "m^2/s^2");
   def_array(s, "gammadot", &ProfileSnapshot::gammadot, "d v_x / dz, 1/s");
   def_array(s, "rho_p", &ProfileSnapshot::rho_p, "grain material density, kg/m^3");

@@ -46,7 +46,7 @@ inline rheodem::analysis::ProfileSnapshot honest(rheodem::analysis::ProfileSnaps
       p.pressure[k] = p.mu[k] = p.inertial[k] = NAN;
     }
     if (!l.velocity) {
-      p.vx[k] = p.vy[k] = p.vz[k] = p.dvx2[k] = p.dvx2_local[k] = p.dvz2[k] = p.gammadot[k] = NAN;
+      p.vx[k] = p.vy[k] = p.vz[k] = p.dvx2[k] = p.dvx2_local[k] = p.dvy2[k] = p.dvz2[k] = p.gammadot[k] = NAN;
       p.sigma_kinetic[k] = nan;
       p.sigma[k] = nan;
       p.pressure[k] = p.mu[k] = p.inertial[k] = NAN;

@@ -107,7 +107,7 @@ void profile_case() {
     const std::string k = std::string("profile.") + tag;
     put(k + ".z", snap.z), put(k + ".phi", snap.phi), put(k + ".vx", snap.vx), put(k + ".vy", snap.vy);
     put(k + ".vz", snap.vz), put(k + ".dvx2", snap.dvx2), put(k + ".dvx2_local", snap.dvx2_local);
-    put(k + ".dvz2", snap.dvz2), put(k + ".gammadot", snap.gammadot), put(k + ".rho_p", snap.rho_p);
+    put(k + ".dvy2", snap.dvy2), put(k + ".dvz2", snap.dvz2), put(k + ".gammadot", snap.gammadot), put(k + ".rho_p", snap.rho_p);
     put(k + ".sigma", snap.sigma), put(k + ".sigma_kinetic", snap.sigma_kinetic), put(k + ".pressure", snap.pressure);
     put(k + ".mu", snap.mu), put(k + ".inertial", snap.inertial);
     const double zh = snap.free_surface();

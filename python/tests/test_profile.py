@@ -6,7 +6,7 @@ import rheodem
 from helpers import assert_same, reference, vec3
 
 D = 1e-3
-COLUMNS = ["z", "phi", "vx", "vy", "vz", "dvx2", "dvx2_local", "dvz2", "gammadot", "rho_p", "sigma",
+COLUMNS = ["z", "phi", "vx", "vy", "vz", "dvx2", "dvx2_local", "dvy2", "dvz2", "gammadot", "rho_p", "sigma",
            "sigma_kinetic", "pressure", "mu", "inertial"]
 
 

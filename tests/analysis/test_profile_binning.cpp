@@ -194,13 +194,13 @@ TEST_CASE("linear shear v_x = gammadot0 z gives <v_x>(z) and gammadot(z) = gamma
 
 TEST_CASE("random velocity fluctuations of known variance give delta v^2 and the kinetic stress") {
   const int n = 10, nz = 10, samples = 200;
-  const double U = 0.2, sx = 0.01, sz = 0.005;  // m/s
+  const double U = 0.2, sx = 0.01, sy = 0.007, sz = 0.005;  // m/s
   ProfileBinner all(params(n, nz * d)), first(params(n, nz * d)), second(params(n, nz * d));
   std::mt19937_64 rng(3);
-  std::normal_distribution<double> nx(U, sx), nzd(0.0, sz);
+  std::normal_distribution<double> nx(U, sx), ny(0.0, sy), nzd(0.0, sz);
   Grains gr = cubic(n, nz);
   for (int t = 0; t < samples; ++t) {
-    for (auto& v : gr.v) v = Vec3(nx(rng), 0.0, nzd(rng));
+    for (auto& v : gr.v) v = Vec3(nx(rng), ny(rng), nzd(rng));
     add(all, gr);
     add(t < samples / 2 ? first : second, gr);
   }
@@ -209,7 +209,9 @@ TEST_CASE("random velocity fluctuations of known variance give delta v^2 and the
     CHECK(s.vx[k] == rel(U, 2e-3));
     CHECK(s.dvx2[k] == rel(sx * sx, 0.05));
     CHECK(s.dvx2_local[k] == rel(sx * sx, 0.05));
+    CHECK(s.dvy2[k] == rel(sy * sy, 0.05));
     CHECK(s.dvz2[k] == rel(sz * sz, 0.05));
+    CHECK(s.sigma_kinetic[k](1, 1) == rel(s.phi[k] * s.rho_p[k] * s.dvy2[k], 1e-9));
     // Kinetic stress = mass density x variance, the same moments seen two ways.
     CHECK(s.sigma_kinetic[k](2, 2) == rel(s.phi[k] * s.rho_p[k] * s.dvz2[k], 1e-9));
     CHECK(s.sigma_kinetic[k](0, 0) == rel(s.phi[k] * s.rho_p[k] * s.dvx2[k], 1e-9));

@@ -14,7 +14,9 @@
 //                                                 ~ gammadot^2 var(z_c), which matters at large I
 //   dvx2_local = <(v_x - v_x(slab) - gammadot (z_c - <z_c>))^2>   about the local mean profile at
 //                                                 the grain centre: that shear bias removed
-//   dvz2       = <(v_z - v_z(slab))^2>
+//   dvy2, dvz2 = <(v_y - v_y(slab))^2>, <(v_z - v_z(slab))^2>; dvx2 + dvy2 + dvz2 is the full
+//                                                 fluctuation <|v - v(slab)|^2>, the other reading
+//                                                 of the paper's delta v^2
 //   gammadot   = d v_x / dz, central differences of slab means (one-sided at ends and gaps)
 //   sigma      = sigma_kinetic + sigma_contact, COMPRESSION POSITIVE (minus the Cauchy stress):
 //     sigma_kinetic_ab = <sum_i m_i f_ik v'_a v'_b> / V, v' = v - v(slab)
@@ -72,7 +74,7 @@ struct ProfileSnapshot {
   std::vector<real> z;           // slab centre, m
   std::vector<real> phi;         // volume fraction
   std::vector<real> vx, vy, vz;  // mass-weighted mean velocity, m/s
-  std::vector<real> dvx2, dvx2_local, dvz2;  // velocity variances, m^2/s^2
+  std::vector<real> dvx2, dvx2_local, dvy2, dvz2;  // velocity variances, m^2/s^2
   std::vector<real> gammadot;    // shear rate d vx / dz, 1/s
   std::vector<real> rho_p;       // grain material density, kg/m^3
   std::vector<Mat3> sigma_kinetic, sigma;  // compression positive, Pa; (a, b) = (force, branch)
@@ -145,7 +147,7 @@ struct ProfileSnapshot {
       RHEODEM_ASSERT(col.size() == size(), "write_csv: extra column " + name + " has the wrong length");
     os << "z_m,phi,vx_m_per_s,vy_m_per_s,vz_m_per_s,dvx2_m2_per_s2,dvx2_local_m2_per_s2,dvz2_m2_per_s2,"
           "gammadot_per_s,rho_p_kg_per_m3,sxx_Pa,syy_Pa,szz_Pa,sxy_Pa,sxz_Pa,syz_Pa,szz_kinetic_Pa,"
-          "P_Pa,mu,I";
+          "P_Pa,mu,I,dvy2_m2_per_s2";
     for (const auto& [name, col] : extra) os << ',' << name;
     os << '\n';
     const auto old_precision = os.precision(10);
@@ -154,7 +156,7 @@ struct ProfileSnapshot {
       os << z[k] << ',' << phi[k] << ',' << vx[k] << ',' << vy[k] << ',' << vz[k] << ',' << dvx2[k] << ','
          << dvx2_local[k] << ',' << dvz2[k] << ',' << gammadot[k] << ',' << rho_p[k] << ',' << s(0, 0) << ','
          << s(1, 1) << ',' << s(2, 2) << ',' << s(0, 1) << ',' << s(0, 2) << ',' << s(1, 2) << ','
-         << sigma_kinetic[k](2, 2) << ',' << pressure[k] << ',' << mu[k] << ',' << inertial[k];
+         << sigma_kinetic[k](2, 2) << ',' << pressure[k] << ',' << mu[k] << ',' << inertial[k] << ',' << dvy2[k];
       for (const auto& [name, col] : extra) os << ',' << col[k];
       os << '\n';
     }
@@ -266,7 +268,7 @@ class ProfileBinner {
     r.z_base = p_.z_base.value_or(p_.z_lo);
     r.samples = samples_;
     r.contact_samples = contact_samples_;
-    for (auto* col : {&r.z, &r.phi, &r.vx, &r.vy, &r.vz, &r.dvx2, &r.dvx2_local, &r.dvz2, &r.gammadot, &r.rho_p,
+    for (auto* col : {&r.z, &r.phi, &r.vx, &r.vy, &r.vz, &r.dvx2, &r.dvx2_local, &r.dvy2, &r.dvz2, &r.gammadot, &r.rho_p,
                       &r.pressure, &r.mu, &r.inertial})
       col->assign(n, nan);
     r.sigma_kinetic.assign(n, Mat3::Zero());
@@ -284,6 +286,7 @@ class ProfileBinner {
         r.vy[k] = vm.y();
         r.vz[k] = vm.z();
         r.dvx2[k] = std::max(cov(0, 0), 0.0);
+        r.dvy2[k] = std::max(cov(1, 1), 0.0);
         r.dvz2[k] = std::max(cov(2, 2), 0.0);
         r.rho_p[k] = s.mass / s.vol;
         r.sigma_kinetic[k] = (s.mass / (ns * vol_slab)) * cov;
