@@ -442,7 +442,7 @@ def run_batch(args, d: Path, g: dict, exe: Path) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     cost_left = prog.cost_left0
-    while queue or running:
+    while (queue and not stop["flag"]) or running:
         while queue and len(running) < jobs and not stop["flag"]:
             r, st = queue.pop(0)
             rd = d / "runs" / r.name

@@ -19,9 +19,11 @@ import importlib.util
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -230,6 +232,27 @@ def main():
         check(row.get("ordered") == "True" and row.get("in_fits") == "False" and "ordered" in row.get("note", ""),
               "an ordered steady run is excluded from the fits, with the reason in its note")
         check(f"{victim} (ordered)" in p.stdout, "collect names the ordered run as excluded")
+
+        # 5c. SIGTERM to the driver: the running runs write their checkpoints, the queued ones
+        # are not started, and the driver exits with 130 (it used to wait for its queue forever)
+        ds = work / "sweep_sigterm"
+        drv = subprocess.Popen(["/usr/bin/python3", str(SWEEP), "run", "--tiny", "--dir", str(ds), *tools[:4], "-j", "1"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 60
+        while time.time() < deadline and not list((ds / "logs").glob("*.log")):
+            time.sleep(0.2)
+        time.sleep(2.0)  # the first run is under way
+        drv.send_signal(signal.SIGTERM)
+        try:
+            out, err = drv.communicate(timeout=60)
+            rc = drv.returncode
+        except subprocess.TimeoutExpired:
+            drv.kill()
+            out, err = drv.communicate()
+            rc = "hung"
+        ck = sorted(p.parent.name for p in (ds / "runs").glob("*/checkpoint.ckpt"))
+        check(rc == 130 and len(ck) == 1 and "stopped" in err,
+              f"SIGTERM to run: exit 130, the running run checkpointed, the queue left ({rc}, {ck}, {err.strip()[-160:]})")
 
         # 6. job list
         d2 = work / "joblist"
