@@ -6,13 +6,13 @@
 #                                      LIGGGHTS (the peer the contact laws are compared with), GNU
 #                                      parallel, numpy/matplotlib, meshio (reads the ParaView frames
 #                                      back), pkg-config, pybind11 and pytest (the Python module and
-#                                      its tests)
+#                                      its tests), SciPy (the h_stop fit)
 #   scripts/install-deps.sh --ci       the tests' packages and clang with its sanitizer, fuzzer and
 #                                      OpenMP runtimes (CI's extra stages)
 set -euo pipefail
 pkgs=(g++ cmake ninja-build libeigen3-dev)
 tests=(doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf
-       pybind11-dev python3-dev python3-pytest)
+       pybind11-dev python3-dev python3-pytest python3-scipy)
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;

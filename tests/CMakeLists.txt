@@ -65,6 +65,10 @@ if(RHEODEM_BUILD_EXAMPLES)
                    --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work/sweep)
   set_tests_properties(examples/test_sweep PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  # the h_stop protocol on a stand-in program with a known stop law (pytest, numpy, scipy)
+  add_test(NAME examples/test_hstop
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_hstop.py)
+  set_tests_properties(examples/test_hstop PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.

@@ -1,0 +1,96 @@
+"""hstop.py: the bisection brackets a synthetic threshold, and the whole protocol (with a stand-in
+for the incline program that stops below a known Pouliquen law) finds that law and the flow rule."""
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import hstop  # noqa: E402
+
+A, TH1, TH2, BETA = 6.0, 20.0, 30.0, 0.136  # the stand-in's law
+
+
+@pytest.mark.parametrize("threshold", [21.3, 24.0, 27.77, 29.9])
+def test_bisection_brackets_the_threshold(threshold):
+    history = {}
+    for _ in range(40):
+        st = hstop.next_step(history, 30.5, 2.0, 0.1)
+        if st[0] != "run":
+            break
+        assert st[2] is None or history[st[2]]  # continued from a flowing state
+        history[st[1]] = st[1] >= threshold
+    assert st[0] == "done"
+    assert st[1] - st[2] < threshold <= st[1] + st[2] + 1e-9
+    assert 2 * st[2] <= 0.1 + 1e-9
+    assert len(history) < 12  # a descent and a bisection, not a scan
+
+
+def test_no_flow_at_the_start_is_an_error():
+    assert hstop.next_step({30.0: False}, 30.0, 2.0, 0.1)[0] == "error"
+
+
+STAND_IN = r'''
+import json, math, os, sys
+A, TH1, TH2, BETA = %r
+a = sys.argv[1:]
+v = lambda f: a[a.index(f) + 1]
+theta, H, out = float(v("--theta")), float(v("--H")), v("--out")
+if "--continue-from" in a and not os.path.isfile(v("--continue-from")):
+    sys.exit(2)
+t, t1, t2 = (math.tan(math.radians(x)) for x in (theta, TH1, TH2))
+# stops where H < h_stop(theta) = A (t2 - t) / (t - t1)
+flowing = t >= t2 or (t > t1 and H >= A * (t2 - t) / (t - t1))
+os.makedirs(out, exist_ok=True)
+hs = A * (t2 - t) / (t - t1) if t1 < t < t2 else float("nan")
+u = BETA * math.sqrt(9.81 * H * 1e-3) * H / hs if flowing and hs == hs else 0.0
+with open(os.path.join(out, "profiles.csv"), "w") as f:
+    f.write("# stand-in\nz_over_d_from_base,phi,vx_m_per_s\n-0.5,0.6,0\n")
+    for k in range(int(H)):
+        f.write("%%g,0.6,%%r\n" %% (k + 0.5, u))
+with open(os.path.join(out, "state.ckpt"), "w") as f:
+    f.write("state")
+json.dump({"parameters": {"theta_deg": theta, "diameter_m": 1e-3},
+           "protocol": {"interrupted": False, "state": "steady" if flowing else "arrested"},
+           "results": {"H_d": H}}, open(os.path.join(out, "summary.json"), "w"))
+''' % ((A, TH1, TH2, BETA),)
+
+
+def test_protocol_finds_the_law_and_the_flow_rule(tmp_path):
+    exe = tmp_path / "incline_stand_in"
+    exe.write_text("#!/usr/bin/python3\n" + STAND_IN)
+    exe.chmod(0o755)
+    out = tmp_path / "hstop"
+    args = ["run", "--incline", str(exe), "--out", str(out), "--H", "4", "6", "10", "20", "--theta-start", "28",
+            "--precision", "0.02", "-j", "2"]
+    p = subprocess.run([sys.executable, str(HERE / "hstop.py"), *args], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+    for H in (4, 6, 10, 20):
+        r = json.loads((out / f"H{H}_s1" / "result.json").read_text())
+        true = float(hstop.pouliquen_theta(H, A, TH1, TH2))
+        assert r["status"] == "done" and abs(r["theta_stop_deg"] - true) <= r["half_width_deg"] + 1e-9
+    # resumable: run again, nothing is run
+    logs = {c: c.read_text() for c in out.glob("*/chain.log")}
+    p = subprocess.run([sys.executable, str(HERE / "hstop.py"), *args], capture_output=True, text=True)
+    assert p.returncode == 0 and {c: c.read_text() for c in out.glob("*/chain.log")} == logs
+    p = subprocess.run([sys.executable, str(HERE / "hstop.py"), "fit", "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    fits = json.loads((out / "fits.json").read_text())
+    po = fits["pouliquen"]
+    assert po["A"][0] == pytest.approx(A, rel=0.05)
+    assert po["theta1_deg"][0] == pytest.approx(TH1, abs=0.2)
+    assert po["theta2_deg"][0] == pytest.approx(TH2, abs=0.2)
+    fr = fits["flow_rule"]
+    assert fr["beta"][0] == pytest.approx(BETA, rel=0.05) and abs(fr["c"][0]) < 0.02
+    assert (out / "hstop.png").stat().st_size > 1000 and (out / "hstop.pdf").read_bytes()[:4] == b"%PDF"
+
+
+def test_flags_that_the_protocol_sets_are_refused(tmp_path):
+    p = subprocess.run([sys.executable, str(HERE / "hstop.py"), "run", "--incline", "/bin/true", "--out",
+                        str(tmp_path / "x"), "--", "--theta", "3"], capture_output=True, text=True)
+    assert p.returncode == 2 and "--theta" in p.stderr and not (tmp_path / "x").exists()
