@@ -65,6 +65,9 @@ if(RHEODEM_BUILD_EXAMPLES)
                    --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work/sweep)
   set_tests_properties(examples/test_sweep PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  # the plot script on synthetic outputs: PNG and PDF, the paper's marks, nulls, a broken input
+  add_test(NAME examples/plot_incline COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/test_plot_incline.py)
+  set_tests_properties(examples/plot_incline PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.
