@@ -65,6 +65,11 @@ if(RHEODEM_BUILD_EXAMPLES)
                    --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work/sweep)
   set_tests_properties(examples/test_sweep PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  # sweep.py figures on a synthetic sweep of known laws: PNG and PDF, the fits, the paper's marks, nulls, a broken input
+  add_test(NAME examples/sweep_figures
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_figures.py
+                   --fit-tool $<TARGET_FILE:paper_sweep_fit>)
+  set_tests_properties(examples/sweep_figures PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
   # the plot script on synthetic outputs: PNG and PDF, the paper's marks, nulls, a broken input
   add_test(NAME examples/plot_incline COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/test_plot_incline.py)
   set_tests_properties(examples/plot_incline PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -7,7 +7,7 @@
 2. `run`: each run continues from its checkpoint (log says so, summary.json has restarts = 1);
 3. `run` again: nothing is recomputed (no summary.json rewritten);
 4. `collect`: results.csv has the 3 runs, finished, with their state;
-5. `figures`: every figure PNG and its CSV exist, fits.json too;
+5. `figures`: every figure's PNG, PDF and CSV exist, fits.json too;
 6. `joblist` in a second sweep dir: jobs.txt (one incline invocation per line) and the SLURM
    array script; with GNU parallel installed the job list is executed, collected (3 finished runs),
    executed again (nothing recomputed), and one line is run through slurm_array.sh as SLURM would.
@@ -171,8 +171,9 @@ def main():
         p = sweep("figures", "--dir", str(d), *tools)
         check(p.returncode == 0, "figures runs")
         for f in FIGURES:
-            png, c = d / "figures" / f"{f}.png", d / "figures" / f"{f}.csv"
-            check(png.is_file() and png.stat().st_size > 1000 and c.is_file(), f"figure {f}.png and .csv")
+            png, pdf, c = (d / "figures" / f"{f}.{ext}" for ext in ("png", "pdf", "csv"))
+            check(png.is_file() and png.stat().st_size > 1000 and pdf.is_file() and pdf.read_bytes().startswith(b"%PDF")
+                  and c.is_file(), f"figure {f}.png, .pdf and .csv")
         check((d / "figures" / "fits.json").is_file(), "fits.json written")
 
         # 5b. a steady but ordered (layered) run is kept out of the fits and named as ordered
