@@ -120,16 +120,6 @@ int main(int argc, char** argv) {
   }
   for (const auto& [key, why] : missing) std::fprintf(stderr, "%s: not computed: %s: %s\n", kProgram, key.c_str(), why.c_str());
   std::fprintf(stderr, "outputs in %s: profiles.csv summary.json msd.csv vacf.csv slabs_microscopic.csv\n", out.c_str());
-  if (o.plots) {
-    const fs::path script = plots::plot_script();
-    const std::string py = plots::plotting_python();
-    if (script.empty())
-      std::fprintf(stderr, "plots skipped: plot_incline.py is neither installed beside this program nor in its source tree\n");
-    else if (py.empty())
-      std::fprintf(stderr, "plots skipped: no python3 with numpy and matplotlib (apt-get install python3-matplotlib)\n");
-    else if (const auto p = io::run_program({py, script.string(), out.string()}); p.exit_code != 0)
-      std::fprintf(stderr, "%s: warning: the plot script exited with status %d; the other outputs are complete\n", kProgram,
-                   p.exit_code);
-  }
+  if (o.plots) plots::draw(kProgram, out);
   return 0;
 }

@@ -1,7 +1,8 @@
 #pragma once
-// Finding the plot script and a Python that can run it, for the programs that draw plots.
+// Drawing a run's plots with the plot script, for the programs that draw plots.
 // RHEODEM_BIN_TO_DATA (the data directory relative to the installed program) and
 // RHEODEM_SOURCE_DIR are set by examples/CMakeLists.txt.
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -9,12 +10,30 @@
 
 namespace plots {
 
-// The interpreter for the plots: python3 from PATH when it has numpy and matplotlib, else
-// Debian's /usr/bin/python3 (often the one that has them); empty when neither has.
-inline std::string plotting_python() {
-  for (const char* py : {"python3", "/usr/bin/python3"})
-    if (rheodem::io::run_program({py, "-c", "import numpy, matplotlib"}, true).exit_code == 0) return py;
-  return "";
+// The last non-empty line of a program's stderr: its own account of why it failed.
+inline std::string last_line(const std::string& text) {
+  const auto end = text.find_last_not_of(" \n\r\t");
+  if (end == std::string::npos) return "";
+  const auto start = text.find_last_of('\n', end);
+  return text.substr(start == std::string::npos ? 0 : start + 1, end - (start == std::string::npos ? 0 : start + 1) + 1);
+}
+
+struct Interpreter {
+  std::string path;     // empty: none can run the plots
+  std::string why_not;  // then what each candidate said when it imported numpy and matplotlib
+};
+
+// The interpreter for the plots: python3 from PATH when it imports numpy and matplotlib, else
+// Debian's /usr/bin/python3 (often the one that has them).
+inline Interpreter plotting_python() {
+  Interpreter found;
+  for (const char* py : {"python3", "/usr/bin/python3"}) {
+    const auto probe = rheodem::io::run_program_capturing_stderr({py, "-c", "import numpy, matplotlib"});
+    if (probe.result.exit_code == 0) return {py, ""};
+    found.why_not += (found.why_not.empty() ? "" : "; ") + std::string(py) + ": " +
+                     (probe.result.started ? last_line(probe.err) : "not found");
+  }
+  return found;
 }
 
 // The plot script: installed beside the program (PREFIX/share/rheodem/, found from the program's
@@ -29,6 +48,28 @@ inline std::filesystem::path plot_script(const std::string& name = "plot_incline
   }
   const fs::path source = fs::path(RHEODEM_SOURCE_DIR) / "scripts" / name;
   return fs::is_regular_file(source, ec) ? source : fs::path();
+}
+
+// Draws the plots of the outputs in `out`. On stderr: why they were skipped, or the script's own
+// messages (figures it skipped, its errors) and, when it failed, that the plots failed and why.
+inline void draw(const char* program, const std::filesystem::path& out) {
+  const std::filesystem::path script = plot_script();
+  if (script.empty()) {
+    std::fprintf(stderr, "plots skipped: plot_incline.py is neither installed beside this program nor in its source tree\n");
+    return;
+  }
+  const Interpreter py = plotting_python();
+  if (py.path.empty()) {
+    std::fprintf(stderr, "plots skipped: no python3 imports numpy and matplotlib (%s); apt-get install python3-matplotlib\n",
+                 py.why_not.c_str());
+    return;
+  }
+  const auto run = rheodem::io::run_program_capturing_stderr({py.path, script.string(), out.string()});
+  std::fputs(run.err.c_str(), stderr);
+  if (run.result.exit_code == 0) return;
+  const std::string why = last_line(run.err);
+  std::fprintf(stderr, "%s: warning: the plots failed (%s exit status %d)%s%s; the other outputs are complete\n", program,
+               script.filename().c_str(), run.result.exit_code, why.empty() ? "" : ": ", why.c_str());
 }
 
 }  // namespace plots

@@ -98,9 +98,6 @@ int start(const incline::Options& o, const fs::path& out, io::ByteReader* saved,
   return execute(o, sim, st, out, saved);
 }
 
-using plots::plot_script;
-using plots::plotting_python;
-
 // The checkpoint kinds of the four compositions, in the order of composition_index.
 inline const std::vector<std::string>& composition_kinds() {
   static const std::vector<std::string> kinds = {
@@ -291,17 +288,7 @@ inline int run(const std::vector<std::string>& args) {
     std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
   }
   std::fprintf(stderr, "outputs in %s: profiles.csv summary.json dump.lammpstrj frames.pvd timeseries.csv base.csv\n", out.c_str());
-  if (o.plots) {
-    const fs::path script = plot_script();
-    const std::string py = plotting_python();
-    if (script.empty())
-      std::fprintf(stderr, "plots skipped: plot_incline.py is neither installed beside this program nor in its source tree\n");
-    else if (py.empty())
-      std::fprintf(stderr, "plots skipped: no python3 with numpy and matplotlib (apt-get install python3-matplotlib)\n");
-    else if (const auto p = io::run_program({py, script.string(), out.string()}); p.exit_code != 0)
-      std::fprintf(stderr, "incline: warning: the plot script exited with status %d; the other outputs are complete\n",
-                   p.exit_code);
-  }
+  if (o.plots) plots::draw("incline", out);
   return 0;
 }
 

@@ -406,3 +406,37 @@ TEST_CASE("a real flow: D_z from the MSD and from the Kubo integral of the w aut
   CHECK(json_number(js, {"microscopic", "lc_over_d"}) > 0);
   for (const char* f : {"msd.csv", "vacf.csv", "slabs_microscopic.csv"}) CHECK(fs::exists(out + "/" + f));
 }
+
+TEST_CASE("plots: each figure as PNG and PDF; a plot script that fails is reported in its own words") {
+  const std::string out = workdir() + "/plots", small = " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1";
+  fs::remove_all(out);
+  const auto r = run_command(exe + small + " --quiet --out " + out + "/drawn");  // with plots
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  if (r.output.find("plots skipped: no python3") != std::string::npos) {
+    MESSAGE("no python3 with numpy and matplotlib here: the plots are not checked");
+    return;
+  }
+  CHECK(r.output.find("warning") == std::string::npos);
+  for (const char* f : {"snapshot", "profiles", "timeseries", "msd_vacf"}) {
+    CAPTURE(f);
+    CHECK(fs::file_size(out + "/drawn/" + f + ".png") > 10000);
+    CHECK(read_file(out + "/drawn/" + f + ".pdf").rfind("%PDF", 0) == 0);
+  }
+  // a python3 first on PATH that breaks profiles.csv, then runs the real script on it
+  fs::create_directories(out + "/bin");
+  {
+    std::ofstream py(out + "/bin/python3");
+    py << "#!/bin/sh\nif [ \"$1\" != -c ]; then printf 'z_over_d_from_base,phi\\n1,2,3\\n' > \"$2/profiles.csv\"; fi\n"
+          "exec /usr/bin/python3 \"$@\"\n";
+  }
+  fs::permissions(out + "/bin/python3", fs::perms::owner_all);
+  const auto b = run_command("PATH=" + out + "/bin:\"$PATH\" " + exe + small + " --quiet --out " + out + "/broken");
+  INFO(b.output);
+  CHECK(b.exit_code == 0);  // the run's outputs are complete
+  CHECK(count_of(b.output, "plot_incline.py: error: profiles: ValueError: " + out + "/broken/profiles.csv") == 2);  // its message, repeated by the program
+  CHECK(b.output.find("incline: warning: the plots failed (plot_incline.py exit status 1): plot_incline.py: error: profiles:") !=
+        std::string::npos);
+  CHECK(b.output.find("matplotlib") == std::string::npos);
+  CHECK(fs::exists(out + "/broken/timeseries.pdf"));  // the other figures are drawn
+}

@@ -102,6 +102,15 @@ TEST_CASE("a program gets its arguments as they are, with no shell between") {
   CHECK_FALSE(missing.started);
 }
 
+TEST_CASE("a program's stderr can be read back, its exit status kept, for reporting its own message") {
+  const auto r = io::run_program_capturing_stderr({"sh", "-c", "echo to-stdout; echo first >&2; echo 'why it failed' >&2; exit 3"});
+  CHECK(r.result.started);
+  CHECK(r.result.exit_code == 3);
+  CHECK(r.err == "first\nwhy it failed\n");
+  CHECK(io::run_program_capturing_stderr({"true"}).err.empty());
+  CHECK_FALSE(io::run_program_capturing_stderr({"rheodem-no-such-program"}).result.started);
+}
+
 TEST_CASE("a directory has one writer at a time, and a lock ends with its holder") {
   const fs::path d = workdir("lock");
   {
