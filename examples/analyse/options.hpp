@@ -61,8 +61,8 @@ usage: rheodem-analyse --theta DEG --out DIR [options] DUMP...
   --quiet              no progress bar
   --help               this text
 
-outputs in DIR: profiles.csv, summary.json, msd.csv, vacf.csv, slabs_microscopic.csv, and PNG
-plots (profiles.png, msd_vacf.png) when python3 has matplotlib. What the input cannot give
+outputs in DIR: profiles.csv, summary.json, msd.csv, vacf.csv, slabs_microscopic.csv, and plots
+as PNG and PDF (profiles, msd_vacf) when python3 has matplotlib. What the input cannot give
 (contact stress without contact data, diffusion from too few frames) is null in summary.json
 with its reason under "unavailable", and said on stderr.
 )";

@@ -112,8 +112,8 @@ numerics and output
   --help               this text
 
 outputs in DIR: profiles.csv, summary.json, dump.lammpstrj (OVITO), frames.pvd + frames/*.vtu (ParaView), base.csv,
-timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and PNG plots (snapshot.png,
-profiles.png, timeseries.png, msd_vacf.png) when /usr/bin/python3 has matplotlib.
+timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and plots as PNG and PDF (snapshot,
+profiles, timeseries, msd_vacf) when python3 or /usr/bin/python3 has matplotlib.
 )";
 }
 
