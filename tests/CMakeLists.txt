@@ -69,6 +69,14 @@ if(RHEODEM_BUILD_EXAMPLES)
   add_test(NAME examples/test_hstop
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_hstop.py)
   set_tests_properties(examples/test_hstop PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  # sweep.py figures on a synthetic sweep of known laws: PNG and PDF, the fits, the paper's marks, nulls, a broken input
+  add_test(NAME examples/sweep_figures
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_figures.py
+                   --fit-tool $<TARGET_FILE:paper_sweep_fit>)
+  set_tests_properties(examples/sweep_figures PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  # the plot script on synthetic outputs: PNG and PDF, the paper's marks, nulls, a broken input
+  add_test(NAME examples/plot_incline COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/test_plot_incline.py)
+  set_tests_properties(examples/plot_incline PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.
