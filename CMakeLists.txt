@@ -82,6 +82,11 @@ if(RHEODEM_WERROR)
   target_compile_options(rheodem_build_flags INTERFACE -Werror)
 endif()
 
+# The programs write their JSON (summary.json) through nlohmann-json, header-only; the library
+# itself writes no JSON and needs no more than Eigen.
+if(RHEODEM_BUILD_EXAMPLES OR RHEODEM_BUILD_PYTHON)
+  find_package(nlohmann_json 3.10 REQUIRED)
+endif()
 if(RHEODEM_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
 # Installs the Debian packages rheodem needs, only those that are missing.
-#   scripts/install-deps.sh            the library and the programs: compiler, CMake, Ninja, Eigen
+#   scripts/install-deps.sh            the library and the programs: compiler, CMake, Ninja, Eigen,
+#                                      nlohmann-json (the programs write summary.json with it)
 #   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots (the main job)
 #   scripts/install-deps.sh --tests    also what the test suite uses: doctest, Google Benchmark,
 #                                      LIGGGHTS (the peer the contact laws are compared with), GNU
 #                                      parallel, numpy/matplotlib, meshio (reads the ParaView frames
 #                                      back), pkg-config, pybind11 and pytest (the Python module and
-#                                      its tests)
+#                                      its tests), jsonschema (summary.json against docs/summary.schema.json)
 #   scripts/install-deps.sh --ci       the tests' packages and clang with its sanitizer, fuzzer and
 #                                      OpenMP runtimes (CI's extra stages)
 set -euo pipefail
-pkgs=(g++ cmake ninja-build libeigen3-dev)
+pkgs=(g++ cmake ninja-build libeigen3-dev nlohmann-json3-dev)
 tests=(doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf
-       pybind11-dev python3-dev python3-pytest)
+       pybind11-dev python3-dev python3-pytest python3-jsonschema)
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;

@@ -9,6 +9,9 @@ endif()
 add_library(rheodem_test_main STATIC test_main.cpp)
 target_link_libraries(rheodem_test_main PUBLIC rheodem::rheodem doctest::doctest rheodem_build_flags)
 target_include_directories(rheodem_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+if(TARGET nlohmann_json::nlohmann_json)  # the programs' JSON, read by the example tests (support/summary_json.hpp)
+  target_link_libraries(rheodem_test_main PUBLIC nlohmann_json::nlohmann_json)
+endif()
 
 # One executable per test source; each is registered with ctest under its folder/name.
 function(rheodem_add_test src)
@@ -65,6 +68,14 @@ if(RHEODEM_BUILD_EXAMPLES)
                    --incline $<TARGET_FILE:incline> --fit-tool $<TARGET_FILE:paper_sweep_fit>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work/sweep)
   set_tests_properties(examples/test_sweep PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  # both programs' summary.json against docs/summary.schema.json (python3-jsonschema)
+  add_test(NAME examples/summary_schema
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/summary_schema.py
+                   --incline $<TARGET_FILE:incline> --analyse $<TARGET_FILE:rheodem-analyse>
+                   --schema ${PROJECT_SOURCE_DIR}/docs/summary.schema.json
+                   --legacy ${PROJECT_SOURCE_DIR}/docs/reproduction/dt_study/fric_t24_dt05_s3/summary.json
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/work/summary_schema)
+  set_tests_properties(examples/summary_schema PROPERTIES TIMEOUT 300)
 endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.

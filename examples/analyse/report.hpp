@@ -13,7 +13,6 @@
 #include "rheodem/analysis/block_average.hpp"
 #include "rheodem/analysis/scaling_model.hpp"
 #include "rheodem/core/config.hpp"
-#include "rheodem/io/json.hpp"
 #include "rheodem/setup/protocol.hpp"
 
 namespace analyse {
@@ -88,11 +87,11 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   const flow::BagnoldResult bagnold = l.velocity ? flow::bagnold_of(prof, acc.z_base(), h) : flow::BagnoldResult{};
   // block values: the same numbers per run of frames
   std::vector<flow::BulkValues> blocks;
-  std::vector<double> block_samples;
+  std::vector<std::size_t> block_samples;  // profile samples per block
   for (const auto& b : acc.blocks(static_cast<std::size_t>(o.blocks))) {
     const an::ProfileSnapshot s = honest(b.snapshot(), l);
     blocks.push_back(flow::bulk_values(s));
-    block_samples.push_back(static_cast<double>(s.samples));
+    block_samples.push_back(s.samples);
   }
   auto block_column = [&](double flow::BulkValues::*m) {
     std::vector<double> v;
@@ -141,90 +140,108 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
     missing.push_back({"results.I_bulk", no_stress});
   }
 
-  AtomicTextFile js(out / "summary.json");
-  rheodem::io::JsonWriter w(js);
-  w.begin_object();
-  w.value("program", "rheodem analyse").value("version", std::string(rheodem::version));
-  w.begin_object("parameters");
-  w.value("theta_deg", o.theta_deg).value("diameter_m", d).value("diameter_from", o.diameter ? "--diameter" : "the dump's radii");
-  if (o.density) w.value("density_kg_per_m3", *o.density);
-  else w.value("density_kg_per_m3", NAN).value("masses_from", "the dump's mass column");
-  if (o.glued_type) w.value("glued_type", static_cast<long long>(*o.glued_type));
-  w.value("bin_width_d", o.bin_width_d).value("blocks", o.blocks);
-  if (o.dt) w.value("dt_s", *o.dt);
-  w.end_object();
-  w.begin_object("input");
-  w.begin_array("files");
-  for (const auto& f : in.files) w.value("", f);
-  w.end_array();
-  w.begin_array("columns");
-  for (const auto& c : in.columns) w.value("", c);
-  w.end_array();
-  w.value("frames", in.frames).value("repeated_frames_skipped", in.repeats).value("atoms_first_frame", in.atoms);
-  w.value("first_timestep", static_cast<long long>(in.first_step)).value("last_timestep", static_cast<long long>(in.last_step));
-  w.value("first_time_s", acc.times().empty() ? NAN : acc.times().front());
-  w.value("last_time_s", acc.times().empty() ? NAN : acc.times().back());
-  w.value("contacts", stress).value("contact_frames", prof.contact_samples);
-  w.begin_array("contact_files");
-  for (const auto& f : in.contact_files) w.value("", f);
-  w.end_array();
-  w.value("contact_frames_skipped", in.contact_frames_unused);
-  w.end_object();
-  w.begin_object("system");
-  w.value("mobile_grains", acc.mobile()).value("base_grains", acc.glued());
-  w.value("base_top_m", acc.z_base()).value("base_from", acc.base_source());
-  w.value("lx_d", acc.lx() / d).value("ly_d", acc.ly() / d);
-  w.end_object();
-  w.begin_object("results");
-  w.value("H_d", h / d).value("H_d_error", block_error(&flow::BulkValues::h) / d);
-  w.value("phi_bulk", whole.phi).value("phi_bulk_error", block_error(&flow::BulkValues::phi));
-  if (stress) {
-    w.value("I_bulk", whole.i).value("I_bulk_error", block_error(&flow::BulkValues::i));
-    w.value("I_bulk_hydrostatic", i_hyd_bulk);
-    w.value("mu_bulk", whole.mu).value("mu_bulk_error", block_error(&flow::BulkValues::mu));
-  } else {
-    w.value("I_bulk", NAN).value("I_bulk_reason", no_stress);
-    w.value("I_bulk_hydrostatic", i_hyd_bulk);
-    w.value("mu_bulk", NAN).value("mu_bulk_reason", no_stress);
-  }
-  w.value("tan_theta", std::tan(theta));
-  w.value("gammadot_bulk_per_s", whole.gammadot).value("gammadot_bulk_per_s_error", block_error(&flow::BulkValues::gammadot));
-  w.value("dvx2_bulk_m2_per_s2", whole.dvx2).value("dvx2_bulk_m2_per_s2_error", block_error(&flow::BulkValues::dvx2));
-  w.value("v_surface_m_per_s", whole.v_surface).value("v_surface_m_per_s_error", block_error(&flow::BulkValues::v_surface));
-  w.value("profile_samples", prof.samples);
-  w.begin_object("blocks");
-  w.value("count", blocks.size()).array("profile_samples", block_samples);
+  using json_output::Json, json_output::number, json_output::number_if, json_output::numbers;
+  Json j;
+  j["schema_version"] = json_output::kSummarySchemaVersion;
+  j["program"] = "rheodem analyse";
+  j["version"] = std::string(rheodem::version);
+  Json par;
+  par["theta_deg"] = o.theta_deg;
+  par["diameter_m"] = d;
+  par["diameter_from"] = o.diameter ? "--diameter" : "the dump's radii";
+  par["density_kg_per_m3"] = o.density ? Json(*o.density) : Json(nullptr);  // null: the masses' own
+  par["masses_from"] = o.density ? "--density" : "the dump's mass column";
+  par["glued_type"] = o.glued_type ? Json(static_cast<long long>(*o.glued_type)) : Json(nullptr);
+  par["bin_width_d"] = o.bin_width_d;
+  par["blocks"] = o.blocks;
+  par["dt_s"] = o.dt ? Json(*o.dt) : Json(nullptr);
+  j["parameters"] = std::move(par);
+  Json inp;
+  inp["files"] = json_output::strings(in.files);
+  inp["columns"] = json_output::strings(in.columns);
+  inp["frames"] = in.frames;
+  inp["repeated_frames_skipped"] = in.repeats;
+  inp["atoms_first_frame"] = in.atoms;
+  inp["first_timestep"] = in.first_step;
+  inp["last_timestep"] = in.last_step;
+  inp["first_time_s"] = number_if(!acc.times().empty(), acc.times().empty() ? NAN : acc.times().front());
+  inp["last_time_s"] = number_if(!acc.times().empty(), acc.times().empty() ? NAN : acc.times().back());
+  inp["contacts"] = stress;
+  inp["contact_frames"] = prof.contact_samples;
+  inp["contact_files"] = json_output::strings(in.contact_files);
+  inp["contact_frames_skipped"] = in.contact_frames_unused;
+  j["input"] = std::move(inp);
+  Json sys;
+  sys["mobile_grains"] = acc.mobile();
+  sys["base_grains"] = acc.glued();
+  sys["base_top_m"] = number(acc.z_base());
+  sys["base_from"] = acc.base_source();
+  sys["lx_d"] = number(acc.lx() / d);
+  sys["ly_d"] = number(acc.ly() / d);
+  j["system"] = std::move(sys);
+  Json res;
+  res["H_d"] = number(h / d);
+  res["H_d_error"] = number(block_error(&flow::BulkValues::h) / d);
+  res["phi_bulk"] = number(whole.phi);
+  res["phi_bulk_error"] = number(block_error(&flow::BulkValues::phi));
+  // without the contact stress, mu and the stress-based I are null with their reason
+  res["I_bulk"] = number_if(stress, whole.i);
+  res["I_bulk_error"] = number_if(stress, block_error(&flow::BulkValues::i));
+  if (!stress) res["I_bulk_reason"] = no_stress;
+  res["I_bulk_hydrostatic"] = number(i_hyd_bulk);
+  res["mu_bulk"] = number_if(stress, whole.mu);
+  res["mu_bulk_error"] = number_if(stress, block_error(&flow::BulkValues::mu));
+  if (!stress) res["mu_bulk_reason"] = no_stress;
+  res["tan_theta"] = std::tan(theta);
+  res["gammadot_bulk_per_s"] = number(whole.gammadot);
+  res["gammadot_bulk_per_s_error"] = number(block_error(&flow::BulkValues::gammadot));
+  res["dvx2_bulk_m2_per_s2"] = number(whole.dvx2);
+  res["dvx2_bulk_m2_per_s2_error"] = number(block_error(&flow::BulkValues::dvx2));
+  res["v_surface_m_per_s"] = number(whole.v_surface);
+  res["v_surface_m_per_s_error"] = number(block_error(&flow::BulkValues::v_surface));
+  res["profile_samples"] = prof.samples;
+  Json bl;
+  bl["count"] = blocks.size();
+  bl["profile_samples"] = block_samples;
   std::vector<double> h_d = block_column(&flow::BulkValues::h);
   for (auto& x : h_d) x /= d;
-  w.array("H_d", h_d).array("phi_bulk", block_column(&flow::BulkValues::phi));
-  if (stress) w.array("I_bulk", block_column(&flow::BulkValues::i)).array("mu_bulk", block_column(&flow::BulkValues::mu));
-  w.array("gammadot_bulk_per_s", block_column(&flow::BulkValues::gammadot));
-  w.array("dvx2_bulk_m2_per_s2", block_column(&flow::BulkValues::dvx2));
-  w.array("v_surface_m_per_s", block_column(&flow::BulkValues::v_surface));
-  w.array("dv_over_gammadot_d", block_column(&flow::BulkValues::dv_over_gammadot_d));
-  w.end_object();
-  if (l.velocity) flow::write_bagnold_json(w, bagnold, d);
-  else w.begin_object("bagnold").value("ok", false).value("error", "no velocity columns").end_object();
-  w.end_object();
-  w.begin_object("microscopic");
-  w.value("samples", msd.samples).value("sample_every_s", acc.interval());
+  bl["H_d"] = numbers(h_d);
+  bl["phi_bulk"] = numbers(block_column(&flow::BulkValues::phi));
+  bl["I_bulk"] = numbers(block_column(&flow::BulkValues::i));  // (all null without the contact stress)
+  bl["mu_bulk"] = numbers(block_column(&flow::BulkValues::mu));
+  bl["gammadot_bulk_per_s"] = numbers(block_column(&flow::BulkValues::gammadot));
+  bl["dvx2_bulk_m2_per_s2"] = numbers(block_column(&flow::BulkValues::dvx2));
+  bl["v_surface_m_per_s"] = numbers(block_column(&flow::BulkValues::v_surface));
+  bl["dv_over_gammadot_d"] = numbers(block_column(&flow::BulkValues::dv_over_gammadot_d));
+  res["blocks"] = std::move(bl);
+  flow::BagnoldResult no_velocity;
+  no_velocity.error = "no velocity columns";
+  res["bagnold"] = flow::bagnold_json(l.velocity ? bagnold : no_velocity, d);
+  j["results"] = std::move(res);
+  Json mic;
+  mic["samples"] = msd.samples;
+  mic["sample_every_s"] = number(acc.interval());
   std::vector<double> block_dv;
   for (const auto& b : blocks) block_dv.push_back(std::sqrt(b.dvx2));
   const double lc_error = block_error(&flow::BulkValues::dv_over_gammadot_d);
-  w.value("lc_over_d", lc.ratio_of_averages).value("lc_over_d_error", lc_error);
-  w.value("lc_over_d_average_of_slabs", lc.average_of_ratios);
-  w.value("dv_over_gammadot_d", lc.ratio_of_averages).value("dv_over_gammadot_d_error", lc_error);
-  w.value("dv_bulk_m_per_s", std::sqrt(whole.dvx2)).value("dv_bulk_m_per_s_error", blocks.empty() ? NAN : an::block_estimate(block_dv).error);
-  flow::write_microscopic_json(w, micro);
+  mic["lc_over_d"] = number(lc.ratio_of_averages);
+  mic["lc_over_d_error"] = number(lc_error);
+  mic["lc_over_d_average_of_slabs"] = number(lc.average_of_ratios);
+  mic["dv_over_gammadot_d"] = number(lc.ratio_of_averages);
+  mic["dv_over_gammadot_d_error"] = number(lc_error);
+  mic["dv_bulk_m_per_s"] = number(std::sqrt(whole.dvx2));
+  mic["dv_bulk_m_per_s_error"] = number(blocks.empty() ? NAN : an::block_estimate(block_dv).error);
+  flow::add_microscopic_json(mic, micro);
   const double tau_predicted = std::isfinite(lc.ratio_of_averages) && lc.ratio_of_averages > 0 && whole.gammadot > 0
                                    ? an::predicted_correlation_time(lc.ratio_of_averages, whole.gammadot)
                                    : NAN;
-  w.value("tau_predicted_0.26_d_over_lc_gammadot_s", tau_predicted);
-  w.end_object();
-  w.begin_object("unavailable");
-  for (const auto& [key, why] : missing) w.value(key, why);
-  w.end_object();
-  w.end_object();
+  mic["tau_predicted_0.26_d_over_lc_gammadot_s"] = number(tau_predicted);
+  j["microscopic"] = std::move(mic);
+  Json un = Json::object();
+  for (const auto& [key, why] : missing) un[key] = why;
+  j["unavailable"] = std::move(un);
+  AtomicTextFile js(out / "summary.json");
+  js << json_output::text(j);
   js.commit();  // last: a summary describes the outputs beside it
   return missing;
 }

@@ -15,8 +15,8 @@
 #include "rheodem/analysis/msd.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
 #include "rheodem/io/atomic_file.hpp"
-#include "rheodem/io/json.hpp"
 #include "rheodem/setup/protocol.hpp"
+#include "json_output.hpp"
 
 namespace flow {
 
@@ -78,18 +78,19 @@ inline BagnoldResult bagnold_of(const rheodem::analysis::ProfileSnapshot& prof, 
   }
   return r;
 }
-// The summary's "bagnold" object.
-inline void write_bagnold_json(rheodem::io::JsonWriter& w, const BagnoldResult& b, double d) {
-  w.begin_object("bagnold");
-  w.value("ok", b.ok);
-  if (b.ok) {
-    w.value("A_per_sqrt_m_s", b.fit.a).value("A_error", b.fit.a_error);
-    w.value("A_dimensionless", b.fit.a * d / std::sqrt(rheodem::setup::standard_gravity));
-    w.value("v0_m_per_s", b.fit.v0).value("relative_residual", b.fit.relative_residual).value("points", b.fit.points);
-  } else {
-    w.value("error", b.error);
-  }
-  w.end_object();
+// The summary's "bagnold" object: the fit's keys null where it failed, with its error.
+inline json_output::Json bagnold_json(const BagnoldResult& b, double d) {
+  using json_output::number_if;
+  json_output::Json j;
+  j["ok"] = b.ok;
+  j["A_per_sqrt_m_s"] = number_if(b.ok, b.fit.a);
+  j["A_error"] = number_if(b.ok, b.fit.a_error);
+  j["A_dimensionless"] = number_if(b.ok, b.fit.a * d / std::sqrt(rheodem::setup::standard_gravity));
+  j["v0_m_per_s"] = number_if(b.ok, b.fit.v0);
+  j["relative_residual"] = number_if(b.ok, b.fit.relative_residual);
+  j["points"] = b.ok ? json_output::Json(b.fit.points) : json_output::Json(nullptr);
+  j["error"] = b.ok ? json_output::Json(nullptr) : json_output::Json(b.error);
+  return j;
 }
 
 // D_z from the MSD (whole layer and per slab) and the Kubo analysis of the w autocorrelation;
@@ -111,23 +112,36 @@ inline Microscopic microscopic_of(const rheodem::analysis::MsdResult& msd, const
   }
   return m;
 }
-// The D_z, tau and Kubo keys of the summary's "microscopic" object (only where `have`).
-inline void write_microscopic_json(rheodem::io::JsonWriter& w, const Microscopic& m) {
-  if (!m.have) return;
+// The D_z, tau and Kubo keys of the summary's "microscopic" object. Each is null where it was
+// not computed: all of them without `have` (too few samples), D_z and its fit range where the MSD
+// never became diffusive, tau and the Kubo integral where the exponential fit failed; the
+// *_reason keys say why (null where the value exists).
+inline void add_microscopic_json(json_output::Json& j, const Microscopic& m) {
+  using json_output::number_if;
+  using json_output::Json;
   const auto& dz = m.dz;
   const auto& kubo = m.kubo;
-  w.value("D_z_msd_m2_per_s", dz.diffusion.value).value("D_z_msd_error", dz.diffusion.error);
-  w.value("D_z_msd_diffusive", dz.diffusive).value("D_z_fit_t_lo_s", dz.t_lo).value("D_z_fit_t_hi_s", dz.t_hi);
-  if (!dz.diffusive) w.value("D_z_msd_reason", dz.reason);
-  w.value("tau_exp_s", kubo.exponential.tau.value).value("tau_exp_error", kubo.exponential.tau.error);
-  w.value("tau_integral_s", kubo.tau_integral.value).value("tau_integral_error", kubo.tau_integral.error);
-  w.value("w_variance_m2_per_s2", kubo.variance.value);
-  w.value("D_z_kubo_m2_per_s", kubo.diffusion.value).value("D_z_kubo_error", kubo.diffusion.error);
-  w.value("kubo_truncated", kubo.truncated);
-  if (dz.diffusive) {
-    const auto cmp = rheodem::analysis::compare_kubo_msd(kubo.diffusion, dz.diffusion);
-    w.value("kubo_over_msd", cmp.ratio).value("kubo_msd_pull", cmp.pull);
-  }
+  const std::string few = std::to_string(kMinMicroSamples) + " correlation samples at least are needed for a lag to fit";
+  const bool diffusive = m.have && dz.diffusive, tau = m.have && kubo.exponential.ok;
+  j["D_z_msd_m2_per_s"] = number_if(diffusive, dz.diffusion.value);
+  j["D_z_msd_error"] = number_if(diffusive, dz.diffusion.error);
+  j["D_z_msd_diffusive"] = m.have ? Json(dz.diffusive) : Json(nullptr);
+  j["D_z_fit_t_lo_s"] = number_if(diffusive, dz.t_lo);
+  j["D_z_fit_t_hi_s"] = number_if(diffusive, dz.t_hi);
+  j["D_z_msd_reason"] = diffusive ? Json(nullptr) : Json(m.have ? dz.reason : few);
+  j["tau_exp_s"] = number_if(tau, kubo.exponential.tau.value);
+  j["tau_exp_error"] = number_if(tau, kubo.exponential.tau.error);
+  j["tau_exp_reason"] = tau ? Json(nullptr) : Json(m.have ? kubo.exponential.reason : few);
+  j["tau_integral_s"] = number_if(tau, kubo.tau_integral.value);
+  j["tau_integral_error"] = number_if(tau, kubo.tau_integral.error);
+  j["w_variance_m2_per_s2"] = number_if(m.have, kubo.variance.value);
+  j["D_z_kubo_m2_per_s"] = number_if(tau, kubo.diffusion.value);
+  j["D_z_kubo_error"] = number_if(tau, kubo.diffusion.error);
+  j["kubo_truncated"] = tau ? Json(kubo.truncated) : Json(nullptr);
+  rheodem::analysis::DiffusionComparison cmp;
+  if (diffusive && tau) cmp = rheodem::analysis::compare_kubo_msd(kubo.diffusion, dz.diffusion);
+  j["kubo_over_msd"] = number_if(diffusive && tau, cmp.ratio);
+  j["kubo_msd_pull"] = number_if(diffusive && tau, cmp.pull);
 }
 
 // msd.csv, vacf.csv and slabs_microscopic.csv; heights from the base z_base, in diameters d.

@@ -43,11 +43,11 @@ int InclineRun<Sim>::write_outputs() const {
   const double dv2_bulk = whole.dvx2, v_surface = whole.v_surface;
   // the same numbers per block of the measurement; their scatter gives the error bars
   std::vector<BulkValues> blocks;
-  std::vector<double> block_samples;
+  std::vector<std::size_t> block_samples;  // profile samples per block
   for (const auto& b : block_binners_) {
     const analysis::ProfileSnapshot s = b.snapshot();
     blocks.push_back(bulk_values(s));
-    block_samples.push_back(static_cast<double>(s.samples));
+    block_samples.push_back(s.samples);
   }
   auto block_column = [&](double BulkValues::*m) {
     std::vector<double> v;
@@ -72,96 +72,144 @@ int InclineRun<Sim>::write_outputs() const {
   const double wall = st_.wall_before + wall_now();
   const std::uint64_t steps = sim_.step_count() - st_.steps_before;  // this run's (not a parent's)
   const double mobile_steps = static_cast<double>(nm) * static_cast<double>(steps);
-  io::AtomicTextFile js(out_ / "summary.json");
-  io::JsonWriter w(js);
-  w.begin_object();
-  w.value("program", "rheodem incline").value("version", std::string(version));
-  w.begin_object("parameters");
-  w.value("theta_deg", o_.protocol.theta_deg).value("H_i_requested_d", o_.geometry.h_i_d);
-  w.value("lx_d", o_.geometry.lx_d).value("ly_d", o_.geometry.ly_d).value("friction", o_.friction).value("contact", o_.contact);
-  w.value("diameter_m", g.diameter).value("density_kg_per_m3", g.density).value("youngs_modulus_Pa", g.youngs_modulus);
-  w.value("poisson_ratio", g.poisson_ratio).value("restitution", g.restitution).value("mu_s", g.mu_s).value("mu_r", g.mu_r);
-  w.value("polydispersity", g.polydispersity).value("polydispersity_shape", g.gaussian ? "gaussian" : "uniform");
-  w.value("base_size", o_.base_size);
-  w.value("tilt_deg", o_.protocol.tilt_deg).value("tilt_duration_s", o_.protocol.tilt_duration);
-  w.value("max_transient_s", o_.protocol.max_transient);
-  w.value("measure_s", o_.measure).value("dt_s", o_.dt).value("seed", static_cast<long long>(o_.seed));
-  w.value("sample_every_s", o_.sample_every).value("corr_every_s", o_.corr_every).value("bin_width_d", o_.bin_width_d).value("blocks", o_.blocks);
-  w.value("threads", o_.threads);
-  w.end_object();
-  w.begin_object("system");
-  w.value("mobile_grains", nm).value("base_grains", st_.base.grains.size());
-  w.value("base_coverage", st_.base.coverage).value("base_top_m", st_.base.top_z);
-  w.value("base_mean_gap_d", st_.base.mean_gap / g.diameter);
-  w.value("H_i_settled_d", (st_.settled_top - st_.base.top_z) / g.diameter).value("settle_time_s", st_.settle_time);
-  w.end_object();
-  w.begin_object("protocol");
-  w.value("state", setup::to_string(st_.state)).value("interrupted", st_.phase != Phase::done);
-  w.value("tilt_end_s", st_.t_tilt_end).value("steady_since_s", st_.t_steady);
-  w.value("measure_start_s", st_.t_measure_start).value("end_s", sim_.time()).value("restarts", st_.restarts);
-  if (st_.parent.empty()) w.null("continued_from");
-  else w.value("continued_from", st_.parent);
-  w.end_object();
-  w.begin_object("results");
+  using json_output::Json, json_output::number, json_output::number_if, json_output::numbers;
+  // how far the protocol got: a quantity of a phase not reached is null
+  const auto passed = [&](Phase p) { return static_cast<int>(st_.phase) > static_cast<int>(p); };
+  Json j;
+  j["schema_version"] = json_output::kSummarySchemaVersion;
+  j["program"] = "rheodem incline";
+  j["version"] = std::string(version);
+  Json par;
+  par["theta_deg"] = o_.protocol.theta_deg;
+  par["H_i_requested_d"] = o_.geometry.h_i_d;
+  par["lx_d"] = o_.geometry.lx_d;
+  par["ly_d"] = o_.geometry.ly_d;
+  par["friction"] = o_.friction;
+  par["contact"] = o_.contact;
+  par["diameter_m"] = g.diameter;
+  par["density_kg_per_m3"] = g.density;
+  par["youngs_modulus_Pa"] = g.youngs_modulus;
+  par["poisson_ratio"] = g.poisson_ratio;
+  par["restitution"] = g.restitution;
+  par["mu_s"] = g.mu_s;
+  par["mu_r"] = g.mu_r;
+  par["polydispersity"] = g.polydispersity;
+  par["polydispersity_shape"] = g.gaussian ? "gaussian" : "uniform";
+  par["base_size"] = o_.base_size;
+  par["tilt_deg"] = o_.protocol.tilt_deg;
+  par["tilt_duration_s"] = o_.protocol.tilt_duration;
+  par["max_transient_s"] = o_.protocol.max_transient;
+  par["measure_s"] = o_.measure;
+  par["dt_s"] = o_.dt;
+  par["seed"] = static_cast<long long>(o_.seed);
+  par["sample_every_s"] = o_.sample_every;
+  par["corr_every_s"] = o_.corr_every;
+  par["bin_width_d"] = o_.bin_width_d;
+  par["blocks"] = o_.blocks;
+  par["threads"] = o_.threads;
+  j["parameters"] = std::move(par);
+  Json sys;
+  sys["mobile_grains"] = nm;
+  sys["base_grains"] = st_.base.grains.size();
+  sys["base_coverage"] = number(st_.base.coverage);
+  sys["base_top_m"] = number(st_.base.top_z);
+  sys["base_mean_gap_d"] = number(st_.base.mean_gap / g.diameter);
+  sys["H_i_settled_d"] = number_if(passed(Phase::settle), (st_.settled_top - st_.base.top_z) / g.diameter);
+  sys["settle_time_s"] = number_if(passed(Phase::settle), st_.settle_time);
+  j["system"] = std::move(sys);
+  Json pro;
+  pro["state"] = setup::to_string(st_.state);
+  pro["interrupted"] = st_.phase != Phase::done;
+  pro["tilt_end_s"] = number_if(passed(Phase::tilt), st_.t_tilt_end);
+  pro["steady_since_s"] = number_if(passed(Phase::transient) && st_.t_steady >= 0, st_.t_steady);  // null: never steady
+  pro["measure_start_s"] = number_if(passed(Phase::transient), st_.t_measure_start);
+  pro["end_s"] = sim_.time();
+  pro["restarts"] = st_.restarts;
+  pro["continued_from"] = st_.parent.empty() ? Json(nullptr) : Json(st_.parent);
+  j["protocol"] = std::move(pro);
+  Json res;
   // each <key>_error is the standard error of the mean of the block values (results.blocks)
-  w.value("H_d", h / g.diameter).value("H_d_error", block_error(&BulkValues::h) / g.diameter);
-  w.value("phi_bulk", phi_bulk).value("phi_bulk_error", block_error(&BulkValues::phi));
-  w.value("I_bulk", i_bulk).value("I_bulk_error", block_error(&BulkValues::i));
-  w.value("mu_bulk", mu_bulk).value("mu_bulk_error", block_error(&BulkValues::mu)).value("tan_theta", std::tan(theta));
-  w.value("gammadot_bulk_per_s", gd_bulk).value("gammadot_bulk_per_s_error", block_error(&BulkValues::gammadot));
-  w.value("dvx2_bulk_m2_per_s2", dv2_bulk).value("dvx2_bulk_m2_per_s2_error", block_error(&BulkValues::dvx2));
-  w.value("v_surface_m_per_s", v_surface).value("v_surface_m_per_s_error", block_error(&BulkValues::v_surface));
-  w.value("profile_samples", prof.samples);
+  res["H_d"] = number(h / g.diameter);
+  res["H_d_error"] = number(block_error(&BulkValues::h) / g.diameter);
+  res["phi_bulk"] = number(phi_bulk);
+  res["phi_bulk_error"] = number(block_error(&BulkValues::phi));
+  res["I_bulk"] = number(i_bulk);
+  res["I_bulk_error"] = number(block_error(&BulkValues::i));
+  res["mu_bulk"] = number(mu_bulk);
+  res["mu_bulk_error"] = number(block_error(&BulkValues::mu));
+  res["tan_theta"] = std::tan(theta);
+  res["gammadot_bulk_per_s"] = number(gd_bulk);
+  res["gammadot_bulk_per_s_error"] = number(block_error(&BulkValues::gammadot));
+  res["dvx2_bulk_m2_per_s2"] = number(dv2_bulk);
+  res["dvx2_bulk_m2_per_s2_error"] = number(block_error(&BulkValues::dvx2));
+  res["v_surface_m_per_s"] = number(v_surface);
+  res["v_surface_m_per_s_error"] = number(block_error(&BulkValues::v_surface));
+  res["profile_samples"] = prof.samples;
   {
-    w.begin_object("blocks");
-    w.value("count", blocks.size()).array("profile_samples", block_samples);
+    Json bl;
+    bl["count"] = blocks.size();
+    bl["profile_samples"] = block_samples;
     std::vector<double> h_d = block_column(&BulkValues::h);
     for (auto& x : h_d) x /= g.diameter;
-    w.array("H_d", h_d).array("phi_bulk", block_column(&BulkValues::phi)).array("I_bulk", block_column(&BulkValues::i));
-    w.array("mu_bulk", block_column(&BulkValues::mu)).array("gammadot_bulk_per_s", block_column(&BulkValues::gammadot));
-    w.array("dvx2_bulk_m2_per_s2", block_column(&BulkValues::dvx2));
-    w.array("v_surface_m_per_s", block_column(&BulkValues::v_surface));
-    w.array("dv_over_gammadot_d", block_column(&BulkValues::dv_over_gammadot_d));
-    w.end_object();
+    bl["H_d"] = numbers(h_d);
+    bl["phi_bulk"] = numbers(block_column(&BulkValues::phi));
+    bl["I_bulk"] = numbers(block_column(&BulkValues::i));
+    bl["mu_bulk"] = numbers(block_column(&BulkValues::mu));
+    bl["gammadot_bulk_per_s"] = numbers(block_column(&BulkValues::gammadot));
+    bl["dvx2_bulk_m2_per_s2"] = numbers(block_column(&BulkValues::dvx2));
+    bl["v_surface_m_per_s"] = numbers(block_column(&BulkValues::v_surface));
+    bl["dv_over_gammadot_d"] = numbers(block_column(&BulkValues::dv_over_gammadot_d));
+    res["blocks"] = std::move(bl);
   }
-  flow::write_bagnold_json(w, bagnold, g.diameter);
-  w.end_object();
+  res["bagnold"] = flow::bagnold_json(bagnold, g.diameter);
+  j["results"] = std::move(res);
   {
     const auto& a = st_.structure;
+    const bool any = a.frames > 0;  // without a frame analysed the structure is unknown: null
     const double n = std::max(1, a.frames);
     const double lay = a.layering_upper / n, cf = a.crystal_upper / n;
     const analysis::OrderedFlowRule rule;
-    w.begin_object("structure");
-    w.value("frames", static_cast<int>(a.frames));
-    w.value("q6_mean", a.q6 / n).value("qbar6_mean", a.qbar6 / n).value("crystal_fraction", a.crystal / n);
-    w.value("layering_above_5d", lay).value("crystal_fraction_above_5d", cf);
-    w.value("ordered", a.frames > 0 && lay >= rule.min_layering && cf >= rule.min_crystal_fraction);
+    Json s;
+    s["frames"] = static_cast<int>(a.frames);
+    s["q6_mean"] = number_if(any, a.q6 / n);
+    s["qbar6_mean"] = number_if(any, a.qbar6 / n);
+    s["crystal_fraction"] = number_if(any, a.crystal / n);
+    s["layering_above_5d"] = number_if(any, lay);
+    s["crystal_fraction_above_5d"] = number_if(any, cf);
+    s["ordered"] = any ? Json(lay >= rule.min_layering && cf >= rule.min_crystal_fraction) : Json(nullptr);
     // the keys keep their names; a layer thinner than about 11.5 d is judged on its thin-layer range
     analysis::OrderedFlowRule judged = rule;
     judged.z_top = h - 2.0 * g.diameter;  // heights from the base here
     const analysis::LayeringParams lp = analysis::detail::resolved(layering_params());
     const double from = analysis::judged_from(judged, g.diameter, lp.window + lp.window_step);
-    w.value("thin_layer", from != rule.min_height * g.diameter).value("range_from_base_d", from / g.diameter);
-    w.value("rule", "ordered if, from 5 d above the base to 2 d below the surface (a thinner layer: the 4.5 d below "
-                    "that top), layering L >= 0.1 and crystal fraction >= 0.2");
-    w.end_object();
+    s["thin_layer"] = std::isfinite(from) ? Json(from != rule.min_height * g.diameter) : Json(nullptr);
+    s["range_from_base_d"] = number(from / g.diameter);
+    s["rule"] = "ordered if, from 5 d above the base to 2 d below the surface (a thinner layer: the 4.5 d below "
+                "that top), layering L >= 0.1 and crystal fraction >= 0.2";
+    j["structure"] = std::move(s);
   }
-  w.begin_object("microscopic");
-  w.value("samples", msd.samples).value("sample_every_s", corr_interval());
+  Json mic;
+  mic["samples"] = msd.samples;
+  mic["sample_every_s"] = corr_interval();
   const double lc_error = block_error(&BulkValues::dv_over_gammadot_d);
-  w.value("lc_over_d", lc.ratio_of_averages).value("lc_over_d_error", lc_error);
-  w.value("lc_over_d_average_of_slabs", lc.average_of_ratios);
-  w.value("dv_over_gammadot_d", lc.ratio_of_averages).value("dv_over_gammadot_d_error", lc_error);
-  w.value("dv_bulk_m_per_s", std::sqrt(dv2_bulk)).value("dv_bulk_m_per_s_error", dv_error);
-  flow::write_microscopic_json(w, micro);
-  w.value("tau_predicted_0.26_d_over_lc_gammadot_s", tau_predicted);
-  w.end_object();
-  w.begin_object("performance");
-  w.value("steps", static_cast<long long>(steps)).value("wall_time_s", wall);
-  w.value("mobile_particle_steps_per_s", mobile_steps / std::max(1e-9, wall));
-  w.value("neighbor_rebuilds", static_cast<long long>(sim_.rebuild_count()));
-  w.end_object();
-  w.end_object();
+  mic["lc_over_d"] = number(lc.ratio_of_averages);
+  mic["lc_over_d_error"] = number(lc_error);
+  mic["lc_over_d_average_of_slabs"] = number(lc.average_of_ratios);
+  mic["dv_over_gammadot_d"] = number(lc.ratio_of_averages);
+  mic["dv_over_gammadot_d_error"] = number(lc_error);
+  mic["dv_bulk_m_per_s"] = number(std::sqrt(dv2_bulk));
+  mic["dv_bulk_m_per_s_error"] = number(dv_error);
+  flow::add_microscopic_json(mic, micro);
+  mic["tau_predicted_0.26_d_over_lc_gammadot_s"] = number(tau_predicted);
+  j["microscopic"] = std::move(mic);
+  Json perf;
+  perf["steps"] = steps;
+  perf["wall_time_s"] = wall;
+  perf["mobile_particle_steps_per_s"] = mobile_steps / std::max(1e-9, wall);
+  perf["neighbor_rebuilds"] = sim_.rebuild_count();
+  j["performance"] = std::move(perf);
+  io::AtomicTextFile js(out_ / "summary.json");
+  js << json_output::text(j);
   js.commit();  // last: a summary describes the outputs beside it
   std::fprintf(stderr,
                "%s: H = %.2f d, phi = %.4f, I = %.4f, mu = %.4f (tan theta = %.4f), Bagnold A = %.4g +- %.2g (rel. residual %.3f)\n",

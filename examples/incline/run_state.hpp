@@ -30,7 +30,6 @@
 #include "rheodem/io/atomic_file.hpp"
 #include "rheodem/io/checkpoint.hpp"
 #include "rheodem/io/directory_lock.hpp"
-#include "rheodem/io/json.hpp"
 #include "rheodem/io/lammps_dump.hpp"
 #include "rheodem/io/process.hpp"
 #include "rheodem/io/progress.hpp"

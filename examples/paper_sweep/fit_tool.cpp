@@ -30,7 +30,7 @@
 #include "rheodem/analysis/cluster_length.hpp"
 #include "rheodem/analysis/fit.hpp"
 #include "rheodem/analysis/scaling_model.hpp"
-#include "rheodem/io/json.hpp"
+#include "../common/json_output.hpp"
 
 namespace {
 
@@ -84,8 +84,10 @@ Data read_csv(const std::string& path) {
   return d;
 }
 
-void param(rheodem::io::JsonWriter& w, const char* name, const an::Estimate& e) {
-  w.begin_object(name).value("value", e.value).value("error", e.error).end_object();
+using json_output::Json, json_output::number;
+
+void param(Json& params, const char* name, const an::Estimate& e) {
+  params[name] = {{"value", number(e.value)}, {"error", number(e.error)}};
 }
 
 int fit(const std::string& model, const std::string& path) {
@@ -94,75 +96,93 @@ int fit(const std::string& model, const std::string& path) {
   for (const char* m : models) known = known || model == m;
   if (!known) throw UsageError("unknown model " + model);
   const Data d = read_csv(path);
-  rheodem::io::JsonWriter w(std::cout);
-  w.begin_object().value("model", model).value("file", path);
+  Json w;
+  w["model"] = model;
+  w["file"] = path;
+  Json params = Json::object();
   try {
     real chi2 = NAN;
     std::size_t points = 0;
     bool converged = true;
-    w.begin_object("params");
     if (model == "above" || model == "below") {
       const an::ThresholdPowerLawFit f = model == "above" ? an::fit_power_law_above_threshold(d.x, d.y, d.sigma)
                                                           : an::fit_power_law_below_threshold(d.x, d.y, d.sigma);
-      param(w, "threshold", f.threshold);
-      param(w, "amplitude", f.amplitude);
-      param(w, "exponent", f.exponent);
+      param(params, "threshold", f.threshold);
+      param(params, "amplitude", f.amplitude);
+      param(params, "exponent", f.exponent);
       chi2 = f.chi2_reduced;
       points = f.points;
       converged = f.converged;
     } else if (model == "power") {
       const an::PowerLawFit f = an::fit_power_law(d.x, d.y, d.sigma);
-      param(w, "prefactor", f.prefactor);
-      param(w, "exponent", f.exponent);  // beta of y = c x^-beta
+      param(params, "prefactor", f.prefactor);
+      param(params, "exponent", f.exponent);  // beta of y = c x^-beta
       chi2 = f.chi2_reduced;
       points = f.points;
     } else if (model == "linear" || model == "proportional") {
       const an::LinearFit f = model == "linear" ? an::fit_linear(d.x, d.y, d.sigma) : an::fit_proportional(d.x, d.y, d.sigma);
-      param(w, "intercept", f.intercept);
-      param(w, "slope", f.slope);
+      param(params, "intercept", f.intercept);
+      param(params, "slope", f.slope);
       chi2 = f.chi2_reduced;
       points = f.points;
     } else if (model == "crossover") {
       const an::CrossoverFit f = an::fit_crossover(d.x, d.y, d.sigma);
-      param(w, "a", f.a);
-      param(w, "b", f.b);
-      param(w, "beta", f.beta);
+      param(params, "a", f.a);
+      param(params, "b", f.b);
+      param(params, "beta", f.beta);
       chi2 = f.chi2_reduced;
       points = f.points;
       converged = f.converged;
     } else {
       throw UsageError("unknown model " + model);
     }
-    w.end_object();
-    w.value("points", points).value("chi2_reduced", chi2).value("converged", converged).value("ok", true);
-    w.end_object();
+    w["params"] = std::move(params);
+    w["points"] = points;
+    w["chi2_reduced"] = number(chi2);
+    w["converged"] = converged;
+    w["ok"] = true;
+    std::cout << json_output::text(w);
     return 0;
   } catch (const UsageError&) {
     throw;
   } catch (const std::exception& e) {
-    w.end_object();
-    w.value("points", d.x.size()).value("ok", false).value("error", std::string(e.what()));
-    w.end_object();
+    w["params"] = std::move(params);
+    w["points"] = d.x.size();
+    w["ok"] = false;
+    w["error"] = std::string(e.what());
+    std::cout << json_output::text(w);
     return 1;
   }
 }
 
-real number(const char* s) { return std::strtod(s, nullptr); }  // "nan" gives NaN
+real parse_number(const char* s) { return std::strtod(s, nullptr); }  // "nan" gives NaN
 
 int scaling(char** a) {
-  const an::Estimate alpha{number(a[0]), number(a[1])}, beta{number(a[2]), number(a[3])}, gamma{number(a[4]), number(a[5])};
+  const an::Estimate alpha{parse_number(a[0]), parse_number(a[1])}, beta{parse_number(a[2]), parse_number(a[3])},
+      gamma{parse_number(a[4]), parse_number(a[5])};
   const an::ScalingCheck c = an::check_scaling_exponents(alpha, beta, gamma);
-  rheodem::io::JsonWriter w(std::cout);
-  w.begin_object().value("model", "scaling").value("ok", true);
-  w.begin_array("exponents");
+  Json w;
+  w["model"] = "scaling";
+  w["ok"] = true;
+  Json exps = Json::array();
   for (const an::ExponentCheck& e : c.exponents) {
-    w.begin_object().value("name", std::string(e.name)).value("measured", e.measured.value).value("error", e.measured.error);
-    w.value("measured_given", e.measured_given).value("predicted_lo", e.predicted_lo).value("predicted_hi", e.predicted_hi);
-    w.value("agrees", e.agrees).value("nu_lo", e.nu_lo).value("nu_hi", e.nu_hi).end_object();
+    Json x;
+    x["name"] = std::string(e.name);
+    x["measured"] = number(e.measured.value);
+    x["error"] = number(e.measured.error);
+    x["measured_given"] = e.measured_given;
+    x["predicted_lo"] = number(e.predicted_lo);
+    x["predicted_hi"] = number(e.predicted_hi);
+    x["agrees"] = e.agrees;
+    x["nu_lo"] = number(e.nu_lo);
+    x["nu_hi"] = number(e.nu_hi);
+    exps.push_back(std::move(x));
   }
-  w.end_array();
-  w.value("nu_lo", c.nu_lo).value("nu_hi", c.nu_hi).value("consistent", c.consistent);
-  w.end_object();
+  w["exponents"] = std::move(exps);
+  w["nu_lo"] = number(c.nu_lo);
+  w["nu_hi"] = number(c.nu_hi);
+  w["consistent"] = c.consistent;
+  std::cout << json_output::text(w);
   return 0;
 }
 

@@ -15,6 +15,7 @@
 
 #include "rheodem/setup/protocol.hpp"
 #include "support/run_command.hpp"
+#include "support/summary_json.hpp"
 
 using namespace rheodem_test;
 namespace fs = std::filesystem;

@@ -18,6 +18,7 @@
 
 #include "support/liggghts_runner.hpp"
 #include "support/run_command.hpp"
+#include "support/summary_json.hpp"
 
 using namespace rheodem_test;
 namespace fs = std::filesystem;

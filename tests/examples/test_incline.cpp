@@ -12,6 +12,7 @@
 #include "rheodem/io/checkpoint.hpp"
 #include "rheodem/rheodem.hpp"
 #include "support/run_command.hpp"
+#include "support/summary_json.hpp"
 
 using namespace rheodem_test;
 namespace fs = std::filesystem;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "support/run_command.hpp"
+#include "support/summary_json.hpp"
 
 using namespace rheodem_test;
 namespace fs = std::filesystem;
@@ -48,7 +49,7 @@ TEST_CASE("a run continued from a finished run's state starts at the transient o
   const std::string js = read_file(c + "/summary.json");
   CHECK(json_raw(js, {"protocol", "continued_from"}) == fs::absolute(state).lexically_normal().string());
   CHECK(json_raw(read_file(p + "/summary.json"), {"protocol", "continued_from"}) == "null");
-  CHECK(json_raw(js, {"parameters", "theta_deg"}) == "26");
+  CHECK(json_number(js, {"parameters", "theta_deg"}) == 26);
   // no fill, settling or tilt: at most the transient and the measurement, in steps of dt
   const double dt = std::stod(json_raw(js, {"parameters", "dt_s"}));
   const long long most = static_cast<long long>(0.4 / dt) + 2;

@@ -58,26 +58,4 @@ inline std::map<std::string, std::vector<double>> read_csv(const std::string& pa
   return cols;
 }
 
-// The text after `"key": ` following the first occurrence of each key in `path` in turn
-// (e.g. {"results", "bagnold", "relative_residual"}); enough for our own summary files.
-inline std::string json_raw(const std::string& json, std::initializer_list<std::string> path) {
-  std::size_t at = 0;
-  for (const auto& key : path) {
-    at = json.find("\"" + key + "\":", at);
-    if (at == std::string::npos) throw std::runtime_error("json key not found: " + key);
-    at += key.size() + 3;
-  }
-  while (at < json.size() && json[at] == ' ') ++at;
-  std::size_t end = at;
-  if (json[at] == '"') {
-    end = json.find('"', at + 1);
-    return json.substr(at + 1, end - at - 1);
-  }
-  while (end < json.size() && json[end] != ',' && json[end] != '\n' && json[end] != '}') ++end;
-  return json.substr(at, end - at);
-}
-inline double json_number(const std::string& json, std::initializer_list<std::string> path) {
-  return std::stod(json_raw(json, path));
-}
-
 }  // namespace rheodem_test
