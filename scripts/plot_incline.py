@@ -101,7 +101,8 @@ def profiles(out, d, title, res):
     axs[0].set_ylabel("z / d (from the base)")
     axs[0].legend(fontsize=8)
     axs[1].plot(p["phi"], zb, "o-", ms=3)
-    axs[1].axvline(res["phi_bulk"], color="0.5", ls="--", lw=1)
+    if res["phi_bulk"] is not None:  # null: not computed
+        axs[1].axvline(res["phi_bulk"], color="0.5", ls="--", lw=1)
     axs[1].set_xlabel("phi")
     i_col, i_bulk, i_label = p["I"], res["I_bulk"], "I"
     if not np.isfinite(i_col).any() and "I_hydrostatic" in p:  # no contact stress: I from the weight above
@@ -127,7 +128,8 @@ def timeseries(out, title, summary):
     steady = summary["protocol"]["steady_since_s"]
     if steady is not None and steady > 0:
         ax.axvline(steady, color="g", ls="--", label="steady from")
-    ax.axvline(summary["protocol"]["measure_start_s"], color="r", ls=":", label="measurement")
+    if summary["protocol"]["measure_start_s"] is not None:  # null: stopped before the measurement
+        ax.axvline(summary["protocol"]["measure_start_s"], color="r", ls=":", label="measurement")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("<v_x> (m/s)")
     ax.legend(fontsize=8)

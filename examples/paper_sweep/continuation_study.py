@@ -33,7 +33,8 @@ def transient_s(js):
     """Time from the start of the transient (the tilt's end, or the parent's end) to the steady
     state; None when no steady state was found."""
     p = js["protocol"]
-    return p["steady_since_s"] - p["tilt_end_s"] if p["steady_since_s"] >= 0 else None
+    steady = p.get("steady_since_s")  # null, or -1 in summaries before schema_version: never steady
+    return steady - p["tilt_end_s"] if steady is not None and steady >= 0 else None
 
 
 def table(docs):

@@ -121,7 +121,7 @@ def main():
     for (family, seed, pct), js in sorted(runs.items()):
         ref = runs.get((family, seed, 5))
         row = [family, str(seed), str(pct), "%.4g" % js["parameters"]["dt_s"], js["protocol"]["state"],
-               "yes" if js["structure"]["ordered"] else "no", str(js["performance"]["steps"]),
+               {True: "yes", False: "no"}.get(js["structure"]["ordered"], "?"), str(js["performance"]["steps"]),
                "%.0f" % js["performance"]["wall_time_s"]]
         for _, sec, key, ekey, fmt in QUANTITIES:
             a, ea = number(js[sec].get(key)), number(js[sec].get(ekey))

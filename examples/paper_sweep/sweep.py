@@ -542,12 +542,13 @@ def row_from_summary(s: dict) -> dict:
     p, sy, pr, re, mi, pe, st = (s.get(k, {}) for k in ("parameters", "system", "protocol", "results", "microscopic",
                                                          "performance", "structure"))
     bag = re.get("bagnold", {})
+    steady = pr.get("steady_since_s")  # null when never steady (-1 in summaries before schema_version)
     return {
         "friction": p.get("friction"), "mu_s": p.get("mu_s"), "mu_r": p.get("mu_r"), "H_i_d": p.get("H_i_requested_d"),
         "theta_deg": p.get("theta_deg"), "lx_d": p.get("lx_d"), "ly_d": p.get("ly_d"), "measure_s": p.get("measure_s"),
         "max_transient_s": p.get("max_transient_s"), "seed": p.get("seed"), "polydispersity": p.get("polydispersity"),
         "diameter_m": p.get("diameter_m"), "density_kg_per_m3": p.get("density_kg_per_m3"),
-        "state": pr.get("state"), "interrupted": pr.get("interrupted"), "steady_since_s": pr.get("steady_since_s"),
+        "state": pr.get("state"), "interrupted": pr.get("interrupted"), "steady_since_s": steady if steady is None or steady >= 0 else None,
         "end_s": pr.get("end_s"), "restarts": restarts(pr), "mobile_grains": sy.get("mobile_grains"), "H_i_settled_d": sy.get("H_i_settled_d"),
         **{k: re.get(k) for k in ("H_d", "phi_bulk", "I_bulk", "mu_bulk", "tan_theta", "gammadot_bulk_per_s",
                                   "dvx2_bulk_m2_per_s2", "v_surface_m_per_s")},

@@ -105,6 +105,15 @@ def main():
                                      for r in poly), f"{scale} grid: polydisperse frictionless series fl_p5_* with 5 %")
         check(mono_fl and all("--polydispersity" not in r.incline_args() for r in mono_fl) and
               not {r.name for r in poly} & {r.name for r in mono_fl}, f"{scale} grid: monodisperse runs kept apart")
+    # A flow never steady: steady_since_s null in a summary, -1 in one before schema_version; both
+    # read as no value, a real time as itself.
+    sys.path.insert(0, str(Path(SWEEP).parent))
+    import continuation_study
+    for old, want in ((-1, None), (None, None), (3.5, 3.5)):
+        pr = {"steady_since_s": old, "tilt_end_s": 0.5}
+        check(sw.row_from_summary({"protocol": pr})["steady_since_s"] == want and
+              continuation_study.transient_s({"protocol": pr}) == (None if want is None else want - 0.5),
+              f"steady_since_s {old!r} reads as {want!r}")
     work = Path(a.work) if a.work else Path(tempfile.mkdtemp(prefix="rheodem_sweep_test_"))
     if work.exists():
         shutil.rmtree(work)
