@@ -34,7 +34,12 @@ def check(cond, what):
 
 
 def errors(doc):
-    return [e.message for e in validator.iter_errors(doc)]
+    """The most relevant error first (inside the oneOf branch that fits best), with its path."""
+    errs = list(validator.iter_errors(doc))
+    if not errs:
+        return []
+    b = jsonschema.exceptions.best_match(errs)
+    return ["%s: %s" % ("/".join(map(str, b.absolute_path)) or "(top)", b.message[:200])] + [e.message for e in errs]
 
 
 def run(args):
@@ -54,7 +59,7 @@ summaries = {name: json.load(open(os.path.join(d, "summary.json"))) for name, d 
 
 for name, s in summaries.items():
     e = errors(s)
-    check(not e, "%s summary validates%s" % (name, "" if not e else ": " + "; ".join(e[:3])))
+    check(not e, "%s summary validates%s" % (name, "" if not e else ": " + e[0]))
     check(s.get("schema_version") == 1 and type(s["schema_version"]) is int, name + " schema_version is the integer 1")
 
 pr = summaries["incline"]["protocol"]
