@@ -139,6 +139,15 @@ def main():
                   r.incline_args()[r.incline_args().index("--blocks") + 1] == "8"
                   for r in sw.make_grid("full", Path(tmp))["runs"]), "paper grid: a second seed is named _s2, 8 blocks")
 
+    # A flow never steady: steady_since_s null in a summary, -1 in one before schema_version; both
+    # read as no value, a real time as itself.
+    sys.path.insert(0, str(Path(SWEEP).parent))
+    import continuation_study
+    for old, want in ((-1, None), (None, None), (3.5, 3.5)):
+        pr = {"steady_since_s": old, "tilt_end_s": 0.5}
+        check(sw.row_from_summary({"protocol": pr})["steady_since_s"] == want and
+              continuation_study.transient_s({"protocol": pr}) == (None if want is None else want - 0.5),
+              f"steady_since_s {old!r} reads as {want!r}")
     work = Path(a.work) if a.work else Path(tempfile.mkdtemp(prefix="rheodem_sweep_test_"))
     if work.exists():
         shutil.rmtree(work)
