@@ -82,6 +82,11 @@ if(RHEODEM_WERROR)
   target_compile_options(rheodem_build_flags INTERFACE -Werror)
 endif()
 
+# The programs' command line and run files (examples/common/cli.hpp): CLI11, header-only
+# (Debian libcli11-dev). The programs, the tests of their options and the Python module use it.
+if(RHEODEM_BUILD_EXAMPLES OR RHEODEM_BUILD_TESTS OR RHEODEM_BUILD_PYTHON)
+  find_package(CLI11 2.1 CONFIG REQUIRED)
+endif()
 if(RHEODEM_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

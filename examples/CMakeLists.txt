@@ -2,7 +2,7 @@ add_executable(two_grain_collision two_grain_collision.cpp)
 target_link_libraries(two_grain_collision PRIVATE rheodem::rheodem rheodem_build_flags)
 
 add_executable(incline incline/main.cpp)
-target_link_libraries(incline PRIVATE rheodem::rheodem rheodem_build_flags)
+target_link_libraries(incline PRIVATE rheodem::rheodem rheodem_build_flags CLI11::CLI11)
 target_compile_definitions(incline PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # `cmake --install` puts the program on PATH (bin/) and its plot script in share/rheodem/, where
 # the installed program finds it relative to itself (any prefix).
@@ -13,7 +13,7 @@ target_compile_definitions(incline PRIVATE RHEODEM_BIN_TO_DATA="../${CMAKE_INSTA
 # rheodem-analyse: the incline's analysis of any LAMMPS/LIGGGHTS dump series; installed beside
 # incline, sharing its plot script. gzip-compressed dumps where zlib is found (zlib1g-dev).
 add_executable(rheodem-analyse analyse/main.cpp)
-target_link_libraries(rheodem-analyse PRIVATE rheodem::rheodem rheodem_build_flags)
+target_link_libraries(rheodem-analyse PRIVATE rheodem::rheodem rheodem_build_flags CLI11::CLI11)
 target_compile_definitions(rheodem-analyse PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            RHEODEM_BIN_TO_DATA="../${CMAKE_INSTALL_DATADIR}/rheodem")
 find_package(ZLIB QUIET)

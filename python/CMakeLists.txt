@@ -25,7 +25,7 @@ pybind11_add_module(rheodem_python MODULE NO_EXTRAS
   module.cpp errors.cpp fit.cpp profile.cpp correlation.cpp structure.cpp dump.cpp incline.cpp)
 set_target_properties(rheodem_python PROPERTIES OUTPUT_NAME rheodem
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/rheodem_module)
-target_link_libraries(rheodem_python PRIVATE rheodem::rheodem rheodem_build_flags)
+target_link_libraries(rheodem_python PRIVATE rheodem::rheodem rheodem_build_flags CLI11::CLI11)
 # rheodem.incline runs the incline program's code (examples/incline/program.hpp); its plot script
 # is found as the program finds it: beside the executable (here the interpreter), else the sources.
 target_include_directories(rheodem_python PRIVATE ${PROJECT_SOURCE_DIR}/examples/incline)

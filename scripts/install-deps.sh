@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages rheodem needs, only those that are missing.
-#   scripts/install-deps.sh            the library and the programs: compiler, CMake, Ninja, Eigen
+#   scripts/install-deps.sh            the library and the programs: compiler, CMake, Ninja, Eigen,
+#                                      CLI11 (the programs' command line and run files)
 #   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots (the main job)
 #   scripts/install-deps.sh --tests    also what the test suite uses: doctest, Google Benchmark,
 #                                      LIGGGHTS (the peer the contact laws are compared with), GNU
@@ -10,7 +11,7 @@
 #   scripts/install-deps.sh --ci       the tests' packages and clang with its sanitizer, fuzzer and
 #                                      OpenMP runtimes (CI's extra stages)
 set -euo pipefail
-pkgs=(g++ cmake ninja-build libeigen3-dev)
+pkgs=(g++ cmake ninja-build libeigen3-dev libcli11-dev)
 tests=(doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf
        pybind11-dev python3-dev python3-pytest)
 for a in "$@"; do

@@ -84,7 +84,7 @@ add_test(NAME package/find_package_consumer
 # Every input kept in tests/fuzz/corpus/ (seeds and past crashes) is replayed through its harness.
 foreach(h checkpoint options dump)
   add_executable(fuzz_replay_${h} fuzz/replay_main.cpp fuzz/fuzz_${h}.cpp)
-  target_link_libraries(fuzz_replay_${h} PRIVATE rheodem::rheodem rheodem_build_flags)
+  target_link_libraries(fuzz_replay_${h} PRIVATE rheodem::rheodem rheodem_build_flags CLI11::CLI11)
   add_test(NAME fuzz/replay_${h} COMMAND fuzz_replay_${h} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${h})
 endforeach()
 
@@ -95,6 +95,6 @@ if(RHEODEM_FUZZ)
     add_executable(fuzz_${h} fuzz/fuzz_${h}.cpp)
     target_compile_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
     target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
-    target_link_libraries(fuzz_${h} PRIVATE rheodem::rheodem)
+    target_link_libraries(fuzz_${h} PRIVATE rheodem::rheodem CLI11::CLI11)
   endforeach()
 endif()

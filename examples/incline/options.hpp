@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <climits>
 #include <cstdint>
 #include <map>
 #include <set>
@@ -42,79 +43,135 @@ struct Options {
   bool plots = true;
   bool overwrite = false;
   bool help = false;
+  bool version = false;
   double checkpoint_every = 300;        // s of wall time between checkpoints (0: only on a signal)
   std::string restart;                  // checkpoint file to continue from
   std::string continue_from;            // a finished run's state.ckpt to start this run from
   bool keep_state = false;              // keep DIR/state.ckpt when the run is finished
   std::uint64_t stop_at_step = UINT64_MAX;  // stop (as if interrupted) once this many steps are done
-  std::vector<std::string> args;        // the arguments parsed (stored in checkpoints)
+  std::vector<std::string> args;        // the arguments parsed, run file included (stored in checkpoints)
+  std::set<std::string> given;          // the flags given (on the command line or in the run file)
 };
 
-inline const char* usage() {
-  return R"(incline: a granular layer flowing down a rough inclined plane (Dumont et al. protocol)
+// The options, one entry each: the parser, --help, the run file and the Python module's keywords
+// all come from this table.
+inline const std::vector<cli::Flag<Options>>& flags() {
+  using namespace cli;
+  using O = Options;
+  const std::string geo = "geometry and protocol", grains = "grains (defaults: the paper's glass beads)",
+                    num = "numerics and output";
+  const auto path = [](const char* flag, const char* what) {
+    return [=](const std::string& v) {
+      if (v.empty()) throw rheodem::ParameterError(flag, "''", what);
+    };
+  };
+  const auto one_of = [](const char* flag, std::vector<std::string> choices) {
+    return [=](const std::string& v) {
+      if (std::find(choices.begin(), choices.end(), v) == choices.end())
+        throw rheodem::ParameterError(flag, "'" + v + "'", choices[0] + " or " + choices[1]);
+    };
+  };
+  static const std::vector<Flag<O>> table = {
+      real<O>("--theta", geo, "DEG", "held inclination angle, [0, 90) deg (default 24)", [](auto& o) -> auto& { return o.protocol.theta_deg; }),
+      real<O>("--H", geo, "D", "initial layer thickness H_i, in grain diameters (default 10)", [](auto& o) -> auto& { return o.geometry.h_i_d; }),
+      real<O>("--lx", geo, "D", "base length, in grain diameters, >= 4 (default 20)", [](auto& o) -> auto& { return o.geometry.lx_d; }),
+      real<O>("--ly", geo, "D", "base width, in grain diameters, >= 4 (default 20)", [](auto& o) -> auto& { return o.geometry.ly_d; }),
+      real<O>("--tilt-angle", geo, "DEG", "start-up angle, deg (default 30)", [](auto& o) -> auto& { return o.protocol.tilt_deg; }),
+      real<O>("--tilt-duration", geo, "S", "time at the start-up angle, s (default 0.3)", [](auto& o) -> auto& { return o.protocol.tilt_duration; }),
+      real<O>("--max-transient", geo, "S", "give up waiting for a steady state after S s, (0, 1e5] (default 20)",
+              [](auto& o) -> auto& { return o.protocol.max_transient; }),
+      real<O>("--measure", geo, "S", "averaging time once steady, s, (0, 1e5] (default 1)", [](auto& o) -> auto& { return o.measure; }),
+      text<O>("--friction", grains, "MODE", "frictional (Hertz + history + cdt) | frictionless (default frictional)",
+              [](auto& o) -> auto& { return o.friction; }, one_of("--friction", {"frictional", "frictionless"})),
+      text<O>("--contact", grains, "LAW",
+              "liggghts: LIGGGHTS 3.8's Hertz-Mindlin, exactly | consistent: F_n clamped\n"
+              "at zero, |F_t| <= mu_s F_n always, lever arm R (docs/contact-models.md)\n(default liggghts)",
+              [](auto& o) -> auto& { return o.contact; }, one_of("--contact", {"liggghts", "consistent"})),
+      real<O>("--mu-s", grains, "X", "sliding friction coefficient, [0, 10] (default 0.5; 0 if frictionless)",
+              [](auto& o) -> auto& { return o.grains.mu_s; }),
+      real<O>("--mu-r", grains, "X", "rolling friction coefficient, [0, 1] (default 0.01; 0 if frictionless)",
+              [](auto& o) -> auto& { return o.grains.mu_r; }),
+      real<O>("--E", grains, "PA", "Young's modulus, Pa, > 0 (default 1e6)", [](auto& o) -> auto& { return o.grains.youngs_modulus; }),
+      real<O>("--nu", grains, "X", "Poisson ratio, [0, 0.5] (default 0.3)", [](auto& o) -> auto& { return o.grains.poisson_ratio; }),
+      real<O>("--restitution", grains, "X", "restitution coefficient, (0.05, 1] (default 0.5)",
+              [](auto& o) -> auto& { return o.grains.restitution; }),
+      real<O>("--diameter", grains, "M", "grain diameter, m, > 0 (default 1e-3)", [](auto& o) -> auto& { return o.grains.diameter; }),
+      real<O>("--density", grains, "KG_M3", "grain density, kg/m^3, > 0 (default 2500)", [](auto& o) -> auto& { return o.grains.density; }),
+      real<O>("--polydispersity", grains, "X",
+              "relative radius spread: half-width (uniform, [0, 0.3]) or sigma\n(gaussian, [0, 0.12], truncated at 2.5 sigma) (default 0)",
+              [](auto& o) -> auto& { return o.grains.polydispersity; }),
+      Flag<O>{"--polydispersity-shape", grains, "SHAPE", "uniform | gaussian (default uniform)",
+              [check = one_of("--polydispersity-shape", {"uniform", "gaussian"})](O& o, const std::string& v) {
+                check(v);
+                o.grains.gaussian = v == "gaussian";
+              },
+              [](const O& o) { return std::vector<std::string>{o.grains.gaussian ? "gaussian" : "uniform"}; }, true},
+      real<O>("--base-size", grains, "X", "diameter of the glued base grains / grain diameter, [0.5, 3] (default 1)",
+              [](auto& o) -> auto& { return o.base_size; }),
+      real<O>("--dt", num, "S",
+              "time step, s (default: 10 % of the Rayleigh/Hertz time, the guideline); above\n"
+              "it runs with a warning; refused above 20 %, where a collision's restitution is\n"
+              "off by more than 5 % (docs/timestep.md)",
+              [](auto& o) -> auto& { return o.dt; }),
+      integer<O>("--seed", num, "N", "random seed (base, insertion), >= 0 (default 1)", [](auto& o) -> auto& { return o.seed; }, 0,
+                 LLONG_MAX, ">= 0"),
+      real<O>("--sample-every", num, "S", "time between profile samples, s, > 0 and at most --measure (default 0.005)",
+              [](auto& o) -> auto& { return o.sample_every; }),
+      real<O>("--bin-width", num, "D", "profile slab width, in d, [0.05, 10] (default 1)", [](auto& o) -> auto& { return o.bin_width_d; }),
+      integer<O>("--blocks", num, "N",
+                 "split the measurement into N blocks for the error bars (the standard error\n"
+                 "of the block values) in summary.json, [2, 100] (default 5)",
+                 [](auto& o) -> auto& { return o.blocks; }, 2, 100, "[2, 100]"),
+      real<O>("--corr-every", num, "S",
+              "time between MSD and velocity-autocorrelation samples, s (default 0.0005);\n"
+              "multiple-tau correlators: lags up to ~15 s of samples, memory ~6 kB/grain",
+              [](auto& o) -> auto& { return o.corr_every; }),
+      real<O>("--dump-every", num, "S", "dump a frame every S s while measuring (0: final frame only) (default 0)",
+              [](auto& o) -> auto& { return o.dump_every; }),
+      text<O>("--out", num, "DIR", "output directory (default out/incline)", [](auto& o) -> auto& { return o.out; },
+              path("--out", "a directory path")),
+      toggle<O>("--overwrite", num, "allow writing into a DIR that already holds results", [](auto& o) -> auto& { return o.overwrite; }),
+      integer<O>("--threads", num, "N",
+                 "pair-loop threads (OpenMP), [1, 1024] (default 1); the results are\n"
+                 "bit-identical for any N; at most the cores this process may use: more are\n"
+                 "reduced to that, with a warning",
+                 [](auto& o) -> auto& { return o.threads; }, 1, 1024, "[1, 1024]"),
+      real<O>("--checkpoint-every", num, "S",
+              "write DIR/checkpoint.ckpt every S s of wall time, and on SIGINT/SIGTERM\n(0: only on a signal) (default 300)",
+              [](auto& o) -> auto& { return o.checkpoint_every; }),
+      text<O>("--restart", num, "FILE",
+              "continue the run saved in FILE, bit-identically; only --quiet, --no-plots,\n"
+              "--threads, --checkpoint-every and --stop-at-step may be given with it",
+              [](auto& o) -> auto& { return o.restart; }, path("--restart", "the path of a checkpoint file")),
+      integer<O>("--stop-at-step", num, "N",
+                 "stop after N steps in total, as if interrupted (writes a checkpoint), >= 0;\n"
+                 "0: before the first step (a continued run counts its parent's steps)",
+                 [](auto& o) -> auto& { return o.stop_at_step; }, 0, LLONG_MAX, ">= 0"),
+      toggle<O>("--keep-state", num, "keep the finished run's state in DIR/state.ckpt, to continue from",
+                [](auto& o) -> auto& { return o.keep_state; }),
+      text<O>("--continue-from", num, "FILE",
+              "start from the state.ckpt of a finished run of the same grains and\n"
+              "geometry (--friction, --contact, grain flags, --lx, --ly, --H, --base-size,\n"
+              "--seed equal), at the angle of --theta here; no fill, settling or start-up\n"
+              "tilt, straight to the transient (docs/incline.md)",
+              [](auto& o) -> auto& { return o.continue_from; }, path("--continue-from", "the path of a finished run's state.ckpt")),
+      toggle<O>("--no-plots", num, "do not call the plotting script", [](auto& o) -> auto& { return o.plots; }, true),
+      toggle<O>("--quiet", num, "no progress bar", [](auto& o) -> auto& { return o.quiet; }),
+  };
+  return table;
+}
 
-usage: incline [options]
-
-geometry and protocol
-  --theta DEG          held inclination angle, [0, 90) deg                 (default 24)
-  --H D                initial layer thickness H_i, in grain diameters       (default 10)
-  --lx D, --ly D       base size, in grain diameters, >= 4                  (default 20 x 20)
-  --tilt-angle DEG     start-up angle                                       (default 30)
-  --tilt-duration S    time at the start-up angle, s                        (default 0.3)
-  --max-transient S    give up waiting for a steady state after S s, (0, 1e5] (default 20)
-  --measure S          averaging time once steady, s                        (default 1)
-grains (defaults: the paper's glass beads)
-  --friction MODE      frictional (Hertz + history + cdt) | frictionless    (default frictional)
-  --contact LAW        liggghts: LIGGGHTS 3.8's Hertz-Mindlin, exactly | consistent: F_n clamped
-                       at zero, |F_t| <= mu_s F_n always, lever arm R (docs/contact-models.md)
-                                                                            (default liggghts)
-  --mu-s X             sliding friction coefficient, [0, 10]                (default 0.5; 0 if frictionless)
-  --mu-r X             rolling friction coefficient, [0, 1]                 (default 0.01; 0 if frictionless)
-  --E PA               Young's modulus, Pa                                  (default 1e6)
-  --nu X               Poisson ratio, [0, 0.5]                              (default 0.3)
-  --restitution X      restitution coefficient, (0.05, 1]                  (default 0.5)
-  --diameter M         grain diameter, m                                    (default 1e-3)
-  --density KG_M3      grain density, kg/m^3                                (default 2500)
-  --polydispersity X   relative radius spread: half-width (uniform, [0, 0.3]) or sigma
-                       (gaussian, [0, 0.12], truncated at 2.5 sigma)        (default 0)
-  --polydispersity-shape uniform|gaussian                                   (default uniform)
-  --base-size X        diameter of the glued base grains / grain diameter, [0.5, 3] (default 1)
-numerics and output
-  --dt S               time step, s (default: 10 % of the Rayleigh/Hertz time, the guideline); above
-                       it runs with a warning; refused above 20 %, where a collision's restitution is
-                       off by more than 5 % (docs/timestep.md)
-  --seed N             random seed (base, insertion)                        (default 1)
-  --sample-every S     time between profile samples, s                      (default 0.005)
-  --bin-width D        profile slab width, in d                             (default 1)
-  --blocks N           split the measurement into N blocks for the error bars (the standard error
-                       of the block values) in summary.json, [2, 100]       (default 5)
-  --corr-every S       time between MSD and velocity-autocorrelation samples, s (default 0.0005);
-                       multiple-tau correlators: lags up to ~15 s of samples, memory ~6 kB/grain
-  --dump-every S       dump a frame every S s while measuring (0: final frame only) (default 0)
-  --out DIR            output directory                                     (default out/incline)
-  --overwrite          allow writing into a DIR that already holds results
-  --threads N          pair-loop threads (OpenMP), >= 1                      (default 1)
-                       (the results are bit-identical for any N; at most the cores this
-                       process may use: more are reduced to that, with a warning)
-  --checkpoint-every S write DIR/checkpoint.ckpt every S s of wall time, and on SIGINT/SIGTERM
-                       (0: only on a signal)                                (default 300)
-  --restart FILE       continue the run saved in FILE, bit-identically; only --quiet, --no-plots,
-                       --threads, --checkpoint-every and --stop-at-step may be given with it
-  --stop-at-step N     stop after N steps in total, as if interrupted (writes a checkpoint);
-                       0: before the first step (a continued run counts its parent's steps)
-  --keep-state         keep the finished run's state in DIR/state.ckpt, to continue from
-  --continue-from FILE start from the state.ckpt of a finished run of the same grains and
-                       geometry (--friction, --contact, grain flags, --lx, --ly, --H, --base-size,
-                       --seed equal), at the angle of --theta here; no fill, settling or start-up
-                       tilt, straight to the transient (docs/incline.md)
-  --no-plots           do not call the plotting script
-  --quiet              no progress bar
-  --help               this text
-
-outputs in DIR: profiles.csv, summary.json, dump.lammpstrj (OVITO), frames.pvd + frames/*.vtu (ParaView), base.csv,
-timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and PNG plots (snapshot.png,
-profiles.png, timeseries.png, msd_vacf.png) when /usr/bin/python3 has matplotlib.
-)";
+inline std::string usage() {
+  return cli::help_text<Options>(
+      "incline", "incline: a granular layer flowing down a rough inclined plane (Dumont et al. protocol)",
+      "outputs in DIR: config.toml (every option's value: incline --config DIR/config.toml reruns it),\n"
+      "profiles.csv, summary.json, dump.lammpstrj (OVITO), frames.pvd + frames/*.vtu (ParaView), base.csv,\n"
+      "timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and PNG plots (snapshot.png,\n"
+      "profiles.png, timeseries.png, msd_vacf.png) when /usr/bin/python3 has matplotlib.\n\n"
+      "exit codes: 0 done, 1 failed writing, 2 bad input (nothing written), 3 the simulation stopped\n"
+      "(the last good checkpoint is kept), 130 interrupted by SIGINT, SIGTERM or --stop-at-step N,\n"
+      "with a checkpoint to --restart from",
+      flags());
 }
 
 namespace detail {
@@ -152,7 +209,7 @@ inline void check_run_size(const Options& o) {
                          + o.protocol.tilt_duration + o.protocol.max_transient + o.measure;
   const double min_dt = seconds / kMaxSteps;  // tested as printed, so the printed value passes
   if (!(o.dt >= min_dt)) {
-    const bool given = std::find(o.args.begin(), o.args.end(), "--dt") != o.args.end();
+    const bool given = o.given.count("--dt") > 0;
     throw ParameterError(given ? "--dt" : "the time step set by --E, --diameter and --density", format_real(o.dt) + " s",
                          ">= " + format_real(min_dt) + " s, so that the run's " + format_real(seconds) +
                              " s take at most 1e12 steps");
@@ -170,96 +227,15 @@ inline void check_run_size(const Options& o) {
 }
 }  // namespace detail
 
-// Parses argv; throws rheodem::ParameterError on any unknown flag, missing value or bad value.
-inline Options parse(const std::vector<std::string>& args) {
-  using detail::parse_double;
+// The checks of the values together, and the defaults that depend on other values.
+inline void check(Options& o) {
   using rheodem::ParameterError;
   using rheodem::require_range;
-  Options o;
-  o.args = args;
-  std::optional<double> mu_s, mu_r;
-  cli::FlagWalk walk(args);
-  for (; !walk.done(); walk.advance()) {
-    const std::string& a = walk.flag();
-    auto next = [&]() -> std::string { return walk.value(); };
-    if (a == "--help" || a == "-h") o.help = true;
-    else if (a == "--quiet") o.quiet = true;
-    else if (a == "--no-plots") o.plots = false;
-    else if (a == "--overwrite") o.overwrite = true;
-    else if (a == "--theta") o.protocol.theta_deg = parse_double(a, next());
-    else if (a == "--H") o.geometry.h_i_d = parse_double(a, next());
-    else if (a == "--lx") o.geometry.lx_d = parse_double(a, next());
-    else if (a == "--ly") o.geometry.ly_d = parse_double(a, next());
-    else if (a == "--tilt-angle") o.protocol.tilt_deg = parse_double(a, next());
-    else if (a == "--tilt-duration") o.protocol.tilt_duration = parse_double(a, next());
-    else if (a == "--max-transient") o.protocol.max_transient = parse_double(a, next());
-    else if (a == "--measure") o.measure = parse_double(a, next());
-    else if (a == "--friction") o.friction = next();
-    else if (a == "--contact") {
-      o.contact = next();
-      if (o.contact != "liggghts" && o.contact != "consistent")
-        throw ParameterError(a, "'" + o.contact + "'", "liggghts or consistent");
-    }
-    else if (a == "--mu-s") mu_s = parse_double(a, next());
-    else if (a == "--mu-r") mu_r = parse_double(a, next());
-    else if (a == "--E") o.grains.youngs_modulus = parse_double(a, next());
-    else if (a == "--nu") o.grains.poisson_ratio = parse_double(a, next());
-    else if (a == "--restitution") o.grains.restitution = parse_double(a, next());
-    else if (a == "--diameter") o.grains.diameter = parse_double(a, next());
-    else if (a == "--density") o.grains.density = parse_double(a, next());
-    else if (a == "--polydispersity") o.grains.polydispersity = parse_double(a, next());
-    else if (a == "--polydispersity-shape") {
-      const std::string v = next();
-      if (v != "uniform" && v != "gaussian") throw ParameterError(a, "'" + v + "'", "uniform or gaussian");
-      o.grains.gaussian = v == "gaussian";
-    } else if (a == "--base-size") o.base_size = parse_double(a, next());
-    else if (a == "--dt") o.dt = parse_double(a, next());
-    else if (a == "--seed") {
-      const long long s = detail::parse_int(a, next());
-      if (s < 0) throw ParameterError(a, std::to_string(s), ">= 0");
-      o.seed = static_cast<std::uint64_t>(s);
-    } else if (a == "--sample-every") o.sample_every = parse_double(a, next());
-    else if (a == "--bin-width") o.bin_width_d = parse_double(a, next());
-    else if (a == "--corr-every") o.corr_every = parse_double(a, next());
-    else if (a == "--dump-every") o.dump_every = parse_double(a, next());
-    else if (a == "--out") o.out = next();
-    else if (a == "--checkpoint-every") o.checkpoint_every = parse_double(a, next());
-    else if (a == "--restart") {
-      o.restart = next();
-      if (o.restart.empty()) throw ParameterError(a, "''", "the path of a checkpoint file");
-    }
-    else if (a == "--keep-state") o.keep_state = true;
-    else if (a == "--continue-from") {
-      o.continue_from = next();
-      if (o.continue_from.empty()) throw ParameterError(a, "''", "the path of a finished run's state.ckpt");
-    }
-    else if (a == "--stop-at-step") {
-      const long long n = detail::parse_int(a, next());
-      if (n < 0) throw ParameterError(a, std::to_string(n), ">= 0");
-      o.stop_at_step = static_cast<std::uint64_t>(n);
-    }
-    else if (a == "--blocks") {
-      const long long b = detail::parse_int(a, next());
-      if (b < 2 || b > 100) throw ParameterError(a, std::to_string(b), "[2, 100]");
-      o.blocks = static_cast<int>(b);
-    } else if (a == "--threads") {
-      const long long t = detail::parse_int(a, next());
-      if (t < 1 || t > 1024) throw ParameterError(a, std::to_string(t), "[1, 1024]");
-      o.threads = static_cast<int>(t);
-    } else {
-      throw ParameterError("option", "'" + a + "'", "one of the flags listed by --help");
-    }
-  }
   if (o.friction == "frictionless") {
-    o.grains.mu_s = mu_s.value_or(0.0);
-    o.grains.mu_r = mu_r.value_or(0.0);
+    if (!o.given.count("--mu-s")) o.grains.mu_s = 0;
+    if (!o.given.count("--mu-r")) o.grains.mu_r = 0;
     if (o.grains.mu_s != 0 || o.grains.mu_r != 0)
       throw ParameterError("--mu-s/--mu-r", "non-zero with --friction frictionless", "0, or use --friction frictional");
-  } else if (o.friction == "frictional") {
-    if (mu_s) o.grains.mu_s = *mu_s;
-    if (mu_r) o.grains.mu_r = *mu_r;
-  } else {
-    throw ParameterError("--friction", "'" + o.friction + "'", "frictional or frictionless");
   }
   detail::with_flag_names([&] {
     o.grains.validate();
@@ -295,25 +271,37 @@ inline Options parse(const std::vector<std::string>& args) {
     throw ParameterError("--blocks", std::to_string(o.blocks),
                          "[2, " + rheodem::detail::format_real(std::min(100.0, samples)) + "] (at most the " +
                              rheodem::detail::format_real(samples) + " profile samples of --measure / --sample-every)");
+}
+
+// Parses argv (and the run file of --config); throws rheodem::ParameterError on any unknown flag,
+// missing value or bad value.
+inline Options parse(const std::vector<std::string>& args) {
+  using rheodem::ParameterError;
+  using rheodem::require_range;
+  Options o;
+  const cli::Parsed p = cli::parse(o, flags(), args, "incline");
+  o.args = p.args;
+  o.given = p.given;
+  o.help = p.help;
+  o.version = p.version;
+  if (o.version) return o;
+  cli::naming_the_run_file(p, [&] { check(o); });
   return o;
 }
+
 
 }  // namespace incline
 
 namespace incline {
 // With --restart, the run's own arguments come from the checkpoint; only these may be added.
-inline Options merge_restart(const Options& stored, const Options& now, const std::vector<std::string>& now_args) {
-  static const char* allowed[] = {"--quiet", "--no-plots", "--threads", "--checkpoint-every", "--stop-at-step", "--restart"};
-  for (std::size_t k = 0; k < now_args.size(); ++k) {
-    const std::string& a = now_args[k];
-    if (a.rfind("--", 0) != 0) continue;
-    bool ok = false;
-    for (const char* x : allowed) ok |= a == x;
-    if (!ok)
+inline Options merge_restart(const Options& stored, const Options& now) {
+  static const std::set<std::string> allowed = {"--quiet", "--no-plots", "--threads", "--checkpoint-every", "--stop-at-step",
+                                                "--restart"};
+  for (const std::string& a : now.given)
+    if (!allowed.count(a))
       throw rheodem::ParameterError(a, "given with --restart",
                                     "only --quiet, --no-plots, --threads, --checkpoint-every, --stop-at-step (the run's "
                                     "parameters come from the checkpoint)");
-  }
   Options o = stored;
   o.quiet = now.quiet;
   o.plots = now.plots && stored.plots;

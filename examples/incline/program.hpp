@@ -113,6 +113,13 @@ inline std::size_t composition_index(const incline::Options& o) {
 }
 
 
+// The first lines of DIR/config.toml.
+inline std::string run_file_header() {
+  return "# incline (rheodem " + std::string(rheodem::version) +
+         ") run file: every option of the run in this directory, defaults included.\n"
+         "# incline --config config.toml --out OTHER runs it again; flags given with --config override it.\n";
+}
+
 // A fresh run may not write over another run's results or its resumable checkpoint.
 inline std::string refuse_fresh_run(const fs::path& out, bool overwrite) {
   if (overwrite) return "";
@@ -135,10 +142,15 @@ inline int run(const std::vector<std::string>& args) {
   std::optional<incline::Options> parent;  // --continue-from: the parent run's options
   std::size_t n = 0, nm = 0, written_by = 0;
   fs::path out;
+  incline::Options run_config;  // the run's own options, as DIR/config.toml holds them
   try {
     o = incline::parse(args);
+    if (o.version) {
+      std::printf("incline (rheodem) %s\n", std::string(rheodem::version).c_str());
+      return 0;
+    }
     if (o.help) {
-      std::fputs(incline::usage(), stdout);
+      std::fputs(incline::usage().c_str(), stdout);
       return 0;
     }
     // Everything in a saved file is untrusted input: the stored arguments go through the same
@@ -171,7 +183,8 @@ inline int run(const std::vector<std::string>& args) {
     };
     if (!o.restart.empty()) {
       const auto stored = open_saved(o.restart);
-      o = incline::merge_restart(incline::parse(stored), o, args);
+      run_config = incline::parse(stored);
+      o = incline::merge_restart(run_config, o);
       o.args = stored;
       check_composition(o, o.restart);
       // the run continues next to its checkpoint, whatever directory it was started from or
@@ -198,6 +211,8 @@ inline int run(const std::vector<std::string>& args) {
                                     "keeps its state with --keep-state)");
       }
       out = o.out;  // (checked for another run's results under the lock, below)
+      run_config = o;
+      if (!o.continue_from.empty()) run_config.continue_from = fs::absolute(o.continue_from).lexically_normal().string();
     }
   } catch (const io::CheckpointError& e) {
     report("incline: error: %s\n", e.what());
@@ -250,6 +265,12 @@ inline int run(const std::vector<std::string>& args) {
       }
   }
   fs::remove(out / "checkpoint.ckpt.tmp", ec);  // left by a write that was killed; never a valid checkpoint
+  try {
+    io::write_file_atomic(out / "config.toml", cli::run_file(run_config, incline::flags(), run_file_header()));
+  } catch (const std::exception& e) {
+    report("incline: error: %s\n", e.what());
+    return 1;
+  }
   // restored on return, so an in-process caller (the Python module) keeps its own handlers
   struct SignalGuard {
     void (*old_int)(int) = std::signal(SIGINT, on_signal);
