@@ -17,18 +17,30 @@ class RunError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The keywords taking a value; each is the flag without "--", '-' written '_'.
+// The keywords, from the program's option table: each is the flag without "--", '-' written '_'.
+std::string keyword_of(const std::string& flag) {
+  std::string k = flag.substr(2);
+  std::replace(k.begin(), k.end(), '-', '_');
+  return k;
+}
+// The keywords taking a value.
 const std::vector<std::string>& value_keywords() {
-  static const std::vector<std::string> k = {
-      "theta", "H", "lx", "ly", "tilt_angle", "tilt_duration", "max_transient", "measure", "friction", "contact",
-      "mu_s", "mu_r", "E", "nu", "restitution", "diameter", "density", "polydispersity", "polydispersity_shape",
-      "base_size", "dt", "seed", "sample_every", "bin_width", "blocks", "corr_every", "dump_every", "out", "threads",
-      "checkpoint_every", "restart", "continue_from", "stop_at_step"};
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> v;
+    for (const auto& f : incline::flags())
+      if (!f.is_switch()) v.push_back(keyword_of(f.name));
+    return v;
+  }();
   return k;
 }
 // Switches: True gives the flag (plots=False gives --no-plots).
 const std::vector<std::string>& switch_keywords() {
-  static const std::vector<std::string> k = {"quiet", "overwrite", "plots", "keep_state"};
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> v;
+    for (const auto& f : incline::flags())
+      if (f.is_switch()) v.push_back(f.name == "--no-plots" ? "plots" : keyword_of(f.name));
+    return v;
+  }();
   return k;
 }
 
@@ -132,7 +144,7 @@ void bind_incline(py::module_& m) {
           "Runs the incline program with its options as keywords (theta=24, H=10, lx=20, mu_s=0.5, out='DIR', "
           "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict. A bad value raises "
           "rheodem.ParameterError naming the keyword and its range; a run that fails raises incline.RunError.");
-  sub.def("usage", [] { return std::string(incline::usage()); }, "The program's --help text (flag --x-y is keyword x_y)");
+  sub.def("usage", [] { return incline::usage(); }, "The program's --help text (flag --x-y is keyword x_y)");
   sub.attr("keywords") = py::make_tuple(py::cast(value_keywords()), py::cast(switch_keywords()));
 }
 

@@ -53,6 +53,9 @@ if(RHEODEM_BUILD_EXAMPLES)
   target_compile_definitions(examples_test_analyse PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>"
                              RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
   add_dependencies(examples_test_analyse incline rheodem-analyse)
+  target_compile_definitions(examples_test_command_line PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>"
+                             RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>" RHEODEM_PROJECT_VERSION="${PROJECT_VERSION}")
+  add_dependencies(examples_test_command_line incline rheodem-analyse)
   target_compile_definitions(examples_test_analyse_liggghts PRIVATE RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
   add_dependencies(examples_test_analyse_liggghts rheodem-analyse)
   find_package(ZLIB QUIET)  # (as examples/ links rheodem-analyse: its gzip case runs where that has zlib)

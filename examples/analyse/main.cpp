@@ -14,6 +14,7 @@
 #include "contacts.hpp"
 #include "options.hpp"
 #include "report.hpp"
+#include "rheodem/io/atomic_file.hpp"
 #include "rheodem/io/directory_lock.hpp"
 #include "rheodem/io/dump_series.hpp"
 #include "rheodem/io/progress.hpp"
@@ -46,8 +47,12 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     return input_error(e.what(), true);
   }
+  if (o.version) {
+    std::printf("%s (rheodem) %s\n", kProgram, std::string(rheodem::version).c_str());
+    return 0;
+  }
   if (o.help) {
-    std::fputs(analyse::usage(), stdout);
+    std::fputs(analyse::usage().c_str(), stdout);
     return 0;
   }
   const fs::path out = o.out;
@@ -113,6 +118,12 @@ int main(int argc, char** argv) {
     // under the lock: no other run writes here between the check and these writes
     if (const std::string why = refuse(out, o.overwrite); !why.empty()) return input_error(why);
     if (!fs::remove(out / "summary.json", ec) && ec) throw io::OutputError("cannot remove the previous summary.json: " + ec.message());
+    io::write_file_atomic(out / "config.toml",
+                          cli::run_file(o, analyse::flags(),
+                                        "# rheodem-analyse (rheodem " + std::string(rheodem::version) +
+                                            ") run file: every option of the analysis in this directory, defaults included.\n"
+                                            "# rheodem-analyse --config config.toml --out OTHER runs it again; flags given with "
+                                            "--config override it.\n"));
     missing = analyse::write_outputs(out, o, *acc, layout, info);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", kProgram, e.what());

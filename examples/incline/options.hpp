@@ -143,10 +143,14 @@ inline const std::vector<cli::Flag<Options>>& flags() {
               "continue the run saved in FILE, bit-identically; only --quiet, --no-plots,\n"
               "--threads, --checkpoint-every and --stop-at-step may be given with it",
               [](auto& o) -> auto& { return o.restart; }, path("--restart", "the path of a checkpoint file")),
-      integer<O>("--stop-at-step", num, "N",
-                 "stop after N steps in total, as if interrupted (writes a checkpoint), >= 0;\n"
-                 "0: before the first step (a continued run counts its parent's steps)",
-                 [](auto& o) -> auto& { return o.stop_at_step; }, 0, LLONG_MAX, ">= 0"),
+      [] {  // (not set: no stop)
+        auto f = integer<O>("--stop-at-step", "numerics and output", "N",
+                            "stop after N steps in total, as if interrupted (writes a checkpoint), >= 0;\n"
+                            "0: before the first step (a continued run counts its parent's steps)",
+                            [](auto& o) -> auto& { return o.stop_at_step; }, 0, LLONG_MAX, ">= 0");
+        f.get = [](const O& o) { return o.stop_at_step == UINT64_MAX ? std::vector<std::string>{} : text_of(o.stop_at_step); };
+        return f;
+      }(),
       toggle<O>("--keep-state", num, "keep the finished run's state in DIR/state.ckpt, to continue from",
                 [](auto& o) -> auto& { return o.keep_state; }),
       text<O>("--continue-from", num, "FILE",

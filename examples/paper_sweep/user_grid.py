@@ -71,7 +71,7 @@ def load(path: Path, exe: Path, run_type) -> dict:
         raise GridError(f"--grid {path}: {e}")
     if not isinstance(js, dict) or not isinstance(js.get("runs"), list) or not js["runs"]:
         raise GridError(f"--grid {path}: expected an object with a non-empty list \"runs\"")
-    allowed = incline_keywords(exe) - SWEEP_FLAGS - {"no_plots"}
+    allowed = incline_keywords(exe) - SWEEP_FLAGS - {"no_plots", "config", "version"}
     runs, names = [], {}
     for k, spec in enumerate(js["runs"]):
         where = f"--grid {path}: run {k}"

@@ -40,7 +40,7 @@ def test_options_are_the_program_flags():
     values, switches = rheodem.incline.keywords
     usage = rheodem.incline.usage()
     flags = {w.split()[0].rstrip(",") for w in usage.split("--")[1:]}
-    documented = {f.replace("-", "_") for f in flags} - {"help", "no_plots"}
+    documented = {f.replace("-", "_") for f in flags} - {"help", "no_plots", "config", "version"}
     assert documented == set(values) | set(switches) - {"plots"}
 
 
