@@ -9,11 +9,14 @@
 
 #include <charconv>
 #include <cstddef>
+#include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "rheodem/core/error.hpp"
@@ -182,6 +185,11 @@ Parsed parse(O& o, const std::vector<Flag<O>>& flags, std::vector<std::string> a
     }
     if (name == "--config") p.run_file = joined.back().substr(std::min(joined.back().size(), name.size() + 1));
   }
+  if (!p.run_file.empty()) {  // (CLI11 would read a FIFO or /dev/zero without end)
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p.run_file, ec) || std::filesystem::file_size(p.run_file, ec) > (1u << 20) || ec)
+      throw ParameterError("--config", "'" + p.run_file + "'", "a regular file of at most 1 MiB (TOML lines: name = value)");
+  }
   Application<O> cli(program, "", "", flags);
   std::vector<std::string> reversed(joined.rbegin(), joined.rend());  // (CLI11 takes them from the back)
   try {
@@ -202,7 +210,7 @@ Parsed parse(O& o, const std::vector<Flag<O>>& flags, std::vector<std::string> a
     const std::string what = e.what(), marker = "not able to parse ";
     const auto at = what.find(marker);
     const std::string key = at == std::string::npos ? what : "key '" + what.substr(at + marker.size()) + "'";
-    throw ParameterError("--config " + p.run_file, key, "the options listed by --help, without their -- (theta = 24, quiet = true)");
+    throw ParameterError("--config " + p.run_file, key, "the options listed by --help, named without dashes (theta = 24, quiet = true)");
   } catch (const CLI::ParseError& e) {
     throw ParameterError("arguments", e.what(), "the flags and values listed by --help");
   }
@@ -254,18 +262,17 @@ std::string help_text(const std::string& program, const std::string& description
   return Application<O>(program, description, footer, flags).app.help();
 }
 
-// A string as a run file holds it, or "" where CLI11's reader would not give it back as it is
-// (a '#' starts a comment anywhere in a line; a value holds no newline and not both quotes).
-inline std::string quoted(const std::string& s) {
-  if (s.find_first_of("#\n\r") != std::string::npos) return "";
-  if (s.find('\'') == std::string::npos) return "'" + s + "'";  // (a literal string: no escapes)
-  if (s.find('"') == std::string::npos && s.find('\\') == std::string::npos) return "\"" + s + "\"";
-  return "";
+// Whether CLI11's reader gives back values from line (it reads no escapes, and takes '#' as a
+// comment anywhere in a line).
+inline bool reads_back(const std::string& line, const std::vector<std::string>& values) {
+  std::istringstream in(line + "\n");
+  const auto items = CLI::ConfigTOML().from_config(in);
+  return items.size() == 1 && items[0].inputs == values;
 }
 
 // The run file of o: every option of the table with its value (a comment for one not set), so
-// that `PROGRAM --config FILE` runs the same again. Values CLI11 reads back differently are left
-// out with a comment saying so (give them on the command line).
+// that `PROGRAM --config FILE` runs the same again. A value no quoting reads back as it is is
+// left out with a comment saying so (give it on the command line).
 template <class O>
 std::string run_file(const O& o, const std::vector<Flag<O>>& flags, const std::string& header) {
   std::ostringstream s;
@@ -278,17 +285,17 @@ std::string run_file(const O& o, const std::vector<Flag<O>>& flags, const std::s
       s << "# " << f.key() << " =   (not set)\n";
       continue;
     }
-    std::string line = f.key() + " = ";
-    if (f.positional()) line += "[";
-    for (std::size_t k = 0; k < v.size(); ++k) {
-      const std::string q = f.positional() || f.is_text ? quoted(v[k]) : v[k];
-      if (q.empty()) {
-        line = "# " + f.key() + ": not representable in a run file; give it on the command line";
+    std::string line = "# " + f.key() + ": not representable in a run file; give it on the command line";
+    for (const char quote : {'\'', '"'}) {
+      std::string candidate = f.key() + " = " + (f.positional() ? "[" : "");
+      for (std::size_t k = 0; k < v.size(); ++k)
+        candidate += (k ? ", " : "") + (f.is_text ? quote + v[k] + quote : v[k]);
+      candidate += f.positional() ? "]" : "";
+      if (reads_back(candidate, v)) {
+        line = candidate;
         break;
       }
-      line += (k ? ", " : "") + q;
     }
-    if (f.positional() && line[0] != '#') line += "]";
     s << line << "\n";
   }
   return s.str();

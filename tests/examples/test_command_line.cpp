@@ -69,6 +69,10 @@ TEST_CASE("flags on the command line override the run file; the run file may hol
   const std::string cfg = read_file(dir + "/out/config.toml");
   for (const char* line : {"\ntheta = 23\n", "\nlx = 5\n", "\nly = 4\n", "\nH = 2\n", "\ncontact = 'consistent'\n", "\nstop-at-step = 0\n"})
     CHECK_MESSAGE(cfg.find(line) != std::string::npos, line);
+  // a value CLI11's reader cannot give back as it is ('#' starts a comment) is a comment, not a wrong value
+  const auto hashed = run_command(incline + " --config " + dir + "/run.toml --out '" + dir + "/out#2'");
+  CHECK(hashed.exit_code == 130);
+  CHECK(read_file(dir + "/out#2/config.toml").find("\n# out: not representable") != std::string::npos);
   // a restart takes only run-independent flags, from a run file as from the command line
   const auto refused = run_command(incline + " --restart " + dir + "/out/checkpoint.ckpt --config " + dir + "/run.toml");
   CHECK(refused.exit_code == 2);
