@@ -87,6 +87,11 @@ endif()
 if(RHEODEM_BUILD_EXAMPLES OR RHEODEM_BUILD_PYTHON)
   find_package(nlohmann_json 3.10 REQUIRED)
 endif()
+# The programs' command line and run files (examples/common/cli.hpp): CLI11, header-only
+# (Debian libcli11-dev). The programs, the tests of their options and the Python module use it.
+if(RHEODEM_BUILD_EXAMPLES OR RHEODEM_BUILD_TESTS OR RHEODEM_BUILD_PYTHON)
+  find_package(CLI11 2.1 CONFIG REQUIRED)
+endif()
 if(RHEODEM_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
