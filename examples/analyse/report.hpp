@@ -220,7 +220,7 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   j["results"] = std::move(res);
   Json mic;
   mic["samples"] = msd.samples;
-  mic["sample_every_s"] = number(acc.interval());
+  mic["sample_every_s"] = number_if(acc.have_micro(), acc.interval());  // null: no correlations
   std::vector<double> block_dv;
   for (const auto& b : blocks) block_dv.push_back(std::sqrt(b.dvx2));
   const double lc_error = block_error(&flow::BulkValues::dv_over_gammadot_d);
