@@ -26,12 +26,14 @@ class RebuildCheck {
   // (keeps the periodic wrap regular); so no grain moves farther than that between rebuilds.
   static constexpr real kMaxLabSkins = 20;
 
-  // The rules of one check: the list's skin, whether the relative rule may apply, and whether a
-  // rebuild was asked for (positions edited: no fault for a large jump then).
+  // The rules of one check: the list's skin, whether the relative rule may apply, whether a
+  // rebuild was asked for (positions edited: no fault for a large jump then), and whether frozen
+  // grains move (a rigid group, sim/rigid_group.hpp: thread 0 then takes their displacements too).
   struct Rules {
     real skin = 0;
     bool relative = true;
     bool forced = false;
+    bool frozen_move = false;
     real limit2() const { return 0.25 * skin * skin; }
   };
   // What the check found; every thread of the check's region reaches the same findings.
@@ -60,7 +62,7 @@ class RebuildCheck {
 
   // Before a region that runs scan, with nthreads threads, over n grains.
   void prepare(std::size_t n, int nthreads) {
-    disp_.resize(n, Vec3::Zero());  // frozen grains keep d = 0
+    disp_.resize(n, Vec3::Zero());  // frozen grains keep d = 0 unless they move (Rules::frozen_move)
     scratch_.resize(static_cast<std::size_t>(nthreads));
   }
 
@@ -92,8 +94,8 @@ class RebuildCheck {
     Vec3* const disp = disp_.data();
     const std::uint32_t* const home = disp_check_.homes();
     const real inv_q = disp_check_.inv_quantum();
-    auto pass = [&]<bool kSums>() {
-      for (std::size_t i = i0; i < i1; ++i) {
+    auto pass = [&]<bool kSums>(std::size_t a, std::size_t b) {
+      for (std::size_t i = a; i < b; ++i) {
         // Positions are wrapped only at rebuilds, so this is the true displacement (no image).
         const Vec3 d = x[i] - x_ref[i];
         const real raw2 = d.squaredNorm();
@@ -104,8 +106,14 @@ class RebuildCheck {
         if (raw2 > w) w = raw2, wi = i;
       }
     };
-    if (sum_in_pass) pass.template operator()<true>();
-    else pass.template operator()<false>();
+    const bool frozen_here = rules.frozen_move && t == 0;  // the moving frozen grains: thread 0's
+    if (sum_in_pass) {
+      pass.template operator()<true>(i0, i1);
+      if (frozen_here) pass.template operator()<true>(nm, n);
+    } else {
+      pass.template operator()<false>(i0, i1);
+      if (frozen_here) pass.template operator()<false>(nm, n);
+    }
     mine.rebuild = rb, mine.non_finite = nf, mine.worst = w, mine.worst_i = wi, mine.deviation2 = 0;
     auto wait_all = [&] {
       const double w0 = times ? now_s() : 0;
@@ -126,6 +134,8 @@ class RebuildCheck {
     if (f.relative) {
       if (!sum_in_pass) {  // the lab rule fired first at this check: the sums now
         for (std::size_t i = i0; i < i1; ++i) neighbor::DisplacementCheck::accumulate(sums[home[i]], disp[i], inv_q);
+        if (frozen_here)
+          for (std::size_t i = nm; i < n; ++i) neighbor::DisplacementCheck::accumulate(sums[home[i]], disp[i], inv_q);
         if (nt > 1) wait_all();
       }
       if (t == 0) {
@@ -138,7 +148,7 @@ class RebuildCheck {
       }
       if (nt > 1) wait_all();
       real e = disp_check_.max_deviation2(disp_, i0, i1);
-      if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0)
+      if (t == 0) e = std::max(e, disp_check_.max_deviation2(disp_, nm, n));  // the frozen grains (d = 0 unless they move)
       mine.deviation2 = e;
     }
     return f;

@@ -10,7 +10,7 @@
 // threads a step is one parallel region (sim/threaded_forces.hpp; the thread team, the owner
 // split and the cross-thread force records are in threads/), bit-identical to one thread.
 // Checkpoints: sim/state.hpp. Frozen ("glued") grains take part in contacts but are never
-// integrated.
+// integrated; those of a rigid group (sim/rigid_group.hpp) move with it.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -35,6 +35,7 @@
 #include "rheodem/sim/pair_forces.hpp"
 #include "rheodem/sim/phase_times.hpp"
 #include "rheodem/sim/rebuild_check.hpp"
+#include "rheodem/sim/rigid_group.hpp"
 #include "rheodem/sim/wall_forces.hpp"
 #include "rheodem/threads/owner_split.hpp"
 #include "rheodem/threads/spin_barrier.hpp"
@@ -106,6 +107,7 @@ class Simulator {
   // calls on this project's machine: docs/performance.md.)
   void step() {
     if (!set_up_) setup();
+    if (!rigid_.empty()) rigid_.advance(s_, index_of_id_, opt_.dt);  // from the last step's forces
     const bool fuse = fused_integration();
     bool kicked = false, rb = false, forces_done = false;
     if (fuse && !wall_candidates_due()) {
@@ -153,6 +155,16 @@ class Simulator {
   std::uint32_t index_of(std::uint32_t id) const { return index_of_id_.at(id); }
   // Forces a neighbour rebuild before the next force computation (after editing positions).
   void invalidate() { force_rebuild_ = true; }
+
+  // Frozen grains that move as one rigid body (sim/rigid_group.hpp), e.g. a shear cell's top
+  // wall; after setup(). Its state (velocity, displacement) is not part of checkpoints.
+  void set_rigid_group(RigidGroup g) {
+    if (!set_up_) setup();
+    g.check_members(s_, index_of_id_);
+    rigid_ = std::move(g);
+  }
+  const RigidGroup& rigid_group() const { return rigid_; }
+  RigidGroup& rigid_group() { return rigid_; }  // e.g. another velocity or pressure during a run
 
   // Contacts of the last force computation (filled only when record_contacts(true)).
   void record_contacts(bool on) { record_ = on; }
@@ -233,7 +245,7 @@ class Simulator {
     return conclude_check(found, check_.largest_deviation2(), rules);
   }
 
-  RebuildCheck::Rules check_rules() const { return {opt_.skin, opt_.relative_rebuild, force_rebuild_}; }
+  RebuildCheck::Rules check_rules() const { return {opt_.skin, opt_.relative_rebuild, force_rebuild_, !rigid_.empty()}; }
   // Thread t of the nt threads of a parallel region (or the caller alone: 0 of 1): the first
   // half step of its grains when drift (thread 0 adds its duration to drift_time), then the
   // rebuild check of its grains (RebuildCheck::scan).
@@ -508,6 +520,7 @@ class Simulator {
   std::vector<ThreadScratch> scratch_;  // per thread of the pair loop
   std::vector<std::uint32_t> perm_, index_of_id_;
   WallForces<H> walls_;                  // wall contacts, their histories and candidate grains
+  RigidGroup rigid_;                     // frozen grains that move together (none by default)
   std::vector<ContactRecord> contacts_;
   threads::OwnerSplit split_;           // which thread owns which grains in the pair region
   std::uint64_t pair_epoch_ = 0;        // changes with the list and with the split (CompactPairs::epoch)
