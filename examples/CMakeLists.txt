@@ -33,3 +33,7 @@ target_link_libraries(timestep_scan PRIVATE rheodem::rheodem rheodem_build_flags
 # A contact law written in the example itself; its run checks the rebound against the closed form.
 add_executable(custom_contact_law custom_contact_law.cpp)
 target_link_libraries(custom_contact_law PRIVATE rheodem::rheodem rheodem_build_flags)
+
+# plane_shear: grains sheared between two rough walls at imposed pressure (docs/plane-shear.md).
+add_executable(plane_shear plane_shear/main.cpp)
+target_link_libraries(plane_shear PRIVATE rheodem::rheodem rheodem_build_flags)

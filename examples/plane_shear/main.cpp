@@ -1,0 +1,197 @@
+// plane_shear: grains sheared between two rough walls of glued grains at imposed pressure, periodic
+// in x and y, without gravity (docs/plane-shear.md). The top wall, pushed down by P, first
+// compresses the loose layer; it then moves at V along x, to a shear strain --transient-strain,
+// and the run measures over --measure-strain: profiles between the walls, the bulk mu = tau/P,
+// phi and I = gammadot d sqrt(rho/P) 2 d clear of both walls, the force on the top wall and the
+// slip at both walls.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "options.hpp"
+#include "rheodem/analysis/profile_binning.hpp"
+#include "rheodem/io/atomic_file.hpp"
+#include "rheodem/io/directory_lock.hpp"
+#include "rheodem/io/json.hpp"
+#include "rheodem/io/progress.hpp"
+#include "rheodem/rheodem.hpp"
+#include "rheodem/setup/plane_shear.hpp"
+
+namespace fs = std::filesystem;
+using namespace rheodem;
+
+namespace {
+
+// The line v = a + b z through the bulk slabs of the profile (least squares), evaluated at z.
+struct Line {
+  double a = NAN, b = NAN;
+  double at(double z) const { return a + b * z; }
+};
+Line bulk_fit(const analysis::ProfileSnapshot& p, double lo, double hi) {
+  double n = 0, sz = 0, sv = 0, szz = 0, szv = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.slab_lo(k) >= lo && p.slab_hi(k) <= hi && std::isfinite(p.vx[k]))
+      n += 1, sz += p.z[k], sv += p.vx[k], szz += p.z[k] * p.z[k], szv += p.z[k] * p.vx[k];
+  Line l;
+  if (n < 2) return l;
+  l.b = (n * szv - sz * sv) / (n * szz - sz * sz);
+  l.a = (sv - l.b * sz) / n;
+  return l;
+}
+
+int run(const plane_shear::Options& o, const fs::path& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const setup::GrainParams& g = o.grains;
+  const real d = g.diameter, lx = o.lx_d * d, ly = o.ly_d * d, area = lx * ly;
+  const real v_grain = std::numbers::pi / 6.0 * d * d * d;
+  const auto n = static_cast<std::size_t>(0.6 * area * o.layers * d / v_grain);
+  const setup::RoughBase base = setup::make_rough_base(g, lx, ly, o.seed, o.dt);
+  const setup::ShearCell cell = setup::make_shear_cell(g, lx, ly, base, n, 0.3, o.seed);
+  presets::FrictionalHertz sim(cell.grains, MaterialTable(g.material(), g.pair()),
+                               boundary::PeriodicXY(Vec3::Zero(), Vec3(lx, ly, 0)),
+                               SimulatorOptions{.dt = o.dt, .skin = 0.1 * d, .threads = o.threads});
+  sim.set_rigid_group(setup::top_wall(cell, g, 0.0, o.pressure, o.layers));
+  const PressureControl control = *sim.rigid_group().control();
+  auto gap = [&] { return cell.top_surface(sim) - cell.bottom_z; };
+  io::ProgressBar bar(o.quiet);
+
+  // compression: until the gap moves by less than 1e-3 d over 2000 steps (at most 2 s)
+  bar.begin("compress", 0, n);
+  bool compressed = false;
+  for (real last = gap(); sim.time() < 2.0;) {
+    sim.run(2000);
+    bar.update(sim.step_count(), sim.time(), "gap " + detail::format_short(gap() / d) + " d");
+    const real now = gap();
+    if ((compressed = std::abs(now - last) < 1e-3 * d)) break;
+    last = now;
+  }
+  bar.finish(sim.time());
+  const real gap_compressed = gap();
+
+  sim.rigid_group().set_velocity(Vec3(o.velocity, 0, 0));
+  const auto steps_for = [&](double strain) { return static_cast<std::uint64_t>(std::ceil(strain * gap() / (o.velocity * o.dt))); };
+  const std::uint64_t transient = steps_for(o.transient_strain);
+  bar.begin("shear", transient, n);
+  for (std::uint64_t k = 0; k < transient; k += 1000) {
+    sim.run(std::min<std::uint64_t>(1000, transient - k));
+    bar.update(k + 1000, sim.time());
+  }
+  bar.finish(sim.time());
+
+  const std::uint64_t measure = steps_for(o.measure_strain);
+  const std::uint64_t every = std::max<std::uint64_t>(1, measure / static_cast<std::uint64_t>(o.samples));
+  const real top0 = cell.bottom_z + gap();
+  analysis::ProfileBinner<> binner(analysis::ProfileParams{
+      .z_lo = cell.bottom_z, .z_hi = top0 + d, .lx = lx, .ly = ly, .d = d, .width = 0, .z_base = cell.bottom_z});
+  Vec3 force = Vec3::Zero();
+  double gap_sum = 0, w_sum = 0;
+  std::uint64_t done = 0;
+  bar.begin("measure", measure, n);
+  while (done < measure) {
+    const std::uint64_t m = std::min(every, measure - done);
+    sim.run(m - 1, [&](const auto& s) { force += s.rigid_group().force(), w_sum += s.rigid_group().velocity()[2], gap_sum += gap(); });
+    sim.record_contacts(true);
+    sim.step();
+    force += sim.rigid_group().force(), w_sum += sim.rigid_group().velocity()[2], gap_sum += gap();
+    const auto& p = sim.particles();
+    const std::size_t nm = p.n_mobile();
+    binner.add_sample(std::span(p.x).first(nm), std::span(p.v).first(nm), std::span(p.radius).first(nm),
+                      std::span(p.mass).first(nm), sim.contacts());
+    sim.record_contacts(false);
+    done += m;
+    bar.update(done, sim.time());
+  }
+  bar.finish(sim.time());
+  force /= static_cast<double>(measure);
+  const double gap_mean = gap_sum / static_cast<double>(measure), w_mean = w_sum / static_cast<double>(measure);
+
+  const analysis::ProfileSnapshot prof = binner.snapshot();
+  const double top = cell.bottom_z + gap_mean, margin = 2 * d;
+  const Line fit = bulk_fit(prof, cell.bottom_z + margin, top - margin);
+  std::vector<double> z_over_d(prof.size());
+  for (std::size_t k = 0; k < prof.size(); ++k) z_over_d[k] = (prof.z[k] - cell.bottom_z) / d;
+  {
+    io::AtomicTextFile csv(out / "profiles.csv");
+    csv << "# rheodem " << version << " plane_shear profiles; bottom wall surface at z = " << cell.bottom_z
+        << " m, top wall surface at " << top << " m (mean); slab width " << prof.width << " m; " << prof.samples
+        << " samples\n";
+    prof.write_csv(csv, {{"z_over_d_from_bottom_wall", z_over_d}});
+    csv.commit();
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  io::AtomicTextFile js(out / "summary.json");
+  io::JsonWriter w(js);
+  w.begin_object();
+  w.value("program", "rheodem plane_shear").value("version", std::string(version));
+  w.begin_object("parameters");
+  w.value("pressure_Pa", o.pressure).value("velocity_m_per_s", o.velocity).value("lx_d", o.lx_d).value("ly_d", o.ly_d);
+  w.value("H_d", o.layers).value("transient_strain", o.transient_strain).value("measure_strain", o.measure_strain);
+  w.value("samples", o.samples).value("diameter_m", d).value("density_kg_per_m3", g.density);
+  w.value("youngs_modulus_Pa", g.youngs_modulus).value("poisson_ratio", g.poisson_ratio).value("restitution", g.restitution);
+  w.value("mu_s", g.mu_s).value("mu_r", g.mu_r).value("dt_s", o.dt).value("seed", static_cast<long long>(o.seed));
+  w.value("threads", o.threads);
+  w.end_object();
+  w.begin_object("system");
+  w.value("mobile_grains", n).value("wall_grains", sim.particles().size() - n).value("top_wall_grains", cell.top.size());
+  w.value("top_wall_mass_kg", control.mass).value("top_wall_damping_kg_per_s", control.damping);
+  w.value("compressed", compressed).value("gap_compressed_d", gap_compressed / d);
+  w.end_object();
+  w.begin_object("results");
+  w.value("mu", prof.bulk_average(prof.mu, top, margin)).value("phi", prof.bulk_average(prof.phi, top, margin));
+  w.value("I", prof.bulk_average(prof.inertial, top, margin)).value("gammadot_per_s", prof.bulk_average(prof.gammadot, top, margin));
+  w.value("P_bulk_Pa", prof.bulk_average(prof.pressure, top, margin));
+  w.value("gap_d", gap_mean / d).value("wall_mu", -force[0] / force[2]).value("wall_force_over_PA", force[2] / (o.pressure * area));
+  w.value("wall_velocity_z_m_per_s", w_mean);
+  w.value("slip_bottom_m_per_s", fit.at(cell.bottom_z)).value("slip_top_m_per_s", o.velocity - fit.at(top));
+  w.value("slip_bottom_over_V", fit.at(cell.bottom_z) / o.velocity).value("slip_top_over_V", 1.0 - fit.at(top) / o.velocity);
+  w.end_object();
+  w.begin_object("run");
+  w.value("steps", static_cast<long long>(sim.step_count())).value("rebuilds", static_cast<long long>(sim.rebuild_count()));
+  w.value("simulated_s", sim.time()).value("wall_s", wall_s);
+  w.end_object();
+  w.end_object();
+  js << '\n';
+  js.commit();
+  if (!o.quiet)
+    std::fprintf(stderr, "plane_shear: mu = %.4f, phi = %.4f, I = %.4g in the bulk; results in %s\n",
+                 prof.bulk_average(prof.mu, top, margin), prof.bulk_average(prof.phi, top, margin),
+                 prof.bulk_average(prof.inertial, top, margin), out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  plane_shear::Options o;
+  try {
+    o = plane_shear::parse(std::vector<std::string>(argv + 1, argv + argc));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "plane_shear: error: %s\n(see plane_shear --help)\n", e.what());
+    return 2;
+  }
+  if (o.help) {
+    std::fputs(plane_shear::usage(), stdout);
+    return 0;
+  }
+  const fs::path out = o.out;
+  try {
+    fs::create_directories(out);
+    io::DirectoryLock lock(out);
+    if (!o.overwrite && fs::exists(out / "summary.json")) {
+      std::fprintf(stderr, "plane_shear: error: %s already holds results (summary.json); choose another --out or pass --overwrite\n",
+                   out.c_str());
+      return 2;
+    }
+    return run(o, out);
+  } catch (const SimulationFault& e) {
+    std::fprintf(stderr, "\nplane_shear: run stopped: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nplane_shear: error: %s\n", e.what());
+    return 1;
+  }
+}
