@@ -1,0 +1,72 @@
+// plane_shear end to end: a short shear at imposed pressure gives a dense flow whose bulk stress
+// balances the wall (sigma_zz = P, mu from the stresses = the wall's -F_x / F_z), with a velocity
+// profile between the walls'; bad input is refused before anything is written.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "support/run_command.hpp"
+
+using namespace rheodem_test;
+namespace fs = std::filesystem;
+
+namespace {
+std::string workdir() {
+  const char* w = std::getenv("RHEODEM_TEST_WORKDIR");
+  return std::string(w ? w : "/tmp/rheodem_test_work") + "/plane_shear";
+}
+const std::string exe = RHEODEM_PLANE_SHEAR_EXE;
+}  // namespace
+
+TEST_CASE("a short plane shear at imposed pressure: the bulk stress balances the wall") {
+  const std::string out = workdir() + "/short";
+  fs::remove_all(out);
+  const std::string cmd = exe + " --lx 6 --ly 6 --H 8 --P 1000 --V 0.4 --transient-strain 5 --measure-strain 5 --quiet --out " + out;
+  const auto r = run_command(cmd);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string js = read_file(out + "/summary.json");
+  const double mu = json_number(js, {"results", "mu"}), wall_mu = json_number(js, {"results", "wall_mu"});
+  CHECK(mu > 0.2);
+  CHECK(std::abs(mu / wall_mu - 1) < 0.03);  // sigma_xz / sigma_zz is uniform: the wall's ratio
+  CHECK(std::abs(json_number(js, {"results", "P_bulk_Pa"}) / 1000 - 1) < 0.03);
+  CHECK(std::abs(json_number(js, {"results", "wall_force_over_PA"}) - 1) < 0.03);
+  const double phi = json_number(js, {"results", "phi"});
+  CHECK(phi > 0.55);
+  CHECK(phi < 0.65);
+  // I = gammadot d sqrt(rho / P) with the bulk shear rate
+  CHECK(std::abs(json_number(js, {"results", "I"}) / (json_number(js, {"results", "gammadot_per_s"}) * 1e-3 * std::sqrt(2.5)) - 1) < 0.05);
+  const auto prof = read_csv(out + "/profiles.csv");
+  const auto& vx = prof.at("vx_m_per_s");
+  const auto& ph = prof.at("phi");
+  for (std::size_t k = 0; k < vx.size(); ++k)
+    if (ph[k] > 0.3) CHECK((vx[k] > 0 && vx[k] < 0.4));
+  // a second run into the same directory is refused, and the results stay
+  const auto again = run_command(cmd);
+  CHECK(again.exit_code == 2);
+  CHECK(again.output.find("--overwrite") != std::string::npos);
+  CHECK(read_file(out + "/summary.json") == js);
+}
+
+TEST_CASE("plane_shear refuses bad input, naming the flag and its range, before writing anything") {
+  const std::string out = workdir() + "/refused";
+  fs::remove_all(out);
+  for (const auto& [flags, expect] : std::vector<std::pair<std::string, std::string>>{
+           {"--P 0", "--P = 0 Pa is out of range; allowed: (0, 1e+07] Pa"},
+           {"--V 0", "--V"},
+           {"--lx 2", "--lx"},
+           {"--mu-s -1", "--mu-s"},
+           {"--dt 1", "--dt"},
+           {"--samples 0", "--samples"},
+           {"--P", "a value after --P"},
+           {"--bogus 1", "'--bogus'"}}) {
+    CAPTURE(flags);
+    const auto r = run_command(exe + " --quiet --out " + out + " " + flags);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find(expect) != std::string::npos);
+    CHECK(!fs::exists(out));
+  }
+}
