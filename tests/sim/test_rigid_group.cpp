@@ -219,3 +219,20 @@ TEST_CASE("a sheared layer takes a velocity profile between the walls' velocitie
   }
   CHECK(bulk >= 4);
 }
+
+// The force on the group feeds back into its motion, so the sum over its members must come out
+// the same on any number of threads (the frozen grains' forces from other threads' records).
+TEST_CASE("a pressure-controlled wall runs bit-identically on 1 and 2 threads") {
+  Cell c = make_cell(1000.0, 6);
+  std::vector<Vec3> wall, grains;
+  for (int threads : {1, 2}) {
+    auto sim = make_sim(c, threads);
+    sim.set_rigid_group(setup::top_wall(c.cell, c.g, 0.3, c.pressure, 6));
+    sim.run(3000);
+    wall.push_back(sim.rigid_group().displacement());
+    grains.push_back(sim.particles().x[sim.index_of(0)]);
+  }
+  CHECK(wall[0][2] < -c.g.diameter);  // it did move down onto the layer
+  CHECK(wall[0] == wall[1]);
+  CHECK(grains[0] == grains[1]);
+}

@@ -12,7 +12,8 @@
 // distance is now at least (r_i + r_j + s)(1 - G) - 2e, which stays >= r_i + r_j while
 //   2 e + G (2 R_max + s) <= s.
 // The list is rebuilt as soon as that fails: no contact is ever missed, exactly as with the
-// classic rule (which is the special case u = 0). Frozen grains take part with d = 0.
+// classic rule (which is the special case u = 0). Frozen grains take part with their
+// displacement: 0, unless a rigid group moves them (sim/rigid_group.hpp).
 #include <algorithm>
 #include <array>
 #include <cmath>
