@@ -101,6 +101,8 @@ TEST_CASE("members of a rigid group must be frozen grains") {
   CHECK_THROWS_AS(sim.set_rigid_group(RigidGroup({mobile}, Vec3(1, 0, 0))), ParameterError);
   CHECK_THROWS_AS(sim.set_rigid_group(RigidGroup({7}, Vec3(1, 0, 0))), ParameterError);
   CHECK_THROWS_AS(RigidGroup({1}, Vec3::Zero(), PressureControl{100, 0, 1, 1}), ParameterError);
+  RigidGroup imposed({1}, Vec3::Zero());
+  CHECK_THROWS_AS(imposed.set_pressure(100), ParameterError);  // no pressure control to change
 }
 
 namespace {

@@ -26,19 +26,21 @@ namespace rheodem::setup {
 
 struct ShearCell {
   ParticleStore grains;            // the mobile grains, then the two walls' (frozen)
-  std::vector<std::uint32_t> top;  // ids of the top wall's grains
+  std::vector<std::uint32_t> top;  // ids of the top wall's grains: its rough layer, then its plate
+  std::size_t top_layer = 0;       // how many of them form the rough layer
   real lx = 0, ly = 0;             // box, m
   real bottom_z = 0;               // mean height of the bottom wall's grain tops, m
   real top_mass = 0;               // mass of the top wall's rough layer (not its plate), kg
-  // The mean height of the top wall's grain bottoms in a simulator of this cell, m.
+  // The mean height of the bottoms of the top wall's rough-layer grains in a simulator of this
+  // cell, m.
   template <class Sim>
   real top_surface(const Sim& sim) const {
     real z = 0;
-    for (std::uint32_t id : top) {
-      const std::uint32_t i = sim.index_of(id);
+    for (std::size_t k = 0; k < top_layer; ++k) {
+      const std::uint32_t i = sim.index_of(top[k]);
       z += sim.particles().x[i][2] - sim.particles().radius[i];
     }
-    return z / static_cast<real>(top.size());
+    return z / static_cast<real>(top_layer);
   }
 };
 
@@ -67,6 +69,7 @@ inline ShearCell make_shear_cell(const GrainParams& g, real lx, real ly, const R
     c.top.push_back(c.grains.add({.x = at, .radius = r, .density = g.density, .frozen = true}));
     c.top_mass += c.grains.mass.back();
   }
+  c.top_layer = c.top.size();
   // Behind each rough layer a plate no grain passes: glued grains of radius d/2 on a square
   // lattice of spacing at most d/2, their surface at the plate (z = 0 below, z = m above). The
   // rough layers have holes; without the plates grains leak out of the cell.

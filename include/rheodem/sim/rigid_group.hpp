@@ -14,6 +14,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rheodem/core/error.hpp"
@@ -55,8 +56,9 @@ class RigidGroup {
   }
   const std::optional<PressureControl>& control() const { return control_; }
   void set_pressure(real p) {
+    if (!control_) throw ParameterError("rigid group pressure", "set on a group without pressure control", "a group made with a PressureControl");
     require_range("rigid group pressure", p, 0.0, INFINITY, false, true, "Pa");
-    if (control_) control_->pressure = p;
+    control_->pressure = p;
   }
   // The contact forces on the members at the last step's force computation, summed, N.
   const Vec3& force() const { return force_; }

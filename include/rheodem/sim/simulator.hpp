@@ -157,7 +157,8 @@ class Simulator {
   void invalidate() { force_rebuild_ = true; }
 
   // Frozen grains that move as one rigid body (sim/rigid_group.hpp), e.g. a shear cell's top
-  // wall; after setup(). Its state (velocity, displacement) is not part of checkpoints.
+  // wall (this sets the simulator up first if needed). Its state (velocity, displacement) is not
+  // part of checkpoints.
   void set_rigid_group(RigidGroup g) {
     if (!set_up_) setup();
     g.check_members(s_, index_of_id_);
