@@ -36,4 +36,4 @@ target_link_libraries(custom_contact_law PRIVATE rheodem::rheodem rheodem_build_
 
 # plane_shear: grains sheared between two rough walls at imposed pressure (docs/plane-shear.md).
 add_executable(plane_shear plane_shear/main.cpp)
-target_link_libraries(plane_shear PRIVATE rheodem::rheodem rheodem_build_flags)
+target_link_libraries(plane_shear PRIVATE rheodem::rheodem rheodem_build_flags nlohmann_json::nlohmann_json CLI11::CLI11)

@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "../common/json_output.hpp"
 #include "options.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
 #include "rheodem/io/atomic_file.hpp"
 #include "rheodem/io/directory_lock.hpp"
-#include "rheodem/io/json.hpp"
 #include "rheodem/io/progress.hpp"
 #include "rheodem/rheodem.hpp"
 #include "rheodem/setup/plane_shear.hpp"
@@ -49,11 +49,11 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   const real d = g.diameter, lx = o.lx_d * d, ly = o.ly_d * d, area = lx * ly;
   const real v_grain = std::numbers::pi / 6.0 * d * d * d;
   const auto n = static_cast<std::size_t>(0.6 * area * o.layers * d / v_grain);
-  const setup::RoughBase base = setup::make_rough_base(g, lx, ly, o.seed, o.dt);
+  const setup::RoughBase base = setup::make_rough_base(g, lx, ly, o.seed, o.dt_used);
   const setup::ShearCell cell = setup::make_shear_cell(g, lx, ly, base, n, 0.3, o.seed);
   presets::FrictionalHertz sim(cell.grains, MaterialTable(g.material(), g.pair()),
                                boundary::PeriodicXY(Vec3::Zero(), Vec3(lx, ly, 0)),
-                               SimulatorOptions{.dt = o.dt, .skin = 0.1 * d, .threads = o.threads});
+                               SimulatorOptions{.dt = o.dt_used, .skin = 0.1 * d, .threads = o.threads});
   sim.set_rigid_group(setup::top_wall(cell, g, 0.0, o.pressure, o.layers));
   const PressureControl control = *sim.rigid_group().control();
   auto gap = [&] { return cell.top_surface(sim) - cell.bottom_z; };
@@ -73,7 +73,7 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   const real gap_compressed = gap();
 
   sim.rigid_group().set_velocity(Vec3(o.velocity, 0, 0));
-  const auto steps_for = [&](double strain) { return static_cast<std::uint64_t>(std::ceil(strain * gap() / (o.velocity * o.dt))); };
+  const auto steps_for = [&](double strain) { return static_cast<std::uint64_t>(std::ceil(strain * gap() / (o.velocity * o.dt_used))); };
   const std::uint64_t transient = steps_for(o.transient_strain);
   bar.begin("shear", transient, n);
   for (std::uint64_t k = 0; k < transient; k += 1000) {
@@ -123,39 +123,33 @@ int run(const plane_shear::Options& o, const fs::path& out) {
     csv.commit();
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  io::AtomicTextFile js(out / "summary.json");
-  io::JsonWriter w(js);
-  w.begin_object();
-  w.value("program", "rheodem plane_shear").value("version", std::string(version));
-  w.begin_object("parameters");
-  w.value("pressure_Pa", o.pressure).value("velocity_m_per_s", o.velocity).value("lx_d", o.lx_d).value("ly_d", o.ly_d);
-  w.value("H_d", o.layers).value("transient_strain", o.transient_strain).value("measure_strain", o.measure_strain);
-  w.value("samples", o.samples).value("diameter_m", d).value("density_kg_per_m3", g.density);
-  w.value("youngs_modulus_Pa", g.youngs_modulus).value("poisson_ratio", g.poisson_ratio).value("restitution", g.restitution);
-  w.value("mu_s", g.mu_s).value("mu_r", g.mu_r).value("dt_s", o.dt).value("seed", static_cast<long long>(o.seed));
-  w.value("threads", o.threads);
-  w.end_object();
-  w.begin_object("system");
-  w.value("mobile_grains", n).value("wall_grains", sim.particles().size() - n).value("top_wall_grains", cell.top.size());
-  w.value("top_wall_mass_kg", control.mass).value("top_wall_damping_kg_per_s", control.damping);
-  w.value("compressed", compressed).value("gap_compressed_d", gap_compressed / d);
-  w.end_object();
-  w.begin_object("results");
-  w.value("mu", prof.bulk_average(prof.mu, top, margin)).value("phi", prof.bulk_average(prof.phi, top, margin));
-  w.value("I", prof.bulk_average(prof.inertial, top, margin)).value("gammadot_per_s", prof.bulk_average(prof.gammadot, top, margin));
-  w.value("P_bulk_Pa", prof.bulk_average(prof.pressure, top, margin));
-  w.value("gap_d", gap_mean / d).value("wall_mu", -force[0] / force[2]).value("wall_force_over_PA", force[2] / (o.pressure * area));
-  w.value("wall_velocity_z_m_per_s", w_mean);
-  w.value("slip_bottom_m_per_s", fit.at(cell.bottom_z)).value("slip_top_m_per_s", o.velocity - fit.at(top));
-  w.value("slip_bottom_over_V", fit.at(cell.bottom_z) / o.velocity).value("slip_top_over_V", 1.0 - fit.at(top) / o.velocity);
-  w.end_object();
-  w.begin_object("run");
-  w.value("steps", static_cast<long long>(sim.step_count())).value("rebuilds", static_cast<long long>(sim.rebuild_count()));
-  w.value("simulated_s", sim.time()).value("wall_s", wall_s);
-  w.end_object();
-  w.end_object();
-  js << '\n';
-  js.commit();
+  using json_output::Json, json_output::number;
+  Json j;
+  j["program"] = "rheodem plane_shear";
+  j["version"] = std::string(version);
+  j["parameters"] = {{"pressure_Pa", o.pressure}, {"velocity_m_per_s", o.velocity}, {"lx_d", o.lx_d}, {"ly_d", o.ly_d},
+                     {"H_d", o.layers}, {"transient_strain", o.transient_strain}, {"measure_strain", o.measure_strain},
+                     {"samples", o.samples}, {"diameter_m", d}, {"density_kg_per_m3", g.density},
+                     {"youngs_modulus_Pa", g.youngs_modulus}, {"poisson_ratio", g.poisson_ratio}, {"restitution", g.restitution},
+                     {"mu_s", g.mu_s}, {"mu_r", g.mu_r}, {"dt_s", o.dt_used}, {"seed", o.seed}, {"threads", o.threads}};
+  j["system"] = {{"mobile_grains", n}, {"wall_grains", sim.particles().size() - n}, {"top_wall_grains", cell.top.size()},
+                 {"top_wall_mass_kg", control.mass}, {"top_wall_damping_kg_per_s", control.damping},
+                 {"compressed", compressed}, {"gap_compressed_d", number(gap_compressed / d)}};
+  j["results"] = {{"mu", number(prof.bulk_average(prof.mu, top, margin))},
+                  {"phi", number(prof.bulk_average(prof.phi, top, margin))},
+                  {"I", number(prof.bulk_average(prof.inertial, top, margin))},
+                  {"gammadot_per_s", number(prof.bulk_average(prof.gammadot, top, margin))},
+                  {"P_bulk_Pa", number(prof.bulk_average(prof.pressure, top, margin))},
+                  {"gap_d", number(gap_mean / d)},
+                  {"wall_mu", number(-force[0] / force[2])},
+                  {"wall_force_over_PA", number(force[2] / (o.pressure * area))},
+                  {"wall_velocity_z_m_per_s", number(w_mean)},
+                  {"slip_bottom_m_per_s", number(fit.at(cell.bottom_z))},
+                  {"slip_top_m_per_s", number(o.velocity - fit.at(top))},
+                  {"slip_bottom_over_V", number(fit.at(cell.bottom_z) / o.velocity)},
+                  {"slip_top_over_V", number(1.0 - fit.at(top) / o.velocity)}};
+  j["run"] = {{"steps", sim.step_count()}, {"rebuilds", sim.rebuild_count()}, {"simulated_s", sim.time()}, {"wall_s", wall_s}};
+  io::write_file_atomic(out / "summary.json", json_output::text(j));
   if (!o.quiet)
     std::fprintf(stderr, "plane_shear: mu = %.4f, phi = %.4f, I = %.4g in the bulk; results in %s\n",
                  prof.bulk_average(prof.mu, top, margin), prof.bulk_average(prof.phi, top, margin),
@@ -174,7 +168,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (o.help) {
-    std::fputs(plane_shear::usage(), stdout);
+    std::fputs(plane_shear::usage().c_str(), stdout);
+    return 0;
+  }
+  if (o.version) {
+    std::printf("plane_shear (rheodem) %s\n", std::string(rheodem::version).c_str());
     return 0;
   }
   const fs::path out = o.out;
@@ -186,6 +184,11 @@ int main(int argc, char** argv) {
                    out.c_str());
       return 2;
     }
+    io::write_file_atomic(out / "config.toml",
+                          cli::run_file(o, plane_shear::flags(),
+                                        "# plane_shear (rheodem " + std::string(rheodem::version) +
+                                            "): the options of the run in this directory, every one with its value.\n"
+                                            "# plane_shear --config config.toml --out OTHER runs it again.\n"));
     return run(o, out);
   } catch (const SimulationFault& e) {
     std::fprintf(stderr, "\nplane_shear: run stopped: %s\n", e.what());

@@ -1,7 +1,9 @@
 #pragma once
-// Command-line options of plane_shear: parsing, defaults and validation, all here. Every value is
-// checked before anything is written; errors name the flag, the value and the allowed range.
+// Command-line options of plane_shear: the option table (examples/common/cli.hpp, CLI11), defaults
+// and validation, all here. Every value is checked before anything is written; errors name the
+// flag, the value and the allowed range.
 #include <cstdint>
+#include <climits>
 #include <map>
 #include <string>
 #include <vector>
@@ -22,40 +24,63 @@ struct Options {
   double transient_strain = 10;   // shear strain before the measurement
   double measure_strain = 20;     // shear strain measured
   int samples = 200;              // profile samples over the measurement
-  double dt = 0;                  // s; 0 = the default (setup/time_step.hpp)
+  double dt = 0;                  // s as given; 0 = the default (setup/time_step.hpp)
+  double dt_used = 0;             // s: the checked time step of the run
   std::uint64_t seed = 1;
   int threads = 1;
   std::string out = "out/plane_shear";
-  bool overwrite = false, quiet = false, help = false;
+  bool overwrite = false, quiet = false, help = false, version = false;
 };
 
-inline const char* usage() {
-  return R"(plane_shear: grains sheared between two rough walls at imposed pressure (docs/plane-shear.md)
+// The options, one entry each: the parser, --help and the run file come from this table.
+inline const std::vector<cli::Flag<Options>>& flags() {
+  using namespace cli;
+  using O = Options;
+  using rheodem::ParameterError;
+  const std::string cell = "cell and shear", grains = "grains (defaults: the paper's glass beads)", num = "numerics and output";
+  static const std::vector<Flag<O>> table = {
+      real<O>("--P", cell, "PA", "pressure on the top wall, (0, 1e7] Pa (default 1000)", [](auto& o) -> auto& { return o.pressure; }),
+      real<O>("--V", cell, "M_S", "top wall velocity along x, (0, 100] m/s (default 0.5)", [](auto& o) -> auto& { return o.velocity; }),
+      real<O>("--lx", cell, "D", "box length in x, in grain diameters, [4, 1000] (default 10)", [](auto& o) -> auto& { return o.lx_d; }),
+      real<O>("--ly", cell, "D", "box length in y, in grain diameters, [4, 1000] (default 10)", [](auto& o) -> auto& { return o.ly_d; }),
+      real<O>("--H", cell, "D", "layer thickness at phi = 0.6 (sets the grain count), [3, 1000] d (default 12)",
+              [](auto& o) -> auto& { return o.layers; }),
+      real<O>("--transient-strain", cell, "X", "shear strain V t / gap before measuring, [0, 1e4] (default 10)",
+              [](auto& o) -> auto& { return o.transient_strain; }),
+      real<O>("--measure-strain", cell, "X", "shear strain measured, (0, 1e4] (default 20)", [](auto& o) -> auto& { return o.measure_strain; }),
+      integer<O>("--samples", cell, "N", "profile samples over the measurement, [1, 1e6] (default 200)",
+                 [](auto& o) -> auto& { return o.samples; }, 1, 1000000, "[1, 1000000]"),
+      real<O>("--mu-s", grains, "X", "sliding friction coefficient, [0, 10] (default 0.5)", [](auto& o) -> auto& { return o.grains.mu_s; }),
+      real<O>("--mu-r", grains, "X", "rolling friction coefficient, [0, 1] (default 0.01)", [](auto& o) -> auto& { return o.grains.mu_r; }),
+      real<O>("--E", grains, "PA", "Young's modulus, Pa (default 1e6)", [](auto& o) -> auto& { return o.grains.youngs_modulus; }),
+      real<O>("--restitution", grains, "X", "restitution coefficient, (0.05, 1] (default 0.5)",
+              [](auto& o) -> auto& { return o.grains.restitution; }),
+      real<O>("--dt", num, "S", "time step, s (default: 10 % of the Rayleigh/Hertz time; refused above 20 %)",
+              [](auto& o) -> auto& { return o.dt; }),
+      integer<O>("--seed", num, "N", "random seed (walls, insertion), >= 0 (default 1)", [](auto& o) -> auto& { return o.seed; }, 0,
+                 INT64_MAX, ">= 0"),
+      integer<O>("--threads", num, "N", "pair-loop threads (OpenMP), [1, 1024] (default 1)", [](auto& o) -> auto& { return o.threads; },
+                 1, 1024, "[1, 1024]"),
+      text<O>("--out", num, "DIR", "output directory (default out/plane_shear)", [](auto& o) -> auto& { return o.out; },
+              [](const std::string& v) {
+                if (v.empty()) throw ParameterError("--out", "''", "a directory path");
+              }),
+      toggle<O>("--overwrite", num, "allow writing into a DIR that already holds results", [](auto& o) -> auto& { return o.overwrite; }),
+      toggle<O>("--quiet", num, "no progress bar", [](auto& o) -> auto& { return o.quiet; }),
+  };
+  return table;
+}
 
-usage: plane_shear [options]
-
-  --P PA               pressure on the top wall, (0, 1e7] Pa                 (default 1000)
-  --V M_S              top wall velocity along x, (0, 100] m/s               (default 0.5)
-  --lx D, --ly D       box size, in grain diameters, [4, 1000]              (default 10 x 10)
-  --H D                layer thickness at phi = 0.6 (sets the grain count), [3, 1000] d (default 12)
-  --transient-strain X shear strain V t / gap before measuring, [0, 1e4]    (default 10)
-  --measure-strain X   shear strain measured, (0, 1e4]                      (default 20)
-  --samples N          profile samples over the measurement, [1, 1e6]       (default 200)
-  --mu-s X             sliding friction coefficient, [0, 10]                (default 0.5)
-  --mu-r X             rolling friction coefficient, [0, 1]                 (default 0.01)
-  --E PA               Young's modulus, Pa                                  (default 1e6)
-  --restitution X      restitution coefficient, (0.05, 1]                  (default 0.5)
-  --dt S               time step, s (default: 10 % of the Rayleigh/Hertz time; refused above 20 %)
-  --seed N             random seed (walls, insertion)                       (default 1)
-  --threads N          pair-loop threads (OpenMP), [1, 1024]                (default 1)
-  --out DIR            output directory                                     (default out/plane_shear)
-  --overwrite          allow writing into a DIR that already holds results
-  --quiet              no progress bar
-  --help               this text
-
-outputs in DIR: profiles.csv (slab profiles between the walls), summary.json (bulk mu = tau/P,
-phi, I, shear rate, the wall's force and the slip at both walls).
-)";
+inline std::string usage() {
+  return cli::help_text<Options>(
+      "plane_shear",
+      "plane_shear: grains sheared between two rough walls at imposed pressure (docs/plane-shear.md)\n"
+      "usage: plane_shear [options]",
+      "outputs in DIR: config.toml (every option's value: plane_shear --config DIR/config.toml reruns it),\n"
+      "profiles.csv (slab profiles between the walls), summary.json (bulk mu = tau/P, phi, I, shear\n"
+      "rate, the wall's force and the slip at both walls).\n\n"
+      "exit codes: 0 done, 1 failed writing or the run stopped, 2 bad input (nothing written), 3 a fault of the simulation",
+      flags());
 }
 
 // Runs validate(), naming in its errors the flags rather than the library's parameters.
@@ -72,53 +97,26 @@ void with_flag_names(F&& validate) {
   }
 }
 
+// Parses argv (and the run file of --config); throws rheodem::ParameterError on any unknown
+// flag, missing value or bad value.
 inline Options parse(const std::vector<std::string>& args) {
-  using cli::parse_double;
-  using rheodem::ParameterError;
   using rheodem::require_range;
   Options o;
-  cli::FlagWalk walk(args);
-  for (; !walk.done(); walk.advance()) {
-    const std::string& a = walk.flag();
-    auto num = [&] { return parse_double(a, walk.value()); };
-    auto integer = [&](long long lo, long long hi) {
-      const long long v = cli::parse_int(a, walk.value());
-      if (v < lo || v > hi) throw ParameterError(a, std::to_string(v), "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-      return v;
-    };
-    if (a == "--help" || a == "-h") o.help = true;
-    else if (a == "--quiet") o.quiet = true;
-    else if (a == "--overwrite") o.overwrite = true;
-    else if (a == "--P") o.pressure = num();
-    else if (a == "--V") o.velocity = num();
-    else if (a == "--lx") o.lx_d = num();
-    else if (a == "--ly") o.ly_d = num();
-    else if (a == "--H") o.layers = num();
-    else if (a == "--transient-strain") o.transient_strain = num();
-    else if (a == "--measure-strain") o.measure_strain = num();
-    else if (a == "--samples") o.samples = static_cast<int>(integer(1, 1000000));
-    else if (a == "--mu-s") o.grains.mu_s = num();
-    else if (a == "--mu-r") o.grains.mu_r = num();
-    else if (a == "--E") o.grains.youngs_modulus = num();
-    else if (a == "--restitution") o.grains.restitution = num();
-    else if (a == "--dt") o.dt = num();
-    else if (a == "--seed") o.seed = static_cast<std::uint64_t>(integer(0, INT64_MAX));
-    else if (a == "--threads") o.threads = static_cast<int>(integer(1, 1024));
-    else if (a == "--out") {
-      o.out = walk.value();
-      if (o.out.empty()) throw ParameterError(a, "''", "a directory path");
-    } else throw ParameterError("option", "'" + a + "'", "one of the flags listed by --help");
-  }
-  require_range("--P", o.pressure, 0.0, 1e7, true, false, "Pa");
-  require_range("--V", o.velocity, 0.0, 100.0, true, false, "m/s");
-  require_range("--lx", o.lx_d, 4.0, 1000.0, false, false, "d");
-  require_range("--ly", o.ly_d, 4.0, 1000.0, false, false, "d");
-  require_range("--H", o.layers, 3.0, 1000.0, false, false, "d");
-  require_range("--transient-strain", o.transient_strain, 0.0, 1e4, false, false);
-  require_range("--measure-strain", o.measure_strain, 0.0, 1e4, true, false);
-  with_flag_names([&] {
-    o.grains.validate();
-    o.dt = rheodem::setup::checked_time_step(o.grains, o.dt, o.velocity);
+  const cli::Parsed p = cli::parse(o, flags(), args, "plane_shear");
+  o.help = p.help, o.version = p.version;
+  if (o.help || o.version) return o;
+  cli::naming_the_run_file(p, [&] {
+    require_range("--P", o.pressure, 0.0, 1e7, true, false, "Pa");
+    require_range("--V", o.velocity, 0.0, 100.0, true, false, "m/s");
+    require_range("--lx", o.lx_d, 4.0, 1000.0, false, false, "d");
+    require_range("--ly", o.ly_d, 4.0, 1000.0, false, false, "d");
+    require_range("--H", o.layers, 3.0, 1000.0, false, false, "d");
+    require_range("--transient-strain", o.transient_strain, 0.0, 1e4, false, false);
+    require_range("--measure-strain", o.measure_strain, 0.0, 1e4, true, false);
+    with_flag_names([&] {
+      o.grains.validate();
+      o.dt_used = rheodem::setup::checked_time_step(o.grains, o.dt, o.velocity);
+    });
   });
   return o;
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "support/run_command.hpp"
+#include "support/summary_json.hpp"
 
 using namespace rheodem_test;
 namespace fs = std::filesystem;
@@ -48,6 +49,10 @@ TEST_CASE("a short plane shear at imposed pressure: the bulk stress balances the
   CHECK(again.exit_code == 2);
   CHECK(again.output.find("--overwrite") != std::string::npos);
   CHECK(read_file(out + "/summary.json") == js);
+  // the run's options, as plane_shear --config reads them back
+  const std::string config = read_file(out + "/config.toml");
+  CHECK(config.find("P = 1000") != std::string::npos);
+  CHECK(config.find("measure-strain = 5") != std::string::npos);
 }
 
 TEST_CASE("plane_shear refuses bad input, naming the flag and its range, before writing anything") {
