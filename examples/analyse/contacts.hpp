@@ -64,6 +64,7 @@ class ContactSource {
     return unused_;
   }
   std::size_t used() const { return used_; }
+  const std::vector<std::string>& cut_off() const { return series_.cut_off(); }
   const std::vector<std::filesystem::path>& files() const { return series_.files(); }
 
  private:

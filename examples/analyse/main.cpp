@@ -61,7 +61,9 @@ int main(int argc, char** argv) {
     io::DumpSeries series(io::expand_dump_paths(o.dumps));
     for (const auto& f : series.files()) info.files.push_back(f.string());
     io::DumpFrame f;
-    if (!series.next(f)) return input_error(info.files.front() + ": holds no frame");
+    if (!series.next(f))
+      return input_error(info.files.front() + ": holds no " +
+                         (series.cut_off().empty() ? std::string("frame") : "complete frame (" + series.cut_off().front() + ")"));
     layout = analyse::inspect(f, o, series.where());
     info.columns = f.columns;
     info.atoms = f.atoms;
@@ -88,8 +90,14 @@ int main(int argc, char** argv) {
     if (series.frames() == 1) info.last_step = info.first_step;
     info.frames = series.frames();
     info.repeats = series.repeats();
+    info.cut_off = series.cut_off();
+    // a run killed while writing its dump: the frames before the cut are the trajectory
+    for (const auto& why : info.cut_off)
+      std::fprintf(stderr, "%s: warning: a frame cut off by the end of its file is skipped: %s\n", kProgram, why.c_str());
     if (contacts) {
       info.contact_frames_unused = contacts->unused();
+      for (const auto& why : contacts->cut_off())
+        std::fprintf(stderr, "%s: warning: a pair-dump frame cut off by the end of its file is skipped: %s\n", kProgram, why.c_str());
       if (info.contact_frames_unused > 0)
         std::fprintf(stderr, "%s: note: %zu pair-dump frame(s) at no atom frame's timestep skipped\n", kProgram,
                      info.contact_frames_unused);

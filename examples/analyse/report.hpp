@@ -25,6 +25,7 @@ struct InputInfo {
   std::vector<std::string> files;
   std::vector<std::string> columns;  // of the first frame
   std::vector<std::string> contact_files;
+  std::vector<std::string> cut_off;  // frames skipped as cut off by the end of their file (file, frame, line)
   std::size_t frames = 0, repeats = 0, atoms = 0, contact_frames_unused = 0;
   std::uint64_t first_step = 0, last_step = 0;
 };
@@ -161,6 +162,9 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   for (const auto& c : in.columns) w.value("", c);
   w.end_array();
   w.value("frames", in.frames).value("repeated_frames_skipped", in.repeats).value("atoms_first_frame", in.atoms);
+  w.begin_array("cut_off_frames_skipped");
+  for (const auto& c : in.cut_off) w.value("", c);
+  w.end_array();
   w.value("first_timestep", static_cast<long long>(in.first_step)).value("last_timestep", static_cast<long long>(in.last_step));
   w.value("first_time_s", acc.times().empty() ? NAN : acc.times().front());
   w.value("last_time_s", acc.times().empty() ? NAN : acc.times().back());

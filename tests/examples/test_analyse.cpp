@@ -213,7 +213,7 @@ TEST_CASE("bad input gives a clear error naming the flag, column or frame, exit 
     f3.replace(f3.find(' ', at) + 1, 1, "abc ");
     write_text(dir + "/bad_value.dump", frames[0] + frames[1] + f3);
   }
-  write_text(dir + "/truncated.dump", frames[0] + frames[1].substr(0, frames[1].size() / 2));
+  write_text(dir + "/cut_only.dump", frames[0].substr(0, frames[0].size() / 2));
   {  // no height column
     std::string f = frames[0];
     const auto at = f.find("ITEM: ATOMS");
@@ -239,7 +239,7 @@ TEST_CASE("bad input gives a clear error naming the flag, column or frame, exit 
       {"--theta 24" + ok + dir + "/missing.dump", "missing.dump"},
       {"--theta 24" + ok + "'" + dir + "/none*.dump'", "matches no file"},
       {"--theta 24" + ok + dir + "/bad_value.dump", "frame 3"},
-      {"--theta 24" + ok + dir + "/truncated.dump", "truncated"},
+      {"--theta 24" + ok + dir + "/cut_only.dump", "no complete frame"},
       {"--theta 24" + ok + dir + "/no_z.dump", "height column"},
       {"--theta 24 --glued-type 2" + ok + dir + "/no_z.dump", "height column"},
       {"--theta 24" + ok + dir + "/late.dump " + dir + "/early.dump", "time order"},
@@ -277,6 +277,36 @@ TEST_CASE("bad input gives a clear error naming the flag, column or frame, exit 
     CHECK(r.exit_code == 2);
     CHECK(r.output.find("--overwrite") != std::string::npos);
     CHECK(read_file(out + "/summary.json") == before);
+  }
+}
+
+TEST_CASE("a dump whose last frame is cut off: the frame and file are named, the frames before it analysed") {
+  const std::string run = incline_run();
+  const std::string dir = workdir() + "/cut";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto frames = frames_of(run + "/dump.lammpstrj");
+  REQUIRE(frames.size() > 6);
+  std::string first6;
+  for (int k = 0; k < 6; ++k) first6 += frames[static_cast<std::size_t>(k)];
+  write_text(dir + "/whole.dump", first6);
+  // a run killed while writing its 7th frame: cut in the middle of a row
+  write_text(dir + "/cut.dump", first6 + frames[6].substr(0, frames[6].size() / 2));
+  const auto whole = run_command(analyse + " --theta 24 --density 2500 --no-plots --quiet --out " + dir + "/whole " + dir + "/whole.dump");
+  const auto cut = run_command(analyse + " --theta 24 --density 2500 --no-plots --quiet --out " + dir + "/out " + dir + "/cut.dump");
+  INFO(cut.output);
+  REQUIRE(whole.exit_code == 0);
+  REQUIRE(cut.exit_code == 0);
+  CHECK(cut.output.find(dir + "/cut.dump: frame 7") != std::string::npos);
+  const std::string a = read_file(dir + "/out/summary.json"), b = read_file(dir + "/whole/summary.json");
+  CHECK(json_number(a, {"input", "frames"}) == 6);
+  const auto listed = a.find("\"cut_off_frames_skipped\"");
+  REQUIRE(listed != std::string::npos);
+  CHECK(a.find("cut.dump: frame 7", listed) < a.find("\"first_timestep\"", listed));
+  // the six whole frames, and nothing of the seventh
+  for (const char* key : {"H_d", "phi_bulk", "v_surface_m_per_s", "gammadot_bulk_per_s"}) {
+    CAPTURE(key);
+    CHECK(json_raw(a, {"results", key}) == json_raw(b, {"results", key}));
   }
 }
 

@@ -1,6 +1,6 @@
 // DumpSeries and the pattern expansion: natural order of names, patterns only in the file name,
-// repeated timesteps skipped and counted, a timestep going back refused, a gzip file refused with
-// its reason in a build without zlib.
+// repeated timesteps skipped and counted, a timestep going back refused, a frame cut off by the end
+// of its file skipped and reported, a gzip file refused with its reason in a build without zlib.
 #include <doctest/doctest.h>
 
 #include <cstdlib>
@@ -83,6 +83,39 @@ TEST_CASE("a series: frames across files in order, a repeated timestep skipped, 
   });
   CHECK(why.find("a.dump") != std::string::npos);
   CHECK(why.find("time order") != std::string::npos);
+}
+
+TEST_CASE("a frame cut off by the end of its file is skipped and reported; the frames before it stand") {
+  const fs::path d = scratch();
+  const std::string third = frame(300, 0.3);
+  // cut inside a row (no newline at the end), after the header of a frame whose rows are missing,
+  // and inside the header: each the end of a run killed while writing
+  const std::string cuts[] = {third.substr(0, third.size() - 3), third.substr(0, third.find("ITEM: ATOMS")) + "ITEM: ATOMS id z\n",
+                              third.substr(0, 30)};
+  for (const auto& cut : cuts) {
+    CAPTURE(cut);
+    write(d / "a.dump", frame(100, 0.1));
+    write(d / "b.dump", frame(200, 0.2) + cut);
+    DumpSeries s({d / "a.dump", d / "b.dump"});
+    DumpFrame f;
+    std::vector<std::uint64_t> steps;
+    while (s.next(f)) steps.push_back(f.timestep);
+    CHECK(steps == std::vector<std::uint64_t>{100, 200});
+    REQUIRE(s.cut_off().size() == 1);
+    CHECK(s.cut_off()[0].find("b.dump: frame 2") != std::string::npos);
+    CHECK(s.bytes_read() == s.total_bytes());
+  }
+  // a complete frame that is malformed is no cut: still an error
+  std::string bad = frame(300, 0.3);
+  bad.replace(bad.rfind("1 "), 2, "x ");
+  write(d / "b.dump", frame(200, 0.2) + bad);
+  DumpSeries s({d / "b.dump"});
+  DumpFrame f;
+  CHECK(message_of([&] {
+          while (s.next(f)) {
+          }
+        }).find("frame 2") != std::string::npos);
+  CHECK(s.cut_off().empty());
 }
 
 #if !defined(RHEODEM_HAVE_ZLIB)

@@ -118,6 +118,28 @@ TEST_CASE("a foreign layout: any column order and subset, scaled coordinates, di
   CHECK(f.positions().empty());
 }
 
+TEST_CASE("an error says whether the file ended inside the frame (cut off) or the frame is malformed") {
+  const std::string good = std::string(header) + "ITEM: ATOMS id x y z\n1 0 0 0\n2 1 1 1\n";
+  auto cut_off = [](const fs::path& p) {
+    io::DumpReader r(p);
+    io::DumpFrame f;
+    try {
+      while (r.next(f)) {
+      }
+    } catch (const io::DumpError& e) {
+      return e.cut_off();
+    }
+    FAIL("no error");
+    return false;
+  };
+  CHECK(cut_off(write("cut_rows.dump", good + std::string(header) + "ITEM: ATOMS id x y z\n1 0 0 0\n")));
+  CHECK(cut_off(write("cut_head.dump", good + "ITEM: TIMESTEP\n20\nITEM: NUMB")));
+  // the last row without its newline: digits may be missing ("1 0.25" cut to "1 0.2")
+  CHECK(cut_off(write("cut_digits.dump", good + std::string(header) + "ITEM: ATOMS id x y z\n1 0 0 0\n2 1 1 0.2")));
+  CHECK_FALSE(cut_off(write("malformed.dump", good + std::string(header) + "ITEM: ATOMS id x y z\n1 0 zz 0\n2 1 1 1\n")));
+  CHECK_FALSE(cut_off(write("short_row.dump", good + std::string(header) + "ITEM: ATOMS id x y z\n1 0 0\n2 1 1 1\n")));
+}
+
 TEST_CASE("bad frames are errors naming the frame, the line and the column; the frames before them are read") {
   const std::string good = std::string(header) + "ITEM: ATOMS id x y z\n1 0 0 0\n2 1 1 1\n";
   std::size_t frames = 0;

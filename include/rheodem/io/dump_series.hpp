@@ -5,7 +5,9 @@
 // (name ending in .gz) where the build has zlib (RHEODEM_HAVE_ZLIB, io/gzip_istream.hpp).
 // A frame that repeats the previous frame's timestep (a run's last frame written twice, or a
 // restart that dumps its first step again) is skipped and counted; a timestep that goes back is
-// an error: the files are not one trajectory in order.
+// an error: the files are not one trajectory in order. A frame cut off by the end of its file (a
+// run killed while writing it) ends that file: it is skipped and reported by cut_off(), and the
+// frames before it stand; a complete frame that is malformed stays an error.
 #include <fnmatch.h>
 
 #include <algorithm>
@@ -107,8 +109,12 @@ class DumpSeries {
       bool got = false;
       try {
         got = reader_->next(f);
-      } catch (const DumpError&) {
-        throw;
+      } catch (const DumpError& e) {
+        if (!e.cut_off()) throw;
+        cut_off_.push_back(e.what());
+        done_bytes_ += file_bytes();
+        close();
+        continue;
       } catch (const std::exception& e) {  // a corrupt gzip stream
         throw DumpError(std::string(e.what()) + " (after frame " + std::to_string(reader_->frames_read()) + ")");
       }
@@ -134,6 +140,8 @@ class DumpSeries {
   const std::vector<std::filesystem::path>& files() const { return files_; }
   std::size_t frames() const { return frames_; }    // frames returned
   std::size_t repeats() const { return repeats_; }  // frames skipped as repeats of a timestep
+  // The frames skipped as cut off by the end of their file: each one's error (file, frame, line).
+  const std::vector<std::string>& cut_off() const { return cut_off_; }
   std::uintmax_t total_bytes() const { return total_bytes_; }
   // Bytes of the files read so far (compressed bytes for gzip files).
   std::uintmax_t bytes_read() const { return done_bytes_ + (reader_ ? position() : 0); }
@@ -189,6 +197,7 @@ class DumpSeries {
   std::size_t index_ = 0, frames_ = 0, repeats_ = 0;
   std::uintmax_t total_bytes_ = 0, done_bytes_ = 0;
   std::optional<std::uint64_t> last_timestep_;
+  std::vector<std::string> cut_off_;
   std::unique_ptr<std::ifstream> plain_;
 #if defined(RHEODEM_HAVE_ZLIB)
   std::unique_ptr<GzipInput> gz_;

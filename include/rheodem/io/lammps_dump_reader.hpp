@@ -3,7 +3,8 @@
 // subset, wrapped (x), unwrapped (xu) or scaled (xs, xsu) coordinates, orthogonal boxes with
 // their periodicity flags, an optional ITEM: TIME, many frames per file. Frames are read one at a
 // time: a truncated or malformed frame is an error naming the file, the frame (1-based) and the
-// line, and the frames before it have been returned intact. rheodem's own dump
+// line, and the frames before it have been returned intact; the error says whether the file
+// ended inside the frame (cut_off(): a run killed while writing it). rheodem's own dump
 // (io/lammps_dump.hpp) reads back through it. `dump local` frames (ITEM: NUMBER OF ENTRIES,
 // ITEM: ENTRIES; e.g. LIGGGHTS's compute pair/gran/local) read the same way, with `local` set and
 // one row per entry. docs/foreign-dumps.md has an example.
@@ -24,7 +25,13 @@ namespace rheodem::io {
 
 class DumpError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit DumpError(const std::string& what, bool cut_off = false) : std::runtime_error(what), cut_off_(cut_off) {}
+  // The file ended inside the frame (its last line incomplete or missing), rather than a
+  // complete frame that is malformed.
+  bool cut_off() const { return cut_off_; }
+
+ private:
+  bool cut_off_ = false;
 };
 
 struct DumpFrame {
@@ -164,6 +171,8 @@ class DumpReader {
       if (p != end) fail((f.local ? "row of entry " : "row of atom ") + std::to_string(a + 1) + " has more values than the header's " +
                          std::to_string(f.columns.size()) + " columns");
     }
+    // every row a dump writer writes ends in a newline: a last row without one may have lost digits
+    if (f.atoms > 0 && in_->eof()) fail("truncated: the last row has no end of line (the file ends inside it)");
     return true;
   }
   std::size_t frames_read() const { return frame_; }
@@ -180,8 +189,10 @@ class DumpReader {
     if (!getline(line)) fail("truncated: the file ends where " + what + " should be");
     return line;
   }
+  // (at the end of the stream the line just read had no newline, or no line was left: the frame
+  // was cut off where the file ends)
   [[noreturn]] void fail(const std::string& why) const {
-    throw DumpError(path_ + ": frame " + std::to_string(frame_) + ", line " + std::to_string(line_) + ": " + why);
+    throw DumpError(path_ + ": frame " + std::to_string(frame_) + ", line " + std::to_string(line_) + ": " + why, in_->eof());
   }
   static std::string shorten(const std::string& s) { return s.size() > 60 ? s.substr(0, 60) + "..." : s; }
   double number(const std::string& s, const std::string& what) const {
