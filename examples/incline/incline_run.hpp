@@ -1,6 +1,7 @@
 #pragma once
 // InclineRun: one run of the incline program on a simulator composition, phase by phase
 // (settle, tilt, transient, measure), with its checkpoints; its outputs are in outputs.hpp.
+#include "export.hpp"
 #include "run_state.hpp"
 
 namespace incline {
@@ -62,7 +63,7 @@ class InclineRun {
   bool run() {
     if (!sim_.is_set_up()) sim_.setup();  // what the first step would do: a checkpoint before it is then complete
     open_dump();
-    while (st_.phase != Phase::done) {
+    while (st_.phase != Phase::done && !exported_) {
       if (stop_requested()) {
         bar_.finish(sim_.time(), "interrupted");
         save_checkpoint();
@@ -79,6 +80,12 @@ class InclineRun {
           std::chrono::duration<double>(clock::now() - last_checkpoint_).count() > o_.checkpoint_every)
         save_checkpoint();
     }
+    if (exported_) {  // the deck runs the rest: no frame, no outputs here
+      dump_.close();
+      std::error_code ec;
+      fs::remove(dump_path(), ec);
+      return true;
+    }
     save_checkpoint();
     write_dump_frame(true);
     dump_.close();
@@ -88,6 +95,7 @@ class InclineRun {
   }
 
   int write_outputs() const;
+  bool exported() const { return exported_; }
   double wall_now() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
 
  private:
@@ -230,6 +238,11 @@ class InclineRun {
       char note[64];
       std::snprintf(note, sizeof note, "H_i = %.2f d", (st_.settled_top - st_.base.top_z) / o_.grains.diameter);
       bar_.finish(sim_.time(), note);
+      if (!o_.export_liggghts.empty()) {
+        export_liggghts(o_, sim_);
+        exported_ = true;
+        return;
+      }
       sim_.boundary().set_incline(setup::standard_gravity, setup::deg2rad(o_.protocol.tilt_deg));
       enter(Phase::tilt, steps_of(o_.protocol.tilt_duration));
     }
@@ -406,6 +419,7 @@ class InclineRun {
   std::vector<double> w_, z_;
   std::fstream dump_;
   bool bar_started_ = false;
+  bool exported_ = false;  // --export-liggghts: the deck is written, the run ends
   clock::time_point start_ = clock::now(), last_checkpoint_ = clock::now();
 };
 

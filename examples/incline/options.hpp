@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <optional>
@@ -46,6 +47,7 @@ struct Options {
   std::string restart;                  // checkpoint file to continue from
   std::string continue_from;            // a finished run's state.ckpt to start this run from
   bool keep_state = false;              // keep DIR/state.ckpt when the run is finished
+  std::string export_liggghts;          // write a LIGGGHTS deck of the settled layer here, then stop
   std::uint64_t stop_at_step = UINT64_MAX;  // stop (as if interrupted) once this many steps are done
   std::vector<std::string> args;        // the arguments parsed (stored in checkpoints)
 };
@@ -107,6 +109,9 @@ numerics and output
                        geometry (--friction, --contact, grain flags, --lx, --ly, --H, --base-size,
                        --seed equal), at the angle of --theta here; no fill, settling or start-up
                        tilt, straight to the transient (docs/incline.md)
+  --export-liggghts DIR  write a LIGGGHTS deck (DIR/in.run, DIR/data.grains) of the settled layer
+                       and stop there; the deck runs the tilt, --max-transient and --measure at
+                       fixed times (mpirun -np N liggghts -in in.run; docs/export.md)
   --no-plots           do not call the plotting script
   --quiet              no progress bar
   --help               this text
@@ -170,6 +175,30 @@ inline void check_run_size(const Options& o) {
 }
 }  // namespace detail
 
+// --export-liggghts DIR: a directory that can be made or written, without a deck in it unless
+// --overwrite, for a run whose model LIGGGHTS has and whose settling this run does.
+inline void check_export_dir(const Options& o) {
+  using rheodem::ParameterError;
+  namespace fs = std::filesystem;
+  const std::string flag = "--export-liggghts";
+  const fs::path dir = o.export_liggghts;
+  if (dir.empty()) throw ParameterError(flag, "''", "a directory path");
+  if (o.contact != "liggghts")
+    throw ParameterError(flag, "given with --contact " + o.contact, "--contact liggghts (LIGGGHTS has only its own contact law)");
+  if (!o.continue_from.empty())
+    throw ParameterError(flag, "given with --continue-from", "a fresh run: the deck is the layer this run settles");
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw ParameterError(flag, "'" + dir.string() + "' (not a directory)", "a directory, new or existing");
+  if (!o.overwrite && (fs::exists(dir / "in.run", ec) || fs::exists(dir / "data.grains", ec)))
+    throw ParameterError(flag, "'" + dir.string() + "' (holds a deck: in.run)", "a directory without one, or pass --overwrite");
+  fs::path up = fs::absolute(dir, ec);  // the nearest existing folder must take new entries
+  while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+  if (!fs::is_directory(up, ec) || ::access(up.c_str(), W_OK | X_OK) != 0)
+    throw ParameterError(flag, "'" + dir.string() + "' (" + up.string() + " is not a writable directory)",
+                         "a path under a writable directory");
+}
+
 // Parses argv; throws rheodem::ParameterError on any unknown flag, missing value or bad value.
 inline Options parse(const std::vector<std::string>& args) {
   using detail::parse_double;
@@ -229,6 +258,7 @@ inline Options parse(const std::vector<std::string>& args) {
       if (o.restart.empty()) throw ParameterError(a, "''", "the path of a checkpoint file");
     }
     else if (a == "--keep-state") o.keep_state = true;
+    else if (a == "--export-liggghts") o.export_liggghts = next();
     else if (a == "--continue-from") {
       o.continue_from = next();
       if (o.continue_from.empty()) throw ParameterError(a, "''", "the path of a finished run's state.ckpt");
@@ -276,6 +306,8 @@ inline Options parse(const std::vector<std::string>& args) {
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");
   require_range("--checkpoint-every", o.checkpoint_every, 0.0, 1e7, false, false, "s");
   if (o.out.empty()) throw ParameterError("--out", "''", "a directory path");
+  if (!o.export_liggghts.empty() || std::find(args.begin(), args.end(), "--export-liggghts") != args.end())
+    check_export_dir(o);
   if (!o.restart.empty() && !o.continue_from.empty())
     throw ParameterError("--continue-from", "given with --restart", "one of them: --restart continues a run, --continue-from starts one");
   // the time step against the stable limit, at the largest speed expected (a free fall through

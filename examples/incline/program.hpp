@@ -41,6 +41,8 @@ __attribute__((format(printf, 1, 2))) inline void report(const char* fmt, ...) {
   g_last_error += text.substr(b, e - b + 1);
 }
 
+constexpr int kExported = -1;  // execute's status when --export-liggghts wrote the deck
+
 template <class Sim>
 int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& out, io::ByteReader* restart) {
   InclineRun<Sim> run(o, sim, st, out);
@@ -48,6 +50,7 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
   bool finished = false;
   try {
     finished = run.run();
+    if (run.exported()) return kExported;
   } catch (const SimulationFault& e) {
     report("\nincline: run stopped: %s\n", e.what());
     if (fs::exists(out / "checkpoint.ckpt"))
@@ -277,6 +280,17 @@ inline int run(const std::vector<std::string>& args) {
     if (fs::exists(out / "checkpoint.ckpt"))
       report("the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
     return 1;
+  }
+  if (rc == kExported) {
+    if (!fs::remove(out / "checkpoint.ckpt", ec) && ec)
+      std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
+    const fs::path deck = o.export_liggghts;
+    std::fprintf(stderr,
+                 "LIGGGHTS deck of the settled layer in %s (in.run, data.grains); run it there with\n"
+                 "  mpirun -np N liggghts -in in.run\nand analyse it with\n"
+                 "  rheodem-analyse --theta %g --glued-type 2 --dt %.9g --contacts '%s' %s\n",
+                 deck.c_str(), o.protocol.theta_deg, o.dt, (deck / "pairs.*.dump").c_str(), (deck / "dump.lammpstrj").c_str());
+    return 0;
   }
   if (rc != 0) return rc;
   // every output is on disk (a failed write threw above): the checkpoint is superseded, or kept

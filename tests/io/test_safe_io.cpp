@@ -100,6 +100,12 @@ TEST_CASE("a program gets its arguments as they are, with no shell between") {
   CHECK(io::run_program({"false"}).exit_code == 1);
   const auto missing = io::run_program({"rheodem-no-such-program"});
   CHECK_FALSE(missing.started);
+  // in a working directory of its own: a relative name lands there, not in ours
+  fs::create_directories(d / "sub");
+  CHECK(io::run_program({"touch", "relative"}, false, d / "sub").exit_code == 0);
+  CHECK(fs::exists(d / "sub" / "relative"));
+  CHECK_FALSE(fs::exists("relative"));
+  CHECK_FALSE(io::run_program({"touch", "x"}, false, d / "no-such-dir").started);
 }
 
 TEST_CASE("a directory has one writer at a time, and a lock ends with its holder") {

@@ -2,6 +2,7 @@
 // Running another program without a shell: the arguments go to it as a vector, so no path or
 // value (an output directory with quotes, a name read from a checkpoint) is ever parsed by a
 // shell. The program is looked up on PATH unless it contains a '/'.
+#include <filesystem>
 #include <spawn.h>
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -21,8 +22,10 @@ struct ProcessResult {
 };
 
 // Runs argv[0] with argv, waits for it; its stdout and stderr are ours. With quiet, its stderr
-// goes to /dev/null (for a probe whose failure is expected and handled).
-inline ProcessResult run_program(const std::vector<std::string>& argv, bool quiet = false) {
+// goes to /dev/null (for a probe whose failure is expected and handled). A non-empty cwd is the
+// program's working directory (a program that reads and writes files named relative to it).
+inline ProcessResult run_program(const std::vector<std::string>& argv, bool quiet = false,
+                                 const std::filesystem::path& cwd = {}) {
   ProcessResult r;
   if (argv.empty()) return r;
   std::vector<char*> args;
@@ -30,7 +33,8 @@ inline ProcessResult run_program(const std::vector<std::string>& argv, bool quie
   args.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  if (quiet && posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0) != 0) {
+  if ((quiet && posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0) != 0) ||
+      (!cwd.empty() && posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str()) != 0)) {
     posix_spawn_file_actions_destroy(&actions);
     return r;
   }
