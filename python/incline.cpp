@@ -23,7 +23,7 @@ const std::vector<std::string>& value_keywords() {
       "theta", "H", "lx", "ly", "tilt_angle", "tilt_duration", "max_transient", "measure", "friction", "contact",
       "mu_s", "mu_r", "E", "nu", "restitution", "diameter", "density", "polydispersity", "polydispersity_shape",
       "base_size", "dt", "seed", "sample_every", "bin_width", "blocks", "corr_every", "dump_every", "out", "threads",
-      "checkpoint_every", "restart", "continue_from", "stop_at_step"};
+      "checkpoint_every", "restart", "continue_from", "stop_at_step", "export_liggghts"};
   return k;
 }
 // Switches: True gives the flag (plots=False gives --no-plots).
@@ -88,7 +88,7 @@ std::vector<std::string> arguments(const py::kwargs& kw) {
   return args;
 }
 
-py::dict run(const py::kwargs& kw) {
+py::object run(const py::kwargs& kw) {
   const std::vector<std::string> args = arguments(kw);
   // The program's own checks first, so a bad value is a ParameterError naming the keyword.
   incline::Options o;
@@ -114,6 +114,7 @@ py::dict run(const py::kwargs& kw) {
     throw py::error_already_set();
   }
   if (status != 0) throw RunError("incline exited with status " + std::to_string(status) + ": " + errors);
+  if (!o.export_liggghts.empty()) return py::none();  // the run stopped at the export: no summary
   // a restart writes next to its checkpoint, a fresh run into out
   namespace fs = std::filesystem;
   const fs::path out = o.restart.empty() ? fs::path(o.out) : fs::weakly_canonical(fs::absolute(o.restart)).parent_path();
@@ -130,7 +131,8 @@ void bind_incline(py::module_& m) {
   py::register_exception<RunError>(sub, "RunError", PyExc_RuntimeError);
   sub.def("run", &run,
           "Runs the incline program with its options as keywords (theta=24, H=10, lx=20, mu_s=0.5, out='DIR', "
-          "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict. A bad value raises "
+          "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict (None with export_liggghts, "
+          "which stops once the deck is written). A bad value raises "
           "rheodem.ParameterError naming the keyword and its range; a run that fails raises incline.RunError.");
   sub.def("usage", [] { return std::string(incline::usage()); }, "The program's --help text (flag --x-y is keyword x_y)");
   sub.attr("keywords") = py::make_tuple(py::cast(value_keywords()), py::cast(switch_keywords()));

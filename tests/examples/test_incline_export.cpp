@@ -1,9 +1,9 @@
-// incline --export-liggghts: the deck of a settled layer (about 320 grains) run by
-// LIGGGHTS 3.8 on 1 and on 2 MPI ranks, analysed by rheodem-analyse, against rheodem's own run of
-// the same state (the deck's data file, stepped through the same stages here): the mean velocity
-// of the flowing grains frame by frame and the bulk phi agree within their statistical errors.
-// A bad --export-liggghts is refused before anything is written. Programs are spawned without a
-// shell (io/process.hpp). The LIGGGHTS case is skipped (status 77) without LIGGGHTS.
+// incline --export-liggghts: the deck of a settled layer (320 grains) run by LIGGGHTS 3.8 on 1 and
+// on 2 MPI ranks and analysed by rheodem-analyse, against rheodem's own runs of the same state
+// (the deck's data file stepped through the same stages here): the mean velocity of the flowing
+// grains and the bulk phi within the scatter of such runs. A bad --export-liggghts is refused
+// before anything is written. Programs are spawned without a shell (io/process.hpp). The
+// LIGGGHTS case is skipped (status 77) without LIGGGHTS or mpirun.
 #include <doctest/doctest.h>
 
 #include <unistd.h>

@@ -12,6 +12,7 @@
 // frames in `dump.lammpstrj` (the columns rheodem-analyse reads: id type x y z ix iy iz vx vy vz
 // omegax omegay omegaz radius mass) and the contacts in `pairs.<step>.dump` (compute
 // pair/gran/local pos id force, for rheodem-analyse --contacts).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
