@@ -24,6 +24,7 @@ struct InputInfo {
   std::vector<std::string> files;
   std::vector<std::string> columns;  // of the first frame
   std::vector<std::string> contact_files;
+  std::vector<std::string> cut_off;  // frames skipped as cut off by the end of their file (file, frame, line)
   std::size_t frames = 0, repeats = 0, atoms = 0, contact_frames_unused = 0;
   std::uint64_t first_step = 0, last_step = 0;
 };
@@ -161,6 +162,7 @@ inline Unavailable write_outputs(const fs::path& out, const Options& o, const Ac
   inp["columns"] = json_output::strings(in.columns);
   inp["frames"] = in.frames;
   inp["repeated_frames_skipped"] = in.repeats;
+  inp["cut_off_frames_skipped"] = json_output::strings(in.cut_off);
   inp["atoms_first_frame"] = in.atoms;
   inp["first_timestep"] = in.first_step;
   inp["last_timestep"] = in.last_step;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <climits>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <optional>
@@ -48,6 +49,7 @@ struct Options {
   std::string restart;                  // checkpoint file to continue from
   std::string continue_from;            // a finished run's state.ckpt to start this run from
   bool keep_state = false;              // keep DIR/state.ckpt when the run is finished
+  std::string export_liggghts;          // write a LIGGGHTS deck of the settled layer here, then stop
   std::uint64_t stop_at_step = UINT64_MAX;  // stop (as if interrupted) once this many steps are done
   std::vector<std::string> args;        // the arguments parsed, run file included (stored in checkpoints)
   std::set<std::string> given;          // the flags given (on the command line or in the run file)
@@ -159,6 +161,11 @@ inline const std::vector<cli::Flag<Options>>& flags() {
               "--seed equal), at the angle of --theta here; no fill, settling or start-up\n"
               "tilt, straight to the transient (docs/incline.md)",
               [](auto& o) -> auto& { return o.continue_from; }, path("--continue-from", "the path of a finished run's state.ckpt")),
+      text<O>("--export-liggghts", num, "DIR",
+              "write a LIGGGHTS deck (DIR/in.run, DIR/data.grains) of the settled layer\n"
+              "and stop there; the deck runs the tilt, --max-transient and --measure at\n"
+              "fixed times (mpirun -np N liggghts -in in.run; docs/export.md)",
+              [](auto& o) -> auto& { return o.export_liggghts; }, path("--export-liggghts", "a directory path")),
       toggle<O>("--no-plots", num, "do not call the plotting script", [](auto& o) -> auto& { return o.plots; }, true),
       toggle<O>("--quiet", num, "no progress bar", [](auto& o) -> auto& { return o.quiet; }),
   };
@@ -231,6 +238,30 @@ inline void check_run_size(const Options& o) {
 }
 }  // namespace detail
 
+// --export-liggghts DIR: a directory that can be made or written, without a deck in it unless
+// --overwrite, for a run whose model LIGGGHTS has and whose settling this run does.
+inline void check_export_dir(const Options& o) {
+  using rheodem::ParameterError;
+  namespace fs = std::filesystem;
+  const std::string flag = "--export-liggghts";
+  const fs::path dir = o.export_liggghts;
+  if (dir.empty()) throw ParameterError(flag, "''", "a directory path");
+  if (o.contact != "liggghts")
+    throw ParameterError(flag, "given with --contact " + o.contact, "--contact liggghts (LIGGGHTS has only its own contact law)");
+  if (!o.continue_from.empty())
+    throw ParameterError(flag, "given with --continue-from", "a fresh run: the deck is the layer this run settles");
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw ParameterError(flag, "'" + dir.string() + "' (not a directory)", "a directory, new or existing");
+  if (!o.overwrite && (fs::exists(dir / "in.run", ec) || fs::exists(dir / "data.grains", ec)))
+    throw ParameterError(flag, "'" + dir.string() + "' (holds a deck: in.run)", "a directory without one, or pass --overwrite");
+  fs::path up = fs::absolute(dir, ec);  // the nearest existing folder must take new entries
+  while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+  if (!fs::is_directory(up, ec) || ::access(up.c_str(), W_OK | X_OK) != 0)
+    throw ParameterError(flag, "'" + dir.string() + "' (" + up.string() + " is not a writable directory)",
+                         "a path under a writable directory");
+}
+
 // The checks of the values together, and the defaults that depend on other values.
 inline void check(Options& o) {
   using rheodem::ParameterError;
@@ -256,6 +287,7 @@ inline void check(Options& o) {
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");
   require_range("--checkpoint-every", o.checkpoint_every, 0.0, 1e7, false, false, "s");
   if (o.out.empty()) throw ParameterError("--out", "''", "a directory path");
+  if (o.given.count("--export-liggghts")) check_export_dir(o);
   if (!o.restart.empty() && !o.continue_from.empty())
     throw ParameterError("--continue-from", "given with --restart", "one of them: --restart continues a run, --continue-from starts one");
   // the time step against the stable limit, at the largest speed expected (a free fall through

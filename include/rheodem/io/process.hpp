@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -44,12 +45,15 @@ inline pid_t spawn(const std::vector<std::string>& argv, const posix_spawn_file_
 }  // namespace detail
 
 // Runs argv[0] with argv, waits for it; its stdout and stderr are ours. With quiet, its stderr
-// goes to /dev/null (for a probe whose failure is expected and handled).
-inline ProcessResult run_program(const std::vector<std::string>& argv, bool quiet = false) {
+// goes to /dev/null (for a probe whose failure is expected and handled). A non-empty cwd is the
+// program's working directory (a program that reads and writes files named relative to it).
+inline ProcessResult run_program(const std::vector<std::string>& argv, bool quiet = false,
+                                 const std::filesystem::path& cwd = {}) {
   if (argv.empty()) return {};
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  if (quiet && posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0) != 0) {
+  if ((quiet && posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0) != 0) ||
+      (!cwd.empty() && posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str()) != 0)) {
     posix_spawn_file_actions_destroy(&actions);
     return {};
   }
