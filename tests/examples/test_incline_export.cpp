@@ -24,6 +24,7 @@
 #include "rheodem/setup/protocol.hpp"
 #include "support/liggghts_runner.hpp"
 #include "support/run_command.hpp"
+#include "support/summary_json.hpp"
 
 using namespace rheodem;
 namespace fs = std::filesystem;
