@@ -296,6 +296,10 @@ def plots(out: Path, rows, fits, flow):
         th = np.linspace(po["theta1_deg"][0] + 0.05, po["theta2_deg"][0] - 0.05, 200)
         ax[0].plot(th, [h_stop_d(t, po["A"][0], po["theta1_deg"][0], po["theta2_deg"][0]) for t in th], "-",
                    label=r"$A\,(\tan\theta_2-\tan\theta)/(\tan\theta-\tan\theta_1)$")
+    if rows:  # the data's range: the fitted law diverges at theta1, which may lie far below it
+        ths, hs = [r["theta_stop_deg"] for r in rows], [r["h_d"] for r in rows]
+        ax[0].set_xlim(min(ths) - 3, max(ths) + 3)
+        ax[0].set_ylim(0, 2 * max(hs))
     ax[0].set_xlabel(r"$\theta$ (deg)")
     ax[0].set_ylabel(r"$h_\mathrm{stop}/d$")
     ax[0].legend(fontsize=8)
