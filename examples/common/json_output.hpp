@@ -2,8 +2,9 @@
 // The programs' JSON output (summary.json of incline and rheodem-analyse, paper_sweep_fit's
 // answer) through nlohmann-json: keys in the order written, every double in its shortest form
 // that reads back to the same bits, and one null policy: a quantity that could not be computed
-// is null, never a sentinel (-1) or a non-finite number. The keys and their units are in
-// docs/summary.schema.json; its version is kSummarySchemaVersion.
+// is null, never a sentinel (-1) or a non-finite number. The keys and units of incline's and
+// rheodem-analyse's summaries are in docs/summary.schema.json (its version: kSummarySchemaVersion);
+// plane_shear's summary is described in docs/plane-shear.md and not yet in the schema.
 #include <cmath>
 #include <string>
 #include <vector>

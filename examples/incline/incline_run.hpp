@@ -28,8 +28,9 @@ class InclineRun {
   void save_checkpoint() {
     sync_dump();
     io::ByteWriter w;
-    w.put<std::uint64_t>(o_.args.size());
-    for (const auto& a : o_.args) w.put_string(a);
+    const std::vector<std::string> args = incline::stored_arguments(o_.args, o_.dt);
+    w.put<std::uint64_t>(args.size());
+    for (const auto& a : args) w.put_string(a);
     w.put<std::uint64_t>(sim_.particles().size());  // grain counts first: a restart sizes its store from them
     w.put<std::uint64_t>(sim_.particles().n_mobile());
     RunState copy = st_;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <climits>
 #include <cstdint>
@@ -29,7 +30,7 @@ struct Options {
   std::string friction = "frictional";  // or "frictionless"
   std::string contact = "liggghts";     // or "consistent" (sim/presets.hpp)
   double measure = 1.0;                 // s of averaging in the steady state
-  double dt = 0;                        // s; 0 = default (half the 10 % Rayleigh-time guideline)
+  double dt = 0;                        // s; 0 = default (the 10 % Rayleigh-time guideline)
   std::string dt_warning;               // set when dt is above the guideline (printed by main)
   double sample_every = 0.005;          // s between profile samples
   double base_size = 1.0;               // diameter of the glued grains relative to the flowing ones
@@ -330,6 +331,23 @@ inline Options parse(const std::vector<std::string>& args) {
 
 namespace incline {
 // With --restart, the run's own arguments come from the checkpoint; only these may be added.
+// The arguments a checkpoint stores: the run's own, with the time step it runs at made explicit
+// (exact to the bit), so that a restart runs at that dt whatever the program's default is then.
+inline std::vector<std::string> stored_arguments(std::vector<std::string> args, double dt) {
+  if (std::find(args.begin(), args.end(), "--dt") == args.end()) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", dt);
+    args.insert(args.end(), {"--dt", text});
+  }
+  return args;
+}
+// A checkpoint's stored arguments without --dt come from a version that did not store it, whose
+// default dt was 5 % of the limiting time, half of today's: that dt is made explicit (the same
+// double: halving is exact).
+inline std::vector<std::string> with_legacy_dt(std::vector<std::string> stored, double default_dt_now) {
+  return stored_arguments(std::move(stored), 0.5 * default_dt_now);
+}
+
 inline Options merge_restart(const Options& stored, const Options& now) {
   static const std::set<std::string> allowed = {"--quiet", "--no-plots", "--threads", "--checkpoint-every", "--stop-at-step",
                                                 "--restart"};

@@ -182,7 +182,9 @@ inline int run(const std::vector<std::string>& args) {
                                   std::to_string(reader->remaining()) + " bytes)");
     };
     if (!o.restart.empty()) {
-      const auto stored = open_saved(o.restart);
+      auto stored = open_saved(o.restart);
+      if (std::find(stored.begin(), stored.end(), "--dt") == stored.end())
+        stored = incline::with_legacy_dt(stored, incline::parse(stored).dt);
       run_config = incline::parse(stored);
       o = incline::merge_restart(run_config, o);
       o.args = stored;

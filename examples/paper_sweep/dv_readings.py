@@ -163,7 +163,8 @@ def main(argv=None):
     else:
         sys.stdout.write(text)
     if a.json:
-        Path(a.json).write_text(json.dumps(rows, indent=1) + "\n")
+        clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()} for r in rows]
+        Path(a.json).write_text(json.dumps(clean, indent=1, allow_nan=False) + "\n")  # undefined: null
     return 0
 
 

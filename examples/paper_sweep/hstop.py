@@ -257,7 +257,9 @@ def cmd_fit(a):
             js = json.loads(s.read_text())
             if js.get("protocol", {}).get("interrupted", True) or js["protocol"].get("state") != "steady":
                 continue
-            theta, hd, d = js["parameters"]["theta_deg"], js["results"]["H_d"], js["parameters"]["diameter_m"]
+            theta, hd, d = js["parameters"]["theta_deg"], js["results"].get("H_d"), js["parameters"]["diameter_m"]
+            if not isinstance(hd, (int, float)) or not math.isfinite(hd) or hd <= 0:
+                continue  # no measured thickness (null)
             hs = h_stop_d(theta, po["A"][0], po["theta1_deg"][0], po["theta2_deg"][0])
             u = depth_averaged_velocity(s.parent / "profiles.csv")
             if math.isfinite(hs) and hs > 0 and math.isfinite(u):
@@ -347,9 +349,11 @@ def main(argv=None):
                 ap.error(f"{name} = {v:g} is out of range; allowed: > {lo:g}")
         if a.theta_start >= 90:
             ap.error(f"--theta-start = {a.theta_start:g} is out of range; allowed: (0, 90) deg")
-        bad = [x for x in extra if x in ("--theta", "--H", "--seed", "--out", "--keep-state", "--continue-from", "--restart")]
+        bad = [x for x in extra if x.split("=")[0] in ("--theta", "--H", "--seed", "--out", "--keep-state", "--continue-from",
+                                                       "--restart", "--config")]
         if bad:
-            ap.error(f"the incline flags after -- may not set {', '.join(bad)}: hstop.py sets them")
+            ap.error(f"the incline flags after -- may not set {', '.join(bad)}: hstop.py sets them (or, for --config, "
+                     "they would hide in a file)")
         a.incline_flags = extra
         return cmd_run(a)
     return cmd_fit(a)

@@ -192,7 +192,7 @@ def load_grid(args, d: Path, write: bool) -> dict:
             raise SystemExit(2)
         if write:
             d.mkdir(parents=True, exist_ok=True)
-            stored.write_text(json.dumps({"scale": "grid", "description": g["description"],
+            write_atomic(stored, json.dumps({"scale": "grid", "description": g["description"],
                                           "runs": {r.name: r.to_json() for r in g["runs"]}}, indent=1) + "\n")
         return g
     if stored.is_file() and json.loads(stored.read_text())["scale"] == "grid" and args.scale is None:
@@ -211,9 +211,16 @@ def load_grid(args, d: Path, write: bool) -> dict:
     g = make_grid(scale, d)
     if write:
         d.mkdir(parents=True, exist_ok=True)
-        stored.write_text(json.dumps({"scale": scale, "description": g["description"],
+        write_atomic(stored, json.dumps({"scale": scale, "description": g["description"],
                                       "runs": {r.name: r.to_json() for r in g["runs"]}}, indent=1) + "\n")
     return g
+
+
+def write_atomic(path: Path, text: str):
+    """Writes through a temporary file and a rename: a kill mid-write never leaves half a file."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 FAILED = "sweep_failed.txt"  # written in a run's directory when incline stopped on an error (not an interruption)

@@ -90,7 +90,8 @@ def test_protocol_finds_the_law_and_the_flow_rule(tmp_path):
     assert (out / "hstop.png").stat().st_size > 1000 and (out / "hstop.pdf").read_bytes()[:4] == b"%PDF"
 
 
-def test_flags_that_the_protocol_sets_are_refused(tmp_path):
+@pytest.mark.parametrize("flags", [["--theta", "3"], ["--theta=3"], ["--config", "run.toml"]])
+def test_flags_that_the_protocol_sets_are_refused(tmp_path, flags):
     p = subprocess.run([sys.executable, str(HERE / "hstop.py"), "run", "--incline", "/bin/true", "--out",
-                        str(tmp_path / "x"), "--", "--theta", "3"], capture_output=True, text=True)
-    assert p.returncode == 2 and "--theta" in p.stderr and not (tmp_path / "x").exists()
+                        str(tmp_path / "x"), "--", *flags], capture_output=True, text=True)
+    assert p.returncode == 2 and flags[0].split("=")[0] in p.stderr and not (tmp_path / "x").exists()

@@ -244,7 +244,7 @@ def main():
         check(f"{victim} (ordered)" in p.stdout, "collect names the ordered run as excluded")
 
         # 5c. SIGTERM to the driver: the running runs write their checkpoints, the queued ones
-        # are not started, and the driver exits with 130 (it used to wait for its queue forever)
+        # are not started, and the driver exits with 130
         ds = work / "sweep_sigterm"
         drv = subprocess.Popen(["/usr/bin/python3", str(SWEEP), "run", "--tiny", "--dir", str(ds), *tools[:4], "-j", "1"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -113,6 +113,7 @@ inline Options parse(const std::vector<std::string>& args) {
     require_range("--H", o.layers, 3.0, 1000.0, false, false, "d");
     require_range("--transient-strain", o.transient_strain, 0.0, 1e4, false, false);
     require_range("--measure-strain", o.measure_strain, 0.0, 1e4, true, false);
+    require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");  // 0: the default
     with_flag_names([&] {
       o.grains.validate();
       o.dt_used = rheodem::setup::checked_time_step(o.grains, o.dt, o.velocity);

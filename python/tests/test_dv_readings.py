@@ -49,7 +49,7 @@ def write_run(top, name, inertial, h_d=20.0, tau=2e-3, gammadot=50.0, ky=0.5, kz
 def test_readings_and_ranges_on_known_profiles(tmp_path):
     inertials = [0.02, 0.05, 0.1, 0.2, 0.4]
     lcs = [write_run(tmp_path, f"r{k}", i) for k, i in enumerate(inertials)]
-    # an arrested run and an ordered one are left out
+    # an ordered run is left out
     write_run(tmp_path, "z_ordered", 0.3)
     s = json.loads((tmp_path / "runs" / "z_ordered" / "summary.json").read_text())
     s["structure"]["ordered"] = True

@@ -3,7 +3,9 @@
 // is written.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -440,4 +442,68 @@ TEST_CASE("plots: each figure as PNG and PDF; a plot script that fails is report
         std::string::npos);
   CHECK(b.output.find("matplotlib") == std::string::npos);
   CHECK(fs::exists(out + "/broken/timeseries.pdf"));  // the other figures are drawn
+}
+
+namespace {
+// The stored arguments of an incline checkpoint and the rest of its payload.
+struct SavedCheckpoint {
+  std::string kind;
+  std::vector<std::string> args;
+  std::vector<std::uint8_t> rest;
+};
+SavedCheckpoint read_saved(const std::string& path) {
+  const auto file = rheodem::io::read_file_bytes(path);
+  rheodem::io::ByteReader head(file.data() + sizeof(rheodem::io::checkpoint_magic),
+                               file.size() - sizeof(rheodem::io::checkpoint_magic), path);
+  head.get<std::uint32_t>();
+  SavedCheckpoint s;
+  s.kind = head.get_string();
+  const auto payload = rheodem::io::unframe_checkpoint(file, s.kind, path);
+  rheodem::io::ByteReader r(payload.data(), payload.size(), path);
+  const auto n = r.get<std::uint64_t>();
+  for (std::uint64_t k = 0; k < n; ++k) s.args.push_back(r.get_string());
+  s.rest.assign(payload.end() - static_cast<std::ptrdiff_t>(r.remaining()), payload.end());
+  return s;
+}
+void write_saved(const std::string& path, const SavedCheckpoint& s) {
+  rheodem::io::ByteWriter w;
+  w.put<std::uint64_t>(s.args.size());
+  for (const auto& a : s.args) w.put_string(a);
+  std::vector<std::uint8_t> payload = w.bytes();
+  payload.insert(payload.end(), s.rest.begin(), s.rest.end());
+  const auto framed = rheodem::io::frame_checkpoint(s.kind, payload);
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(framed.data()), static_cast<std::streamsize>(framed.size()));
+}
+}  // namespace
+
+TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older version's, whose default was 5 %) restarts at 5 %") {
+  const std::string common = " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 --no-plots --quiet --overwrite";
+  const std::string a = workdir() + "/dt5_straight", b = workdir() + "/dt5_legacy", c = workdir() + "/dt_default";
+  // the default dt's checkpoint names it, to the bit
+  fs::remove_all(c);
+  CHECK(run_command(exe + common + " --out " + c + " --stop-at-step 2000").exit_code == 130);
+  const SavedCheckpoint fresh = read_saved(c + "/checkpoint.ckpt");
+  const auto at = std::find(fresh.args.begin(), fresh.args.end(), "--dt");
+  REQUIRE(at != fresh.args.end());
+  REQUIRE(at + 1 != fresh.args.end());
+  const double dt_default = std::stod(*(at + 1));
+  CHECK(dt_default == json_number(read_file(c + "/summary.json"), {"parameters", "dt_s"}));
+  // a run at 5 % of the limiting time, straight and stopped; its checkpoint rewritten without
+  // --dt, as an older version wrote it, restarts at 5 % and ends where the straight run does
+  char five[32];
+  std::snprintf(five, sizeof five, "%.17g", 0.5 * dt_default);
+  const std::string at5 = common + " --dt " + five;
+  REQUIRE(run_command(exe + at5 + " --out " + a).exit_code == 0);
+  fs::remove_all(b);
+  CHECK(run_command(exe + at5 + " --out " + b + " --stop-at-step 20000").exit_code == 130);
+  SavedCheckpoint old = read_saved(b + "/checkpoint.ckpt");
+  const auto d = std::find(old.args.begin(), old.args.end(), "--dt");
+  REQUIRE(d != old.args.end());
+  old.args.erase(d, d + 2);
+  write_saved(b + "/checkpoint.ckpt", old);
+  const auto resumed = run_command(exe + " --restart " + b + "/checkpoint.ckpt --quiet --no-plots");
+  INFO(resumed.output);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(json_number(read_file(b + "/summary.json"), {"parameters", "dt_s"}) == 0.5 * dt_default);
+  CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
 }

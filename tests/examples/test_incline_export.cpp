@@ -167,11 +167,18 @@ TEST_CASE("a bad --export-liggghts is refused with the flag named, before anythi
   CHECK_NOTHROW(incline::parse(std::vector<std::string>(args.begin() + 1, args.end())));
 }
 
-TEST_CASE("the exported deck run by LIGGGHTS on 1 and 2 ranks flows as rheodem does from the same state") {
-  if (!rheodem_test::liggghts_available() || rheodem_test::liggghts_detail::find_executable("mpirun").empty()) {
-    std::fprintf(stderr, "\n*** SKIPPED: LIGGGHTS or mpirun not found (apt-get install liggghts). The export was NOT run. ***\n\n");
-    std::exit(77);
-  }
+namespace {
+// Without LIGGGHTS or mpirun this case is skipped (doctest counts it as skipped); the refusal
+// case above still runs and reports its own result.
+bool no_liggghts() {
+  const bool missing = !rheodem_test::liggghts_available() || rheodem_test::liggghts_detail::find_executable("mpirun").empty();
+  if (missing) std::fprintf(stderr, "\n*** SKIPPED: LIGGGHTS or mpirun not found (apt-get install liggghts). The export was NOT run. ***\n\n");
+  return missing;
+}
+}  // namespace
+
+TEST_CASE("the exported deck run by LIGGGHTS on 1 and 2 ranks flows as rheodem does from the same state" *
+          doctest::skip(no_liggghts())) {
   const fs::path d = workdir("run");
   auto args = incline_args(d / "out");
   args.insert(args.end(), {"--export-liggghts", (d / "deck").string()});

@@ -64,6 +64,7 @@ TEST_CASE("plane_shear refuses bad input, naming the flag and its range, before 
            {"--lx 2", "--lx"},
            {"--mu-s -1", "--mu-s"},
            {"--dt 1", "--dt"},
+           {"--dt -1e-5", "--dt = -1e-05 s is out of range; allowed: [0, 1] s"},
            {"--samples 0", "--samples"},
            {"--P", "a value after --P"},
            {"--bogus 1", "'--bogus'"}}) {
