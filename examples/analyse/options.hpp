@@ -123,7 +123,7 @@ inline std::string usage() {
       "LAMMPS/LIGGGHTS dumps (dump custom/atom; rheodem's own dump.lammpstrj)\n"
       "usage: rheodem-analyse --theta DEG --out DIR [options] DUMP...",
       "outputs in DIR: config.toml (every option's value: rheodem-analyse --config DIR/config.toml\n"
-      "reruns it), profiles.csv, summary.json, msd.csv, vacf.csv, slabs_microscopic.csv, and\n"
+      "--out OTHER reruns it), profiles.csv, summary.json, msd.csv, vacf.csv, slabs_microscopic.csv, and\n"
       "plots as PNG and PDF (profiles, msd_vacf) when python3 has matplotlib. What the input cannot give\n"
       "(contact stress without contact data, diffusion from too few frames) is null in summary.json\n"
       "with its reason under \"unavailable\", and said on stderr.\n\n"

@@ -285,6 +285,12 @@ std::string run_file(const O& o, const std::vector<Flag<O>>& flags, const std::s
       s << "# " << f.key() << " =   (not set)\n";
       continue;
     }
+    // what one invocation asked for, not what the run is: a rerun from the file must not
+    // overwrite this run's results or stop where this one was told to
+    if (f.key() == "overwrite" || f.key() == "stop-at-step" || f.key() == "restart") {
+      s << "# " << f.key() << " =   (this invocation's; give it on the command line)\n";
+      continue;
+    }
     std::string line = "# " + f.key() + ": not representable in a run file; give it on the command line";
     for (const char quote : {'\'', '"'}) {
       std::string candidate = f.key() + " = " + (f.positional() ? "[" : "");

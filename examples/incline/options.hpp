@@ -176,7 +176,7 @@ inline const std::vector<cli::Flag<Options>>& flags() {
 inline std::string usage() {
   return cli::help_text<Options>(
       "incline", "incline: a granular layer flowing down a rough inclined plane (Dumont et al. protocol)",
-      "outputs in DIR: config.toml (every option's value: incline --config DIR/config.toml reruns it),\n"
+      "outputs in DIR: config.toml (every option's value: incline --config DIR/config.toml --out OTHER reruns it),\n"
       "profiles.csv, summary.json, dump.lammpstrj (OVITO), frames.pvd + frames/*.vtu (ParaView), base.csv,\n"
       "timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and plots as PNG and PDF (snapshot,\n"
       "profiles, timeseries, msd_vacf) when python3 or /usr/bin/python3 has matplotlib.\n\n"

@@ -76,7 +76,7 @@ inline std::string usage() {
       "plane_shear",
       "plane_shear: grains sheared between two rough walls at imposed pressure (docs/plane-shear.md)\n"
       "usage: plane_shear [options]",
-      "outputs in DIR: config.toml (every option's value: plane_shear --config DIR/config.toml reruns it),\n"
+      "outputs in DIR: config.toml (every option's value: plane_shear --config DIR/config.toml --out OTHER reruns it),\n"
       "profiles.csv (slab profiles between the walls), summary.json (bulk mu = tau/P, phi, I, shear\n"
       "rate, the wall's force and the slip at both walls).\n\n"
       "exit codes: 0 done, 1 failed writing or the run stopped, 2 bad input (nothing written), 3 a fault of the simulation",

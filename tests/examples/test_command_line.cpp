@@ -55,6 +55,20 @@ TEST_CASE("--flag VALUE and --flag=VALUE give the same run; its config.toml reru
   run_into(c, "--config " + a + "/config.toml");  // (--out overrides the file's)
   CHECK(read_file(a + "/profiles.csv") == read_file(c + "/profiles.csv"));
   CHECK(without_wall_time(a + "/summary.json") == without_wall_time(c + "/summary.json"));
+  // what one invocation asked for is not replayed: a run given --overwrite and --stop-at-step
+  // writes both as comments, so its run file, given alone, neither overwrites its results nor stops
+  const std::string d = workdir() + "/invocation";
+  fs::remove_all(d);
+  CHECK(run_command(incline + small + " --overwrite --stop-at-step 100 --out " + d).exit_code == 130);
+  const std::string dcfg = read_file(d + "/config.toml");
+  CHECK(dcfg.find("\n# overwrite =") != std::string::npos);
+  CHECK(dcfg.find("\n# stop-at-step =") != std::string::npos);
+  CHECK(dcfg.find("\noverwrite = true") == std::string::npos);
+  run_into(d + "_done", small + " --overwrite");
+  const std::string before = read_file(d + "_done/profiles.csv");
+  const auto again = run_command(incline + " --config " + d + "_done/config.toml");
+  CHECK(again.exit_code == 2);  // its DIR holds results, and the file does not say --overwrite
+  CHECK(read_file(d + "_done/profiles.csv") == before);
 }
 
 TEST_CASE("flags on the command line override the run file; the run file may hold any option") {
@@ -67,7 +81,7 @@ TEST_CASE("flags on the command line override the run file; the run file may hol
   INFO(r.output);
   CHECK(r.exit_code == 130);  // stopped before the first step, as the file asks
   const std::string cfg = read_file(dir + "/out/config.toml");
-  for (const char* line : {"\ntheta = 23\n", "\nlx = 5\n", "\nly = 4\n", "\nH = 2\n", "\ncontact = 'consistent'\n", "\nstop-at-step = 0\n"})
+  for (const char* line : {"\ntheta = 23\n", "\nlx = 5\n", "\nly = 4\n", "\nH = 2\n", "\ncontact = 'consistent'\n", "\n# stop-at-step ="})
     CHECK_MESSAGE(cfg.find(line) != std::string::npos, line);
   // a value CLI11's reader cannot give back as it is ('#' starts a comment) is a comment, not a wrong value
   const auto hashed = run_command(incline + " --config " + dir + "/run.toml --out '" + dir + "/out#2'");
