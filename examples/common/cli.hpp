@@ -262,6 +262,19 @@ std::string help_text(const std::string& program, const std::string& description
   return Application<O>(program, description, footer, flags).app.help();
 }
 
+// Runs validate(); an error naming a library parameter found in flags (parameter -> flag) is
+// rethrown naming the program's flag instead, so the user reads the flag they gave.
+template <class F>
+void renaming_parameters(const std::map<std::string, std::string>& flag, F&& validate) {
+  try {
+    validate();
+  } catch (const rheodem::ParameterError& e) {
+    const auto it = flag.find(e.parameter());
+    if (it == flag.end()) throw;
+    throw e.renamed(it->second);
+  }
+}
+
 // Whether CLI11's reader gives back values from line (it reads no escapes, and takes '#' as a
 // comment anywhere in a line).
 inline bool reads_back(const std::string& line, const std::vector<std::string>& values) {

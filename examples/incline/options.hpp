@@ -197,13 +197,7 @@ void with_flag_names(F&& validate) {
       {"restitution", "--restitution"}, {"mu_s", "--mu-s"}, {"mu_r", "--mu-r"}, {"polydispersity", "--polydispersity"},
       {"lx", "--lx"}, {"ly", "--ly"}, {"H_i", "--H"}, {"theta", "--theta"}, {"tilt angle", "--tilt-angle"},
       {"tilt duration", "--tilt-duration"}, {"max transient", "--max-transient"}, {"dt", "--dt"}};
-  try {
-    validate();
-  } catch (const rheodem::ParameterError& e) {
-    const auto it = flag.find(e.parameter());
-    if (it == flag.end()) throw;
-    throw e.renamed(it->second);
-  }
+  cli::renaming_parameters(flag, validate);
 }
 
 // Values within their own ranges can still make a run absurd together: a grain mass that

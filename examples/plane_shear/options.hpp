@@ -88,13 +88,7 @@ template <class F>
 void with_flag_names(F&& validate) {
   static const std::map<std::string, std::string> flag = {
       {"mu_s", "--mu-s"}, {"mu_r", "--mu-r"}, {"youngs_modulus", "--E"}, {"restitution", "--restitution"}, {"dt", "--dt"}};
-  try {
-    validate();
-  } catch (const rheodem::ParameterError& e) {
-    const auto it = flag.find(e.parameter());
-    if (it == flag.end()) throw;
-    throw e.renamed(it->second);
-  }
+  cli::renaming_parameters(flag, validate);
 }
 
 // Parses argv (and the run file of --config); throws rheodem::ParameterError on any unknown
