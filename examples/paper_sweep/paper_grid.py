@@ -4,10 +4,11 @@ adaptively (docs/sweep.md).
 Each family (grain kind x H_i) is scanned in stages; a stage's runs are known only once the
 previous stage of that family has finished, so the grid grows as results come in, the same way on
 every machine (it depends on the finished runs' states alone):
-  1. coarse: every 4 deg over the family's range;
+  1. coarse: every 4 deg over the family's range (6 deg for the friction series);
   2. fill:   every 1 deg over the arrest side (from the highest non-flowing coarse angle below the
              band to 4 deg above the band's lowest steady angle) and every 2 deg over the rest of
-             the band up to the highest steady coarse angle + 2 deg;
+             the band up to the highest steady coarse angle + 2 deg; 2 and 4 deg for the thick
+             layers (H_i >= 30 d) and the friction series;
   3. seeds:  seeds 2 at the two lowest and the highest steady angles (within 1 deg of the band's
              edges, and the lowest-I points, which the low-I exponents use).
 """
@@ -16,31 +17,36 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-# family key -> (kind, H_i, coarse angles). The frictional range is the paper's, 20-40 deg (plus
-# 16 deg for the thick layers' arrest side); the frictionless ranges are where tan(theta) meets
-# their mu(I) (quick sweep: steady at 11-18 deg, 5 % polydisperse, H_i = 8 d).
-FRICTIONAL_H = (10, 20, 30, 40, 60)
+# family key -> (kind, H_i, coarse angles, fill steps). The frictional range is the paper's,
+# 20-40 deg, with 16 deg for the thick layers' arrest side; their upper angles are cut where flows
+# accelerate (an accelerating run costs the whole max transient: 54 min of CPU at H_i = 60 d).
+# The frictionless ranges are where tan(theta) meets their mu(I) (quick sweep: steady at 11-18 deg,
+# 5 % polydisperse, H_i = 8 d).
+FRICTIONAL_COARSE = {10: range(20, 41, 4), 20: range(20, 41, 4), 30: range(16, 37, 4), 40: range(16, 33, 4),
+                     60: range(16, 29, 4)}
 FRICTIONLESS_H = (10, 20)
 MU_S_SERIES = (0.3, 0.7, 1.0)  # at H_i = 20 d (the paper's Fig. S1); mu_s = 0.5 is the main series
 
 GEOMETRY = dict(lx=20, ly=20, measure=2.0, max_transient=20.0, blocks=8)
+FINE = (1, 2)    # fill steps (deg): arrest side, rest of the band
+COARSER = (2, 4)  # for the thick layers and the friction series, whose runs cost 2-6 times more
 
 
 def families():
-    """(key, Run keyword arguments without theta/seed, coarse angles, series tag)."""
+    """(key, Run keyword arguments without theta/seed, coarse angles, series tag, fill steps)."""
     out = []
-    for H in FRICTIONAL_H:
-        lo = 16 if H >= 30 else 20
-        out.append((f"fr_H{H}", dict(friction="frictional", mu_s=0.5, mu_r=0.01, H=H), list(range(lo, 41, 4)), "main"))
+    for H, coarse in FRICTIONAL_COARSE.items():
+        out.append((f"fr_H{H}", dict(friction="frictional", mu_s=0.5, mu_r=0.01, H=H), list(coarse), "main",
+                    FINE if H <= 20 else COARSER))
     for H in FRICTIONLESS_H:
         out.append((f"flp5_H{H}", dict(friction="frictionless", mu_s=0.0, mu_r=0.0, H=H, poly=0.05),
-                    list(range(8, 25, 4)), "frictionless_poly"))
+                    list(range(8, 25, 4)), "frictionless_poly", FINE))
         # monodisperse frictionless layers, where they do not order (the structure rule flags those)
         out.append((f"fl_H{H}", dict(friction="frictionless", mu_s=0.0, mu_r=0.0, H=H),
-                    [12, 16, 20], "frictionless"))
+                    [12, 16, 20], "frictionless", FINE))
     for mus in MU_S_SERIES:
         out.append((f"fr_mus{mus:g}_H20", dict(friction="frictional", mu_s=mus, mu_r=0.01, H=20),
-                    list(range(16, 41, 4)), "mu_s"))
+                    list(range(16, 41, 6)), "mu_s", COARSER))
     return out
 
 
@@ -67,9 +73,10 @@ def inertial_number(runs_dir: Path, name: str):
     return v if isinstance(v, (int, float)) and v == v else None
 
 
-def fill_angles(coarse, states):
-    """Stage 2 angles from the coarse angles' states (all known): the arrest side every 1 deg, the
-    rest of the steady band every 2 deg."""
+def fill_angles(coarse, states, steps=FINE):
+    """Stage 2 angles from the coarse angles' states (all known): the arrest side every steps[0]
+    deg, the rest of the steady band every steps[1] deg."""
+    arrest_step, band_step = steps
     steady = [a for a in coarse if states[a] == "steady"]
     if not steady:
         # no steady coarse angle: look between the highest arrested and the lowest other angle
@@ -77,12 +84,12 @@ def fill_angles(coarse, states):
         above = [a for a in coarse if states[a] not in ("arrested",)]
         if not below or not above or min(above) < max(below):
             return []
-        return list(range(max(below) + 1, min(above), 1))
+        return list(range(max(below) + arrest_step, min(above), arrest_step))
     lo, hi = min(steady), max(steady)
     below = [a for a in coarse if a < lo]
-    start = max(below) + 1 if below else lo
-    fill = set(range(start, min(lo + 4, hi + 2) + 1, 1))
-    fill |= set(range(lo + 4, hi + 3, 2))
+    start = max(below) + arrest_step if below else lo
+    fill = set(range(start, min(lo + 4, hi + 2) + 1, arrest_step))
+    fill |= set(range(lo + 4, hi + 3, band_step))
     return sorted(a for a in fill if a not in coarse)
 
 
@@ -97,7 +104,7 @@ def seed_angles(steady_with_i):
 
 def build(add, runs_dir: Path, name_of):
     """Adds the grid's runs known so far; add(series, **Run keywords), name_of(**Run keywords) -> name."""
-    for key, kind, coarse, series in families():
+    for key, kind, coarse, series, steps in families():
         def run(theta, seed=1, stage=None):
             kw = dict(kind, theta=theta, seed=seed, **GEOMETRY)
             add(series, **kw)
@@ -106,7 +113,7 @@ def build(add, runs_dir: Path, name_of):
         states = {a: state_of(runs_dir, n) for a, n in names.items()}
         if any(s is None for s in states.values()):
             continue  # stage 1 of this family is still running
-        fills = fill_angles(coarse, states)
+        fills = fill_angles(coarse, states, steps)
         names.update({a: run(a) for a in fills})
         states.update({a: state_of(runs_dir, names[a]) for a in fills})
         if any(s is None for s in states.values()):

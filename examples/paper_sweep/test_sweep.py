@@ -139,6 +139,14 @@ def main():
                   r.incline_args()[r.incline_args().index("--blocks") + 1] == "8"
                   for r in sw.make_grid("full", Path(tmp))["runs"]), "paper grid: a second seed is named _s2, 8 blocks")
 
+    # The coarser fill of the thick layers and the friction series: every 2 deg on the arrest side,
+    # every 4 deg over the rest of the band.
+    st = {16: "arrested", 20: "steady", 24: "steady", 28: "steady", 32: "accelerating"}
+    got = sw.paper_grid.fill_angles([16, 20, 24, 28, 32], st, sw.paper_grid.COARSER)
+    check(got == [18, 22], f"paper grid: coarser fill steps ({got})")
+    check(sw.paper_grid.fill_angles([16, 20, 24, 28, 32], st) == [17, 18, 19, 21, 22, 23, 26, 30],
+          "paper grid: fine fill steps by default")
+
     # A flow never steady: steady_since_s null in a summary, -1 in one before schema_version; both
     # read as no value, a real time as itself.
     sys.path.insert(0, str(Path(SWEEP).parent))
