@@ -9,10 +9,11 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRHEODEM_BU
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# Every test, except the example-driving ones (test_sweep drives the same example through Python;
+# Every test, except the packaging ones (they configure, build and install consumers: no memory of
+# ours to check) and the example-driving ones (test_sweep drives the same example through Python;
 # the incline test's two long flows take minutes, 5-10x slower under ASan): its shorter
 # end-to-end cases (restart, bad input, checkpoint errors, help) run instead.
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^examples/'
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(examples|package)/'
 RHEODEM_TEST_WORKDIR=build-asan/tests/work build-asan/tests/examples_test_incline \
   -tce='*short frictional flow*,*Kubo integral*'
 # the hostile-input cases, except the restart from every phase (ten runs; the restart above covers it)
