@@ -213,6 +213,12 @@ def depth_averaged_velocity(profiles: Path) -> float:
     return num / den if den > 0 else math.nan
 
 
+def is_ordered(summary: dict) -> bool:
+    """The incline's structure rule called the run's layer ordered (docs/structure.md)."""
+    st = summary.get("structure")
+    return isinstance(st, dict) and st.get("ordered") is True
+
+
 def cmd_fit(a):
     import numpy as np
     from scipy.optimize import curve_fit
@@ -224,27 +230,38 @@ def cmd_fit(a):
         # h: the measured thickness of the lowest flowing run (the layer that stops)
         low = res.parent / f"th{r['theta_stop_deg'] + r['half_width_deg']:g}"
         try:
-            h = json.loads((low / "summary.json").read_text())["results"]["H_d"]
-        except (OSError, ValueError, KeyError):
-            h = None
+            js = json.loads((low / "summary.json").read_text())
+        except (OSError, ValueError):
+            js = {}
+        h = js.get("results", {}).get("H_d")
         r["h_d"] = h if isinstance(h, (int, float)) and math.isfinite(h) else r["H_i_d"]
+        # A layer that crystallised on the way down flows as an ordered block and stops at another
+        # angle than the disordered flow the law describes: kept in the table, left out of the fits.
+        r["ordered"] = is_ordered(js)
         rows.append(r)
     with open(a.out / "hstop.csv", "w") as f:
-        f.write("H_i_d,seed,h_d,theta_stop_deg,half_width_deg\n")
+        f.write("H_i_d,seed,h_d,theta_stop_deg,half_width_deg,ordered\n")
         for r in rows:
-            f.write(f"{r['H_i_d']:g},{r['seed']},{r['h_d']:.6g},{r['theta_stop_deg']:.6g},{r['half_width_deg']:.6g}\n")
-    fits = {"points": len(rows)}
-    if len({r["H_i_d"] for r in rows}) >= 3:
-        h = np.array([r["h_d"] for r in rows])
-        th = np.array([r["theta_stop_deg"] for r in rows])
-        sig = np.array([max(r["half_width_deg"], 1e-3) / math.sqrt(3) for r in rows])  # uniform in the bracket
+            f.write(f"{r['H_i_d']:g},{r['seed']},{r['h_d']:.6g},{r['theta_stop_deg']:.6g},{r['half_width_deg']:.6g},"
+                    f"{int(r['ordered'])}\n")
+    fitted = [r for r in rows if not r["ordered"]]
+    fits = {"points": len(fitted), "ordered_left_out": [f"H{r['H_i_d']:g}_s{r['seed']}" for r in rows if r["ordered"]]}
+    if len({r["H_i_d"] for r in fitted}) >= 3:
+        h = np.array([r["h_d"] for r in fitted])
+        th = np.array([r["theta_stop_deg"] for r in fitted])
+        sig = np.array([max(r["half_width_deg"], 1e-3) / math.sqrt(3) for r in fitted])  # uniform in the bracket
         p0 = (max(1.0, float(np.median(h))), float(th.min()) - 2.0, float(th.max()) + 5.0)
         try:
             p, cov = curve_fit(pouliquen_theta, h, th, p0=p0, sigma=sig, absolute_sigma=True, maxfev=20000,
                                bounds=([0.0, 0.0, float(th.max())], [1e4, float(th.min()), 89.0]))
-            err = np.sqrt(np.diag(cov))
+            chi2 = float((((th - pouliquen_theta(h, *p)) / sig) ** 2).sum())
+            dof = len(th) - 3
+            # The seeds of one thickness scatter by more than a bracket: where chi2 says so, the
+            # errors are scaled by sqrt(chi2/dof), so that they include that scatter.
+            scale = math.sqrt(chi2 / dof) if dof > 0 and chi2 > dof else 1.0
+            err = np.sqrt(np.diag(cov)) * scale
             fits["pouliquen"] = {"A": [p[0], err[0]], "theta1_deg": [p[1], err[1]], "theta2_deg": [p[2], err[2]],
-                                 "chi2": float((((th - pouliquen_theta(h, *p)) / sig) ** 2).sum())}
+                                 "chi2": chi2, "dof": dof, "error_scale": scale}
         except (RuntimeError, ValueError) as e:
             fits["pouliquen"] = {"error": str(e)}
     else:
@@ -257,6 +274,8 @@ def cmd_fit(a):
             js = json.loads(s.read_text())
             if js.get("protocol", {}).get("interrupted", True) or js["protocol"].get("state") != "steady":
                 continue
+            if is_ordered(js):
+                continue  # an ordered layer: not the flow the rule describes
             theta, hd, d = js["parameters"]["theta_deg"], js["results"].get("H_d"), js["parameters"]["diameter_m"]
             if not isinstance(hd, (int, float)) or not math.isfinite(hd) or hd <= 0:
                 continue  # no measured thickness (null)
@@ -290,9 +309,13 @@ def plots(out: Path, rows, fits, flow):
         print(f"hstop: no plots ({e})", file=sys.stderr)
         return
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    if rows:
-        ax[0].errorbar([r["theta_stop_deg"] for r in rows], [r["h_d"] for r in rows],
-                       xerr=[r["half_width_deg"] for r in rows], fmt="o", label="stop angle (bisection bracket)")
+    for ordered, fmt, label in ((False, "o", "stop angle (bisection bracket)"),
+                                (True, "s", "ordered layer (not fitted)")):
+        sel = [r for r in rows if r["ordered"] == ordered]
+        if sel:
+            ax[0].errorbar([r["theta_stop_deg"] for r in sel], [r["h_d"] for r in sel],
+                           xerr=[r["half_width_deg"] for r in sel], fmt=fmt, mfc="none" if ordered else None,
+                           label=label)
     po = fits.get("pouliquen", {})
     if "A" in po:
         th = np.linspace(po["theta1_deg"][0] + 0.05, po["theta2_deg"][0] - 0.05, 200)

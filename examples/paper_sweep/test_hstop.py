@@ -46,9 +46,13 @@ if "--continue-from" in a and not os.path.isfile(v("--continue-from")):
 t, t1, t2 = (math.tan(math.radians(x)) for x in (theta, TH1, TH2))
 # stops where H < h_stop(theta) = A (t2 - t) / (t - t1)
 flowing = t >= t2 or (t > t1 and H >= A * (t2 - t) / (t - t1))
+# seed 2 at H = 10: the layer crystallises below the law's threshold and flows on, ordered, to 21 deg
+ordered = v("--seed") == "2" and H == 10 and not flowing and theta >= 21.0
+flowing = flowing or ordered
 os.makedirs(out, exist_ok=True)
 hs = A * (t2 - t) / (t - t1) if t1 < t < t2 else float("nan")
 u = BETA * math.sqrt(9.81 * H * 1e-3) * H / hs if flowing and hs == hs else 0.0
+u = 0.01 if ordered else u  # off the flow rule: a fit that took it in would miss BETA
 with open(os.path.join(out, "profiles.csv"), "w") as f:
     f.write("# stand-in\nz_over_d_from_base,phi,vx_m_per_s\n-0.5,0.6,0\n")
     for k in range(int(H)):
@@ -57,7 +61,7 @@ with open(os.path.join(out, "state.ckpt"), "w") as f:
     f.write("state")
 json.dump({"parameters": {"theta_deg": theta, "diameter_m": 1e-3},
            "protocol": {"interrupted": False, "state": "steady" if flowing else "arrested"},
-           "results": {"H_d": H}}, open(os.path.join(out, "summary.json"), "w"))
+           "results": {"H_d": H}, "structure": {"ordered": ordered}}, open(os.path.join(out, "summary.json"), "w"))
 ''' % ((A, TH1, TH2, BETA),)
 
 
@@ -67,13 +71,15 @@ def test_protocol_finds_the_law_and_the_flow_rule(tmp_path):
     exe.chmod(0o755)
     out = tmp_path / "hstop"
     args = ["run", "--incline", str(exe), "--out", str(out), "--H", "4", "6", "10", "20", "--theta-start", "28",
-            "--precision", "0.02", "-j", "2"]
+            "--precision", "0.02", "-j", "2", "--seeds", "1", "2"]
     p = subprocess.run([sys.executable, str(HERE / "hstop.py"), *args], capture_output=True, text=True)
     assert p.returncode == 0, p.stdout + p.stderr
     for H in (4, 6, 10, 20):
         r = json.loads((out / f"H{H}_s1" / "result.json").read_text())
         true = float(hstop.pouliquen_theta(H, A, TH1, TH2))
         assert r["status"] == "done" and abs(r["theta_stop_deg"] - true) <= r["half_width_deg"] + 1e-9
+    r = json.loads((out / "H10_s2" / "result.json").read_text())
+    assert abs(r["theta_stop_deg"] - 21.0) <= r["half_width_deg"] + 1e-9  # the ordered layer's own threshold
     # resumable: run again, nothing is run
     logs = {c: c.read_text() for c in out.glob("*/chain.log")}
     p = subprocess.run([sys.executable, str(HERE / "hstop.py"), *args], capture_output=True, text=True)
@@ -81,6 +87,9 @@ def test_protocol_finds_the_law_and_the_flow_rule(tmp_path):
     p = subprocess.run([sys.executable, str(HERE / "hstop.py"), "fit", "--out", str(out)], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     fits = json.loads((out / "fits.json").read_text())
+    assert fits["ordered_left_out"] == ["H10_s2"] and fits["points"] == 7
+    table = (out / "hstop.csv").read_text().splitlines()
+    assert table[0].endswith(",ordered") and sum(ln.startswith("10,2,") and ln.endswith(",1") for ln in table) == 1
     po = fits["pouliquen"]
     assert po["A"][0] == pytest.approx(A, rel=0.05)
     assert po["theta1_deg"][0] == pytest.approx(TH1, abs=0.2)
