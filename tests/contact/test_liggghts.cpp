@@ -81,6 +81,18 @@ Scenario glued(const std::string& normal, const std::string& rolling) {
   return s;
 }
 
+// A spinning grain bouncing on a glued grain; strong gravity brings it back within a few hundred
+// steps. With Hertz it flies far enough that LIGGGHTS rebuilds its neighbour list during the
+// flight; with Hooke it also leaves the second contact for a short hop, within the list.
+Scenario rebound(const std::string& normal) {
+  Scenario s = base(normal + "_rebound", normal, "history", "cdt");
+  s.grains = {grain(1, {-0.1e-3, 0.05e-3, 1.0e-3}, {0.2, -0.1, -1.0}, {20, 60, -30}),
+              grain(2, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, true)};
+  s.gravity = {0, 0, -1000};
+  s.nsteps = 2500;
+  return s;
+}
+
 // A grain sliding and spinning on a flat frictional wall under gravity (fix wall/gran zplane).
 Scenario on_wall(const std::string& normal, const std::string& rolling) {
   Scenario s = base(normal + "_wall_" + rolling, normal, "history", rolling);
@@ -220,6 +232,52 @@ TEST_CASE("LIGGGHTS force for force: a grain against a glued grain (fix freeze)"
     CHECK(g1.back().v[2] > 0.1);
     for (int c = 0; c < 3; ++c) CHECK(g2.back().x[c] == g2.front().x[c]);
   }
+}
+
+// Steps at which grains 1 and 2 start touching (the first step of each contact), in a trace.
+std::vector<long> contact_starts(const std::vector<TraceRow>& rows) {
+  const auto g1 = rows_of(rows, 1), g2 = rows_of(rows, 2);
+  std::vector<long> out;
+  bool was = false;
+  for (std::size_t k = 0; k < g1.size() && k < g2.size(); ++k) {
+    double r2 = 0;
+    for (int c = 0; c < 3; ++c) r2 += (g1[k].x[c] - g2[k].x[c]) * (g1[k].x[c] - g2[k].x[c]);
+    const bool touching = r2 < 4 * kR * kR;
+    if (touching && !was) out.push_back(g1[k].step);
+    was = touching;
+  }
+  return out;
+}
+
+TEST_CASE("LIGGGHTS force for force: a grain that leaves a contact and comes back") {
+  if (!liggghts_available()) std::exit(77);
+  // Hertz: contact, a flight during which LIGGGHTS rebuilds its neighbour list, a new contact.
+  // Both codes start the new contact without a tangential history: the same forces throughout.
+  const auto hertz = compare(rebound("hertz"));
+  CHECK(contact_starts(hertz).size() == 2);
+  // Hooke: the same, then a short hop off the second contact, within LIGGGHTS's neighbour list.
+  // LIGGGHTS 3.8 then resumes the contact with the spring the grain left with: it clears a
+  // pair's history only when the pair leaves the list at a rebuild. rheodem starts every new
+  // contact from zero, as a contact that formed anew has no memory (docs/contact-models.md). The
+  // two agree to rounding up to that step, and differ from it on.
+  const Scenario sc = rebound("hooke");
+  const char* wd = std::getenv("RHEODEM_TEST_WORKDIR");
+  const auto ref = run_liggghts(sc, std::string(wd ? wd : "/tmp/rheodem_test_work") + "/liggghts/" + sc.name);
+  const auto ours = run_rheodem(sc);
+  REQUIRE(ref.size() == ours.size());
+  const auto starts = contact_starts(ref);
+  REQUIRE(starts.size() == 3);
+  double peak = 0;
+  for (const auto& r : ref)
+    if (r.id == 1) peak = std::max(peak, std::sqrt(r.f[0] * r.f[0] + r.f[1] * r.f[1] + r.f[2] * r.f[2]));
+  long first_deviation = -1;
+  for (std::size_t k = 0; k < ref.size() && first_deviation < 0; ++k)
+    if (ref[k].id == 1)
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(ref[k].f[c] - ours[k].f[c]) > 1e-6 * peak) first_deviation = ref[k].step;
+  CAPTURE(starts[1]);
+  CAPTURE(starts[2]);
+  CHECK(first_deviation == starts[2]);
 }
 
 TEST_CASE("LIGGGHTS force for force: sliding and rolling on a flat wall (fix wall/gran)") {

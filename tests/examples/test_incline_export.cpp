@@ -200,7 +200,8 @@ TEST_CASE("the exported deck run by LIGGGHTS on 1 and 2 ranks flows as rheodem d
   }
   // rheodem at LIGGGHTS's frame steps (all in the measurement: after 2500 steps). The two codes
   // agree force for force at first (to 1e-12), but a granular flow is chaotic: any difference
-  // (rounding, a contact's first step) grows until the trajectories are two samples of the same
+  // (rounding, a re-formed contact's spring: docs/contact-models.md) grows until the
+  // trajectories are two samples of the same
   // flow. The statistical error is the scatter of such samples: rheodem from the same state and
   // from it with one grain moved by 1e-4 d (five grains in turn), six runs.
   std::vector<std::uint64_t> frame_steps;
