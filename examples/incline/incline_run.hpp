@@ -97,6 +97,8 @@ class InclineRun {
 
   int write_outputs() const;
   bool exported() const { return exported_; }
+  // the message of the fault that stopped the run: its partial outputs say so (protocol.fault)
+  void set_fault(std::string message) { fault_ = std::move(message); }
   double wall_now() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
 
  private:
@@ -421,6 +423,7 @@ class InclineRun {
   std::fstream dump_;
   bool bar_started_ = false;
   bool exported_ = false;  // --export-liggghts: the deck is written, the run ends
+  std::string fault_;      // empty unless a fault stopped the run
   clock::time_point start_ = clock::now(), last_checkpoint_ = clock::now();
 };
 

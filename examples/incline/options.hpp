@@ -181,7 +181,8 @@ inline std::string usage() {
       "timeseries.csv, msd.csv, vacf.csv, slabs_microscopic.csv, and plots as PNG and PDF (snapshot,\n"
       "profiles, timeseries, msd_vacf) when python3 or /usr/bin/python3 has matplotlib.\n\n"
       "exit codes: 0 done, 1 failed writing, 2 bad input (nothing written), 3 the simulation stopped\n"
-      "(the last good checkpoint is kept), 130 interrupted by SIGINT, SIGTERM or --stop-at-step N,\n"
+      "(the last good checkpoint is kept, the outputs up to the fault written: summary.json's\n"
+      "protocol.fault), 130 interrupted by SIGINT, SIGTERM or --stop-at-step N,\n"
       "with a checkpoint to --restart from",
       flags());
 }

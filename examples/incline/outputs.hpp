@@ -120,6 +120,7 @@ int InclineRun<Sim>::write_outputs() const {
   Json pro;
   pro["state"] = setup::to_string(st_.state);
   pro["interrupted"] = st_.phase != Phase::done;
+  pro["fault"] = fault_.empty() ? Json(nullptr) : Json(fault_);
   pro["tilt_end_s"] = number_if(passed(Phase::tilt), st_.t_tilt_end);
   pro["steady_since_s"] = number_if(passed(Phase::transient) && st_.t_steady >= 0, st_.t_steady);  // null: never steady
   pro["measure_start_s"] = number_if(passed(Phase::transient), st_.t_measure_start);

@@ -55,6 +55,10 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
     report("\nincline: run stopped: %s\n", e.what());
     if (fs::exists(out / "checkpoint.ckpt"))
       report("the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
+    // what the run measured up to the fault (its time series shows e.g. a flow that accelerated)
+    run.set_fault(e.what());
+    run.write_outputs();
+    report("partial outputs up to the fault written (summary.json: protocol.fault)\n");
     return 3;
   }
   run.write_outputs();
@@ -295,6 +299,9 @@ inline int run(const std::vector<std::string>& args) {
   } catch (const io::CheckpointError& e) {  // a checkpoint (or its dump) that cannot be continued: bad input
     report("\nincline: error: %s\n", e.what());
     return 2;
+  } catch (const SimulationFault& e) {  // while the layer was prepared (before the protocol's run)
+    report("\nincline: run stopped: %s\n", e.what());
+    return 3;
   } catch (const std::exception& e) {
     report("\nincline: error: %s\n", e.what());
     if (fs::exists(out / "checkpoint.ckpt"))

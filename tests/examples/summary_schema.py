@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The summaries of a real short incline run and of rheodem-analyse on its dump validate against
 docs/summary.schema.json (jsonschema, draft 2020-12); a flow that never became steady has a null
-steady_since_s; and the schema refuses a summary with a key missing, a value of the wrong type,
+steady_since_s; a run stopped by a fault exits with 3 and its partial summary names the fault; and the schema refuses a summary with a key missing, a value of the wrong type,
 a sentinel -1, a null where none is allowed, an unknown key, or the old layout without
 schema_version (so a schema that accepts anything fails this test)."""
 import argparse
@@ -56,6 +56,25 @@ run([a.incline, "--lx", "6", "--ly", "6", "--H", "6", "--tilt-duration", "0.05",
      "--out", inc])
 run([a.analyse, "--theta", "24", "--density", "2500", "--no-plots", "--quiet", "--out", ana, os.path.join(inc, "dump.lammpstrj")])
 summaries = {name: json.load(open(os.path.join(d, "summary.json"))) for name, d in (("incline", inc), ("analyse", ana))}
+# a run stopped by a fault (grains so soft that the tilted flow overlaps them beyond the limit):
+# exit status 3, and its partial summary names the fault
+fault_dir = os.path.join(a.work, "fault")
+p = subprocess.run([a.incline, "--E", "30000", "--H", "6", "--lx", "6", "--ly", "6", "--theta", "40", "--tilt-duration",
+                    "0.05", "--max-transient", "2", "--measure", "0.2", "--no-plots", "--quiet", "--out", fault_dir],
+                   capture_output=True, text=True)
+check(p.returncode == 3, "a fault exits with status 3 (%d)" % p.returncode)
+faulted = json.load(open(os.path.join(fault_dir, "summary.json")))
+e = errors(faulted)
+check(not e, "the summary written at a fault validates%s" % ("" if not e else ": " + e[0]))
+check(isinstance(faulted["protocol"]["fault"], str) and "overlap" in faulted["protocol"]["fault"] and
+      faulted["protocol"]["interrupted"] is True, "it names the fault and says the run is partial")
+check(summaries["incline"]["protocol"]["fault"] is None, "a run without a fault has fault null")
+check(os.path.getsize(os.path.join(fault_dir, "timeseries.csv")) > 100, "the time series up to the fault is written")
+# softer still: the fault comes while the layer is prepared, before the protocol runs; still 3
+p = subprocess.run([a.incline, "--E", "3000", "--H", "6", "--lx", "6", "--ly", "6", "--no-plots", "--quiet", "--out",
+                    os.path.join(a.work, "fault_early")], capture_output=True, text=True)
+check(p.returncode == 3 and "run stopped: overlap" in p.stderr,
+      "a fault while the layer is prepared exits with status 3 (%d: %s)" % (p.returncode, p.stderr.strip()[-120:]))
 
 for name, s in summaries.items():
     e = errors(s)
