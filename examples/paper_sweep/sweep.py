@@ -524,12 +524,35 @@ def job_line(exe: Path, r: Run, rd: Path, log: Path, checkpoint_every: float) ->
             f"esac; exit $rc; fi")
 
 
+def numbered_jobs(d: Path, named_lines):
+    """The job list's (name, line) pairs, append-only: a job list written before keeps its lines at
+    their numbers (a running SLURM array goes on reading the same line for the same task), a run
+    no longer in the grid becomes a no-op line, and the grid's new runs are appended. The names
+    of the lines are kept in DIR/jobs.names, one per line."""
+    jobs, names = d / "jobs.txt", d / "jobs.names"
+    try:
+        old_lines = jobs.read_text().splitlines()
+        old_names = names.read_text().splitlines()
+    except OSError:
+        old_lines, old_names = [], []
+    if len(old_lines) != len(old_names):
+        old_lines, old_names = [], []  # not a list this script wrote with its names: numbered anew
+    new = dict(named_lines)
+    out = [(n, ln if n in new else f": {n} is no longer in the grid") for n, ln in zip(old_names, old_lines)]
+    seen = set(old_names)
+    out += [(n, ln) for n, ln in named_lines if n not in seen]
+    return out
+
+
 def cmd_joblist(args):
     d, g, exe = prepare(args)
     runs = g["runs"]
-    lines = [job_line(exe, r, d / "runs" / r.name, d / "logs" / f"{r.name}.log", args.checkpoint_every) for r in runs]
+    named = numbered_jobs(d, [(r.name, job_line(exe, r, d / "runs" / r.name, d / "logs" / f"{r.name}.log",
+                                                args.checkpoint_every)) for r in runs])
+    lines = [ln for _, ln in named]
     jobs = d / "jobs.txt"
-    jobs.write_text("\n".join(lines) + "\n")
+    write_atomic(jobs, "\n".join(lines) + "\n")
+    write_atomic(d / "jobs.names", "\n".join(n for n, _ in named) + "\n")
     longest = max(r.est_cpu_s() for r in runs)
     limit = max(600, int(3 * longest))  # 3x the estimate; an overrun resumes from its checkpoint on resubmission
     slurm = d / "slurm_array.sh"

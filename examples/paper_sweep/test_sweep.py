@@ -281,6 +281,22 @@ def main():
         slurm = (d2 / "slurm_array.sh").read_text() if (d2 / "slurm_array.sh").is_file() else ""
         check("#SBATCH --array=1-3" in slurm and "SLURM_ARRAY_TASK_ID" in slurm, "SLURM array script")
         check("parallel" in p.stdout and "--sshlogin" in p.stdout, "joblist prints the GNU parallel command lines")
+        # append-only: a list written before keeps its numbers (a grid that lost a run and gained
+        # two, as an adaptive grid's stages do: here by editing the kept list)
+        names = (d2 / "jobs.names").read_text().splitlines()
+        (d2 / "jobs.names").write_text("\n".join(["gone_run", names[1]]) + "\n")
+        (d2 / "jobs.txt").write_text("\n".join(["echo gone", jobs[1]]) + "\n")
+        sweep("joblist", "--tiny", "--dir", str(d2), *tools)
+        again = (d2 / "jobs.txt").read_text().splitlines()
+        check(len(again) == 4 and again[0].startswith(": gone_run") and again[1] == jobs[1] and
+              sorted(again[2:]) == sorted([jobs[0], jobs[2]]) and
+              (d2 / "jobs.names").read_text().splitlines()[:2] == ["gone_run", names[1]] and
+              "#SBATCH --array=1-4" in (d2 / "slurm_array.sh").read_text(),
+              "joblist again: old lines keep their numbers, a dropped run is a no-op, new runs appended")
+        (d2 / "jobs.names").unlink()
+        sweep("joblist", "--tiny", "--dir", str(d2), *tools)
+        jobs = (d2 / "jobs.txt").read_text().splitlines()
+        check(len(jobs) == 3, "without jobs.names the list is numbered anew")
         par = shutil.which("parallel")
         if not par:
             print("note: GNU parallel not installed (apt-get install parallel): job list not executed")
