@@ -1,5 +1,6 @@
 // rheodem.incline: the incline program (examples/incline/program.hpp) run in-process, its options
-// as keywords (theta=24, H=10, mu_s=0.5, out="runs/a"), the summary returned as a dict.
+// as keywords (theta=24, H=10, mu_s=0.5, out="runs/a"), the summary returned as a dict with the
+// profiles as numpy arrays.
 #include "common.hpp"
 
 #include <mutex>
@@ -100,19 +101,30 @@ std::vector<std::string> arguments(const py::kwargs& kw) {
   return args;
 }
 
-py::object run(const py::kwargs& kw) {
-  const std::vector<std::string> args = arguments(kw);
-  // The program's own checks first, so a bad value is a ParameterError naming the keyword.
-  incline::Options o;
+// The program's own checks of the keywords, so a bad value is a ParameterError naming the keyword.
+incline::Options parsed(const std::vector<std::string>& args) {
   try {
-    o = incline::parse(args);
+    return incline::parse(args);
   } catch (const ParameterError& e) {
     const ParameterParts p = parts_of(e);
     if (p.value.empty()) throw ParameterError(as_keywords(p.parameter), "", as_keywords(e.what()));
     throw ParameterError(as_keywords(p.parameter), as_keywords(p.value), as_keywords(p.allowed));
   }
+}
+
+// The profiles.csv columns as 1-d float64 arrays, in the file's column order.
+py::dict profile_arrays(analysis::ProfileSnapshot::Columns&& columns) {
+  py::dict d;
+  for (auto& [name, values] : columns) d[py::str(name)] = own(std::move(values));
+  return d;
+}
+
+py::object run(const py::kwargs& kw) {
+  const std::vector<std::string> args = arguments(kw);
+  const incline::Options o = parsed(args);
   int status = 0;
   std::string errors;
+  analysis::ProfileSnapshot::Columns profiles;
   {
     // One run at a time in a process: the interrupt flag and the signal handlers are the process's.
     static std::mutex one_run;
@@ -120,6 +132,8 @@ py::object run(const py::kwargs& kw) {
     const std::lock_guard<std::mutex> lock(one_run);
     status = incline::run(args);
     errors = incline::g_last_error;
+    profiles = std::move(incline::g_last_profiles);
+    incline::g_last_profiles.clear();
   }
   if (status == 130) {  // Ctrl-C or SIGTERM: a checkpoint was written, the run can be continued
     PyErr_SetString(PyExc_KeyboardInterrupt, errors.c_str());
@@ -133,6 +147,7 @@ py::object run(const py::kwargs& kw) {
   const py::object file = py::module_::import("builtins").attr("open")((out / "summary.json").string());
   py::dict summary = py::module_::import("json").attr("load")(file);
   file.attr("close")();
+  summary["profiles"] = profile_arrays(std::move(profiles));
   return summary;
 }
 
@@ -143,9 +158,15 @@ void bind_incline(py::module_& m) {
   py::register_exception<RunError>(sub, "RunError", PyExc_RuntimeError);
   sub.def("run", &run,
           "Runs the incline program with its options as keywords (theta=24, H=10, lx=20, mu_s=0.5, out='DIR', "
-          "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict (None with export_liggghts, "
-          "which stops once the deck is written). A bad value raises "
-          "rheodem.ParameterError naming the keyword and its range; a run that fails raises incline.RunError.");
+          "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict, with one key more: "
+          "'profiles', the columns of DIR/profiles.csv (name -> 1-d float64 array, one value per slab, at full "
+          "precision where the file has 10 digits). None with export_liggghts, which stops once the deck is written. "
+          "A bad value raises rheodem.ParameterError naming the keyword and its range; a run that fails raises "
+          "incline.RunError.");
+  sub.def(
+      "check", [](const py::kwargs& kw) { parsed(arguments(kw)); },
+      "The checks run() makes of its keywords, without running: raises as run() would for an unknown keyword "
+      "(TypeError) or a bad value (rheodem.ParameterError); returns None.");
   sub.def("usage", [] { return incline::usage(); }, "The program's --help text (flag --x-y is keyword x_y)");
   sub.attr("keywords") = py::make_tuple(py::cast(value_keywords()), py::cast(switch_keywords()));
 }

@@ -4,6 +4,10 @@
 
 namespace incline {
 
+// The columns of the profiles.csv last written in this process, at full precision (the file has
+// 10 digits): for in-process callers, as g_last_error (the Python module returns them as arrays).
+inline analysis::ProfileSnapshot::Columns g_last_profiles;
+
 template <class Sim>
 int InclineRun<Sim>::write_outputs() const {
   const auto& g = o_.grains;
@@ -18,8 +22,10 @@ int InclineRun<Sim>::write_outputs() const {
     io::AtomicTextFile csv(out_ / "profiles.csv");
     csv << "# rheodem " << version << " incline profiles; z from the plate, base top at z_base = " << st_.base.top_z
         << " m; slab width " << prof.width << " m; " << prof.samples << " samples over " << o_.measure << " s\n";
-    prof.write_csv(csv, {{"z_over_d_from_base", z_over_d}, {"P_hydrostatic_Pa", p_hyd}});
+    analysis::ProfileSnapshot::Columns columns = prof.columns({{"z_over_d_from_base", z_over_d}, {"P_hydrostatic_Pa", p_hyd}});
+    analysis::ProfileSnapshot::write_columns_csv(csv, columns);
     csv.commit();
+    g_last_profiles = std::move(columns);
   }
   {
     io::AtomicTextFile b(out_ / "base.csv");

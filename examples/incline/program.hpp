@@ -136,6 +136,7 @@ inline std::string refuse_fresh_run(const fs::path& out, bool overwrite) {
 inline int run(const std::vector<std::string>& args) {
   g_interrupted = false;
   g_last_error.clear();
+  g_last_profiles.clear();
   incline::Options o;
   std::vector<std::uint8_t> payload;
   std::optional<io::ByteReader> reader;

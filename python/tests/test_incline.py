@@ -23,6 +23,7 @@ def without_timing(summary):
 @pytest.mark.skipif("RHEODEM_INCLINE_EXE" not in os.environ, reason="the incline program is not built")
 def test_run_equals_the_program(tmp_path):
     summary = rheodem.incline.run(theta=24, out=tmp_path / "module", **SMALL)
+    summary.pop("profiles")  # the arrays of profiles.csv (test_incline_profiles.py); the rest is summary.json
     assert summary["parameters"]["theta_deg"] == 24 and summary["parameters"]["lx_d"] == 6
     assert summary["results"]["H_d"] > 5 and 0.5 < summary["results"]["phi_bulk"] < 0.65
     # argument vector, no shell

@@ -139,25 +139,48 @@ struct ProfileSnapshot {
   }
   real thickness() const { return free_surface() - z_base; }
 
-  // CSV with a header line naming each column and its unit; `extra` appends caller columns
-  // (name with unit, one value per slab), e.g. a hydrostatic pressure for comparison.
-  void write_csv(std::ostream& os,
-                 const std::vector<std::pair<std::string, std::vector<real>>>& extra = {}) const {
+  // The columns of write_csv, in its order: (name with unit, one value per slab); `extra`
+  // appends caller columns of the same length, e.g. a hydrostatic pressure for comparison.
+  using Columns = std::vector<std::pair<std::string, std::vector<real>>>;
+  Columns columns(const Columns& extra = {}) const {
     for (const auto& [name, col] : extra)
-      RHEODEM_ASSERT(col.size() == size(), "write_csv: extra column " + name + " has the wrong length");
-    os << "z_m,phi,vx_m_per_s,vy_m_per_s,vz_m_per_s,dvx2_m2_per_s2,dvx2_local_m2_per_s2,dvz2_m2_per_s2,"
-          "gammadot_per_s,rho_p_kg_per_m3,sxx_Pa,syy_Pa,szz_Pa,sxy_Pa,sxz_Pa,syz_Pa,szz_kinetic_Pa,"
-          "P_Pa,mu,I,dvy2_m2_per_s2";
-    for (const auto& [name, col] : extra) os << ',' << name;
+      RHEODEM_ASSERT(col.size() == size(), "ProfileSnapshot columns: extra column " + name + " has the wrong length");
+    std::vector<real> szz_kinetic(size());
+    for (std::size_t k = 0; k < size(); ++k) szz_kinetic[k] = sigma_kinetic[k](2, 2);
+    Columns c = {{"z_m", z},
+                 {"phi", phi},
+                 {"vx_m_per_s", vx},
+                 {"vy_m_per_s", vy},
+                 {"vz_m_per_s", vz},
+                 {"dvx2_m2_per_s2", dvx2},
+                 {"dvx2_local_m2_per_s2", dvx2_local},
+                 {"dvz2_m2_per_s2", dvz2},
+                 {"gammadot_per_s", gammadot},
+                 {"rho_p_kg_per_m3", rho_p},
+                 {"sxx_Pa", sigma_component(0, 0)},
+                 {"syy_Pa", sigma_component(1, 1)},
+                 {"szz_Pa", sigma_component(2, 2)},
+                 {"sxy_Pa", sigma_component(0, 1)},
+                 {"sxz_Pa", sigma_component(0, 2)},
+                 {"syz_Pa", sigma_component(1, 2)},
+                 {"szz_kinetic_Pa", std::move(szz_kinetic)},
+                 {"P_Pa", pressure},
+                 {"mu", mu},
+                 {"I", inertial},
+                 {"dvy2_m2_per_s2", dvy2}};
+    c.insert(c.end(), extra.begin(), extra.end());
+    return c;
+  }
+
+  // CSV with a header line naming each column and its unit (columns(extra)), 10 significant digits.
+  void write_csv(std::ostream& os, const Columns& extra = {}) const { write_columns_csv(os, columns(extra)); }
+  static void write_columns_csv(std::ostream& os, const Columns& c) {
+    for (std::size_t j = 0; j < c.size(); ++j) os << (j ? "," : "") << c[j].first;
     os << '\n';
     const auto old_precision = os.precision(10);
-    for (std::size_t k = 0; k < size(); ++k) {
-      const Mat3& s = sigma[k];
-      os << z[k] << ',' << phi[k] << ',' << vx[k] << ',' << vy[k] << ',' << vz[k] << ',' << dvx2[k] << ','
-         << dvx2_local[k] << ',' << dvz2[k] << ',' << gammadot[k] << ',' << rho_p[k] << ',' << s(0, 0) << ','
-         << s(1, 1) << ',' << s(2, 2) << ',' << s(0, 1) << ',' << s(0, 2) << ',' << s(1, 2) << ','
-         << sigma_kinetic[k](2, 2) << ',' << pressure[k] << ',' << mu[k] << ',' << inertial[k] << ',' << dvy2[k];
-      for (const auto& [name, col] : extra) os << ',' << col[k];
+    const std::size_t rows = c.empty() ? 0 : c[0].second.size();
+    for (std::size_t k = 0; k < rows; ++k) {
+      for (std::size_t j = 0; j < c.size(); ++j) os << (j ? "," : "") << c[j].second[k];
       os << '\n';
     }
     os.precision(old_precision);
