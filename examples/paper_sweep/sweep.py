@@ -4,14 +4,16 @@
     sweep.py plan     [--quick|--full|--tiny] [--dir DIR]      print the grid and its estimated cost
     sweep.py run      [--quick|--full|--tiny] [--dir DIR] [-j N] run the missing runs, N at a time
     sweep.py joblist  [--quick|--full|--tiny] [--dir DIR]      jobs.txt + SLURM array script + GNU parallel lines
-    (--grid FILE instead of a scale: a grid of one's own, any incline flag per run: user_grid.py)
+    (--grid FILE instead of a scale: a grid of one's own, any incline flag per run: user_grid.py;
+     run --engine module: each run through rheodem.incline.run in a worker process: engines.py;
+     from Python: sweep.run_grid(runs, dir, jobs=..., engine=...), runs a list of a grid's run objects)
     sweep.py collect  [--dir DIR]                               merge the summaries into DIR/results.csv
     sweep.py figures  [--dir DIR]                               Fig. 1b-d, 2a-d, S1-S3 (PNG + CSV) in DIR/figures
 
-Every run is one `incline` invocation writing DIR/runs/NAME/ (summary.json, profiles.csv, msd.csv,
-vacf.csv, ...). A run whose summary.json says "interrupted": false is finished and never recomputed;
-one with DIR/runs/NAME/checkpoint.ckpt continues from it (`incline --restart`); anything else starts
-afresh. See docs/sweep.md. Python standard library, plus numpy and matplotlib for `figures`.
+Every run is one `incline` invocation (or rheodem.incline.run call) writing DIR/runs/NAME/
+(summary.json, profiles.csv, msd.csv, vacf.csv, ...). A run whose summary.json says
+"interrupted": false is finished and never recomputed; one with DIR/runs/NAME/checkpoint.ckpt
+continues from it (`incline --restart`); anything else starts afresh. See docs/sweep.md. Python standard library, plus numpy and matplotlib for `figures`.
 """
 from __future__ import annotations
 
@@ -22,14 +24,15 @@ import math
 import os
 import shlex
 import signal
-import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from background import yield_to_foreground  # noqa: E402
+import engines  # noqa: E402
 import paper_grid  # noqa: E402
 import user_grid  # noqa: E402
 
@@ -186,14 +189,12 @@ def load_grid(args, d: Path, write: bool) -> dict:
     stored = d / "sweep.json"
     if getattr(args, "grid", None):  # a user-written grid (user_grid.py)
         try:
-            g = user_grid.load(Path(args.grid), find_incline(args), Run)
+            g = user_grid.load(Path(args.grid), grid_checks(args), Run)
         except user_grid.GridError as e:
             print(f"sweep: error: {e}", file=sys.stderr)
             raise SystemExit(2)
         if write:
-            d.mkdir(parents=True, exist_ok=True)
-            write_atomic(stored, json.dumps({"scale": "grid", "description": g["description"],
-                                          "runs": {r.name: r.to_json() for r in g["runs"]}}, indent=1) + "\n")
+            store_grid(d, g)
         return g
     if stored.is_file() and json.loads(stored.read_text())["scale"] == "grid" and args.scale is None:
         js = json.loads(stored.read_text())  # a user grid planned before: its runs as stored
@@ -210,10 +211,15 @@ def load_grid(args, d: Path, write: bool) -> dict:
             print(f"sweep: note: {d} was planned as --{old}; using --{scale} (finished runs are kept)", file=sys.stderr)
     g = make_grid(scale, d)
     if write:
-        d.mkdir(parents=True, exist_ok=True)
-        write_atomic(stored, json.dumps({"scale": scale, "description": g["description"],
-                                      "runs": {r.name: r.to_json() for r in g["runs"]}}, indent=1) + "\n")
+        store_grid(d, g)
     return g
+
+
+def store_grid(d: Path, g: dict):
+    """DIR/sweep.json: the grid, so that later commands need no grid option."""
+    d.mkdir(parents=True, exist_ok=True)
+    write_atomic(d / "sweep.json", json.dumps({"scale": g["scale"], "description": g["description"],
+                                               "runs": {r.name: r.to_json() for r in g["runs"]}}, indent=1) + "\n")
 
 
 def write_atomic(path: Path, text: str):
@@ -243,10 +249,17 @@ def run_status(rd: Path) -> str:
 
 
 def command_for(exe: Path, run: Run, rd: Path, status: str, checkpoint_every: float, extra=()) -> list:
-    common = ["--quiet", "--no-plots", "--threads", "1", "--checkpoint-every", f"{checkpoint_every:g}", *extra]
-    if status == "checkpoint":
-        return [str(exe), "--restart", str(rd / "checkpoint.ckpt"), *common]
-    return [str(exe), *run.incline_args(), "--out", str(rd), "--overwrite", *common]
+    return [str(exe), *engines.run_args(run, rd, status, checkpoint_every, extra)]
+
+
+def grid_checks(args):
+    """What checks a grid's runs: the module (--engine module), else the incline program."""
+    return engines.checks(getattr(args, "engine", "subprocess"), lambda: find_incline(args))
+
+
+def make_engine(args):
+    extra = ["--stop-at-step", str(args.stop_at_step)] if getattr(args, "stop_at_step", 0) else []
+    return engines.make(args.engine, lambda: find_incline(args), args.checkpoint_every, extra)
 
 
 def last_error(log: Path) -> str:
@@ -335,13 +348,12 @@ class Progress:
 
 
 def prepare(args):
-    """The sweep directory with its runs/ and logs/, the grid (saved), and the incline executable."""
+    """The sweep directory with its runs/ and logs/, and the grid (saved)."""
     d = sweep_dir(args)
     g = load_grid(args, d, write=True)
-    exe = find_incline(args)
     (d / "runs").mkdir(parents=True, exist_ok=True)
     (d / "logs").mkdir(parents=True, exist_ok=True)
-    return d, g, exe
+    return d, g
 
 
 KEPT_OUTPUTS = ("summary.json", "profiles.csv", "slabs_microscopic.csv", "msd.csv", "vacf.csv", "layering.csv",
@@ -387,11 +399,12 @@ def sync_kept(d: Path, keep: Path):
 def cmd_run(args):
     if args.keep:
         sync_kept(sweep_dir(args), Path(args.keep))
-    d, g, exe = prepare(args)
+    d, g = prepare(args)
+    engine = make_engine(args)
     if args.idle:
         print("run: low priority: %s" % (", ".join(yield_to_foreground()) or "not available"), flush=True)
     while True:
-        rc = run_batch(args, d, g, exe)
+        rc = run_batch(args, d, g, engine)
         # an adaptive grid (--full) grows when a stage finishes: run its new runs too
         before = {r.name for r in g["runs"]}
         g = load_grid(args, d, write=True)
@@ -399,7 +412,13 @@ def cmd_run(args):
             return rc
 
 
-def run_batch(args, d: Path, g: dict, exe: Path) -> int:
+def run_grid(runs: list, dir, **options) -> dict:
+    """A grid given as a list of run objects, run in the sweep directory dir: python_grid.run_grid."""
+    import python_grid
+    return python_grid.run_grid(runs, dir, **options)
+
+
+def run_batch(args, d: Path, g: dict, engine) -> int:
     runs = g["runs"]
     if args.only:
         runs = [r for r in runs if any(o in r.name for o in args.only)]
@@ -412,7 +431,7 @@ def run_batch(args, d: Path, g: dict, exe: Path) -> int:
     todo = [(r, s) for r, s in todo if s not in ("done", "failed")]
     jobs = max(1, args.jobs or os.cpu_count() or 1)
     print(f"sweep: {d}: {len(runs)} runs, {done_before} already finished, {len(todo)} to run "
-          f"({sum(1 for _, s in todo if s == 'checkpoint')} from a checkpoint) on {jobs} workers; incline {exe}",
+          f"({sum(1 for _, s in todo if s == 'checkpoint')} from a checkpoint) on {jobs} workers; {engine.describe()}",
           file=sys.stderr)
     if failed_before:
         print(f"sweep: {len(failed_before)} runs failed before and are skipped (--retry-failed reruns them): "
@@ -420,25 +439,42 @@ def run_batch(args, d: Path, g: dict, exe: Path) -> int:
     if not todo:
         return 0
     prog = Progress(len(runs) - len(failed_before), done_before, sum(r.est_cpu_s() for r, _ in todo))
-    extra = ["--stop-at-step", str(args.stop_at_step)] if args.stop_at_step else []
-    running = {}  # Popen -> (run, log file, start time)
+    running = {}  # engine job -> (run, status at its start)
     queue = list(todo)
     adaptive = g["scale"] == "full"
     if adaptive:  # cheapest first: a family's cheap coarse stage finishes early and its next stage starts
         queue.sort(key=lambda x: x[0].est_cpu_s())
     stop = {"flag": False}
-    results = []
 
     def on_signal(signum, frame):
         stop["flag"] = True
-        for p in running:
-            try:
-                p.send_signal(signal.SIGTERM)  # incline writes a checkpoint and exits
-            except ProcessLookupError:
-                pass
+        for job in list(running):
+            engine.interrupt(job)  # the run writes a checkpoint and exits
 
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    # (from Python, run_grid: only in the main thread, and the caller's handlers back at the end)
+    main_thread = threading.current_thread() is threading.main_thread()
+    handlers = {n: signal.signal(n, on_signal) for n in (signal.SIGINT, signal.SIGTERM)} if main_thread else {}
+    try:
+        results = run_queue(args, d, g, engine, queue, running, stop, prog, jobs, adaptive)
+    finally:
+        for n, h in handlers.items():
+            signal.signal(n, h)
+    bad = [x for x in results if x[1] != "finished"]
+    for name, what in bad:
+        print(f"sweep: {name}: {what}", file=sys.stderr)
+    if stop["flag"]:
+        print("sweep: stopped; `sweep.py run` again continues from the checkpoints", file=sys.stderr)
+        return 130
+    # 3: every run ended, some with a simulation fault (a result: collect reports it as failed);
+    # 130: some were interrupted (run again to continue)
+    if any(not w.startswith("failed") for _, w in bad):
+        return 130
+    return 3 if bad else 0
+
+
+def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, adaptive) -> list:
+    """Runs the queue, jobs at a time, until it is empty or a stop is asked; (name, outcome) of each run."""
+    results = []
     cost_left = prog.cost_left0
     while (queue and not stop["flag"]) or running:
         while queue and len(running) < jobs and not stop["flag"]:
@@ -449,23 +485,14 @@ def run_batch(args, d: Path, g: dict, exe: Path) -> int:
                 prog.done_before += st == "done"
                 cost_left -= r.est_cpu_s()
                 continue
-            cmd = command_for(exe, r, rd, st, args.checkpoint_every, extra)
-            log = open(d / "logs" / f"{r.name}.log", "a")
-            log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {'restart from checkpoint' if st == 'checkpoint' else 'start'}"
-                      f" ({st}): {shlex.join(cmd)}\n")
-            log.flush()
-            p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                 start_new_session=True)
-            running[p] = (r, log, time.time(), st)
+            running[engine.start(r, rd, st, d / "logs" / f"{r.name}.log")] = (r, st)
             prog.running = len(running)
         time.sleep(0.5)
-        for p in list(running):
-            rc = p.poll()
+        for job in list(running):
+            rc = engine.poll(job)
             if rc is None:
                 continue
-            r, log, t_start, st = running.pop(p)
-            log.write(f"# exit status {rc} after {time.time() - t_start:.1f} s\n")
-            log.close()
+            r, st = running.pop(job)
             final = run_status(d / "runs" / r.name)
             why = last_error(d / "logs" / f"{r.name}.log")
             ck = d / "runs" / r.name / "checkpoint.ckpt"
@@ -496,17 +523,8 @@ def run_batch(args, d: Path, g: dict, exe: Path) -> int:
             prog.running = len(running)
         prog.show(cost_left, jobs)
     prog.show(cost_left, jobs, force=True)
-    bad = [x for x in results if x[1] != "finished"]
-    for name, what in bad:
-        print(f"sweep: {name}: {what}", file=sys.stderr)
-    if stop["flag"]:
-        print("sweep: stopped; `sweep.py run` again continues from the checkpoints", file=sys.stderr)
-        return 130
-    # 3: every run ended, some with a simulation fault (a result: collect reports it as failed);
-    # 130: some were interrupted (run again to continue)
-    if any(not w.startswith("failed") for _, w in bad):
-        return 130
-    return 3 if bad else 0
+    engine.close()
+    return results
 
 
 # ---------------------------------------------------------------------------------------------
@@ -525,7 +543,8 @@ def job_line(exe: Path, r: Run, rd: Path, log: Path, checkpoint_every: float) ->
 
 
 def cmd_joblist(args):
-    d, g, exe = prepare(args)
+    d, g = prepare(args)
+    exe = find_incline(args)
     runs = g["runs"]
     lines = [job_line(exe, r, d / "runs" / r.name, d / "logs" / f"{r.name}.log", args.checkpoint_every) for r in runs]
     jobs = d / "jobs.txt"
@@ -760,6 +779,9 @@ def main(argv=None):
     pr.add_argument("--idle", action="store_true",
                     help="run at the lowest priority (SCHED_IDLE; started under setsid, also the session's autogroup at "
                          "nice 19), so that builds and timings beside it are not slowed")
+    pr.add_argument("--engine", choices=("subprocess", "module"), default="subprocess",
+                    help="how each run is run: a process of the incline program (default), or rheodem.incline.run in "
+                         "a worker process (the Python module; engines.py)")
     pr.add_argument("--stop-at-step", type=int, default=0, help=argparse.SUPPRESS)  # tests: interrupt every run
     sub.add_parser("joblist", parents=[common], help="write jobs.txt and a SLURM array script")
     sub.add_parser("collect", parents=[common], help="merge the summaries into results.csv")

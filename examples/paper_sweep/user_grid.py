@@ -10,7 +10,8 @@ incline flag, written as its keyword (the flag without "--", '-' as '_': "dt", "
 "polydispersity_shape", "contact", "corr_every", "blocks", ...), passed on as --flag VALUE; true
 gives a flag that takes no value. Unknown keys, flags the sweep sets itself, values the incline
 refuses (checked by its own parser) and runs of the same name are refused before anything runs,
-naming the run and the key.
+naming the run and the key. The same list of run objects can be given from Python
+(sweep.run_grid), and is checked the same way.
 """
 from __future__ import annotations
 
@@ -36,11 +37,22 @@ class GridError(Exception):
     pass
 
 
-def incline_keywords(exe: Path) -> set:
-    """The flags `incline --help` lists, as keywords."""
-    text = subprocess.run([str(exe), "--help"], capture_output=True, text=True, check=True).stdout
-    flags = {w.split()[0].rstrip(",") for w in text.split("--")[1:] if w.split()}
-    return {f.replace("-", "_") for f in flags if f and f[0].isalpha()}
+class ProgramChecks:
+    """The incline program's own checks of a grid: its flags (`incline --help`) and its parser."""
+
+    def __init__(self, exe: Path):
+        self.exe = exe
+
+    def keywords(self) -> set:
+        """The flags `incline --help` lists, as keywords."""
+        text = subprocess.run([str(self.exe), "--help"], capture_output=True, text=True, check=True).stdout
+        flags = {w.split()[0].rstrip(",") for w in text.split("--")[1:] if w.split()}
+        return {f.replace("-", "_") for f in flags if f and f[0].isalpha()}
+
+    def refusal(self, args: list) -> str:
+        """Why the program refuses these arguments ('' if it takes them): it parses, then stops at --help."""
+        p = subprocess.run([str(self.exe), *args, "--help"], capture_output=True, text=True)
+        return "" if p.returncode == 0 else (p.stderr.strip().splitlines() or ["refused by incline"])[0]
 
 
 def option_args(options: dict) -> list:
@@ -63,23 +75,31 @@ def options_tag(options: dict) -> str:
     return "_o" + hashlib.sha1(json.dumps(options, sort_keys=True).encode()).hexdigest()[:8]
 
 
-def load(path: Path, exe: Path, run_type) -> dict:
-    """The grid in path as sweep.py's grids are: {"scale", "description", "runs"} (run_type: sweep.Run)."""
+def load(path: Path, checks, run_type) -> dict:
+    """The grid in path as sweep.py's grids are: {"scale", "description", "runs"} (checks:
+    ProgramChecks or the module engine's; run_type: sweep.Run)."""
     try:
         js = json.loads(Path(path).read_text())
     except (OSError, ValueError) as e:
         raise GridError(f"--grid {path}: {e}")
     if not isinstance(js, dict) or not isinstance(js.get("runs"), list) or not js["runs"]:
         raise GridError(f"--grid {path}: expected an object with a non-empty list \"runs\"")
-    allowed = incline_keywords(exe) - SWEEP_FLAGS - {"no_plots", "config", "version"}
+    runs = runs_of(js["runs"], lambda k: f"--grid {path}: run {k}", checks, run_type)
+    return {"scale": "grid", "description": str(js.get("description", f"user grid {path}")), "runs": runs}
+
+
+def runs_of(specs: list, where, checks, run_type) -> list:
+    """The runs of a grid's list of run objects, each checked before anything runs; where(k) names
+    run k in an error."""
+    allowed = checks.keywords() - SWEEP_FLAGS - {"no_plots", "config", "version"}
     runs, names = [], {}
-    for k, spec in enumerate(js["runs"]):
-        where = f"--grid {path}: run {k}"
+    for k, spec in enumerate(specs):
+        where_k = where(k)
         if not isinstance(spec, dict):
-            raise GridError(f"{where}: expected an object of keys and values")
+            raise GridError(f"{where_k}: expected an object of keys and values")
         for req in ("friction", "H", "theta"):
             if req not in spec:
-                raise GridError(f"{where}: missing \"{req}\"")
+                raise GridError(f"{where_k}: missing \"{req}\"")
         kw = dict(DEFAULTS)
         frictional = spec["friction"] == "frictional"
         kw.update({"mu_s": 0.5 if frictional else 0.0, "mu_r": 0.01 if frictional else 0.0})
@@ -88,27 +108,27 @@ def load(path: Path, exe: Path, run_type) -> dict:
             if key in RUN_KEYS:
                 kw[key] = value
             elif key in SWEEP_FLAGS:
-                raise GridError(f"{where}: \"{key}\" is set by the sweep itself, not by a grid")
+                raise GridError(f"{where_k}: \"{key}\" is set by the sweep itself, not by a grid")
             elif key in RUN_FLAGS or key not in allowed:
-                raise GridError(f"{where}: unknown key \"{key}\" (the run keys {', '.join(sorted(RUN_KEYS))}, or an "
+                raise GridError(f"{where_k}: unknown key \"{key}\" (the run keys {', '.join(sorted(RUN_KEYS))}, or an "
                                 f"incline flag as a keyword: {', '.join(sorted(allowed - RUN_FLAGS))})")
             elif isinstance(value, bool) and not value:
                 continue  # a flag switched off: not given
             elif not isinstance(value, (int, float, str, bool)):
-                raise GridError(f"{where}: \"{key}\" must be a number, a string or true")
+                raise GridError(f"{where_k}: \"{key}\" must be a number, a string or true")
             else:
                 options[key] = value
         kw["options"] = options
         try:
             r = run_type(**kw)
         except TypeError as e:
-            raise GridError(f"{where}: {e}")
-        # the program's own checks of every value, before anything runs (it parses, then stops at --help)
-        p = subprocess.run([str(exe), *r.incline_args(), "--help"], capture_output=True, text=True)
-        if p.returncode != 0:
-            raise GridError(f"{where}: " + (p.stderr.strip().splitlines() or ["refused by incline"])[0])
+            raise GridError(f"{where_k}: {e}")
+        # the program's own checks of every value, before anything runs
+        why = checks.refusal(r.incline_args())
+        if why:
+            raise GridError(f"{where_k}: {why}")
         if r.name in names:
-            raise GridError(f"{where}: the same run as run {names[r.name]} ({r.name})")
+            raise GridError(f"{where_k}: the same run as run {names[r.name]} ({r.name})")
         names[r.name] = k
         runs.append(r)
-    return {"scale": "grid", "description": str(js.get("description", f"user grid {path}")), "runs": runs}
+    return runs
