@@ -5,8 +5,8 @@
                       concurrent.futures.ProcessPoolExecutor of one worker per run)
 
 Both give the program the same arguments (the module engine as keywords: flag --x-y is x_y), so
-they write the same run directory (summary.json, profiles.csv, checkpoint.ckpt, ...) and the
-same log (the program's error lines, an exit status line), continue a run from its checkpoint
+they write the same run directory (summary.json, profiles.csv, checkpoint.ckpt, ...) and a log
+of the same lines (what was started, the program's error lines, the exit status), continue a run from its checkpoint
 the same way (--restart, restart=), and report the program's exit status: 0 finished, 130
 interrupted with a checkpoint, 2 bad input, 3 the simulation stopped, other values an error.
 A run that crashes its process (a fault in C++) ends only that process: the driver reads it as

@@ -34,6 +34,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from background import yield_to_foreground  # noqa: E402
 import engines  # noqa: E402
 import paper_grid  # noqa: E402
+from progress import Progress, fmt_s  # noqa: E402
 import user_grid  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -276,17 +277,6 @@ def last_error(log: Path) -> str:
     return why
 
 
-def fmt_s(s: float) -> str:
-    if s is None or not math.isfinite(s):
-        return "?"
-    s = int(round(s))
-    if s >= 3600:
-        return f"{s // 3600}h{(s % 3600) // 60:02d}m"
-    if s >= 60:
-        return f"{s // 60}m{s % 60:02d}s"
-    return f"{s}s"
-
-
 # ---------------------------------------------------------------------------------------------
 def cmd_plan(args):
     d = sweep_dir(args)
@@ -312,39 +302,6 @@ def cmd_plan(args):
     print(f"# {len(runs)} runs ({', '.join(f'{k}: {v}' for k, v in by.items())}); estimated {fmt_s(total)} CPU in all, "
           f"{fmt_s(todo)} left: about {fmt_s(todo / jobs)} on {jobs} cores (estimate: steady flows; arrested runs are "
           f"cheaper, accelerating ones run to the max transient)")
-
-
-# ---------------------------------------------------------------------------------------------
-class Progress:
-    def __init__(self, total_runs, done_before, cost_left):
-        self.t0 = time.time()
-        self.total, self.done_before = total_runs, done_before
-        self.cost_left0 = cost_left  # estimated CPU s of the runs to do
-        self.cost_done = 0.0
-        self.finished = self.failed = self.running = 0
-        self.last = 0.0
-        self.tty = sys.stderr.isatty()
-
-    def eta(self, cost_left_now, workers):
-        el = time.time() - self.t0
-        if self.cost_done > 0 and el > 0:
-            return cost_left_now * el / self.cost_done  # measured wall per estimated CPU s, this session
-        return cost_left_now / max(1, workers)
-
-    def show(self, cost_left_now, workers, force=False):
-        now = time.time()
-        if not force and now - self.last < (1.0 if self.tty else 30.0):
-            return
-        self.last = now
-        line = (f"[sweep] {self.done_before + self.finished}/{self.total} runs done ({self.running} running, "
-                f"{self.failed} failed) elapsed {fmt_s(now - self.t0)} ETA {fmt_s(self.eta(cost_left_now, workers))}")
-        if self.tty:
-            sys.stderr.write("\r" + line.ljust(100))
-            if force:
-                sys.stderr.write("\n")
-        else:
-            sys.stderr.write(line + "\n")
-        sys.stderr.flush()
 
 
 def prepare(args):
@@ -769,7 +726,7 @@ def main(argv=None):
     common.add_argument("--checkpoint-every", type=float, default=120.0, help="incline checkpoint interval, s of wall time")
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
-    sub.add_parser("plan", parents=[common], help="print the grid and its estimated cost")
+    pl = sub.add_parser("plan", parents=[common], help="print the grid and its estimated cost")
     pr = sub.add_parser("run", parents=[common], help="run the missing runs (resumable)")
     pr.add_argument("--only", nargs="+", help="only runs whose name contains one of these strings")
     pr.add_argument("--retry-failed", action="store_true", help="rerun the runs that stopped on an error")
@@ -779,9 +736,10 @@ def main(argv=None):
     pr.add_argument("--idle", action="store_true",
                     help="run at the lowest priority (SCHED_IDLE; started under setsid, also the session's autogroup at "
                          "nice 19), so that builds and timings beside it are not slowed")
-    pr.add_argument("--engine", choices=("subprocess", "module"), default="subprocess",
-                    help="how each run is run: a process of the incline program (default), or rheodem.incline.run in "
-                         "a worker process (the Python module; engines.py)")
+    for p in (pl, pr):  # (plan: which checks a --grid)
+        p.add_argument("--engine", choices=("subprocess", "module"), default="subprocess",
+                       help="how each run is run: a process of the incline program (default), or rheodem.incline.run "
+                            "in a worker process (the Python module; engines.py)")
     pr.add_argument("--stop-at-step", type=int, default=0, help=argparse.SUPPRESS)  # tests: interrupt every run
     sub.add_parser("joblist", parents=[common], help="write jobs.txt and a SLURM array script")
     sub.add_parser("collect", parents=[common], help="merge the summaries into results.csv")

@@ -11,7 +11,8 @@ endif()
 add_executable(python_reference reference.cpp)
 target_link_libraries(python_reference PRIVATE rheodem::rheodem rheodem_build_flags)
 
-# test_incline compares rheodem.incline.run with the incline program when it is built.
+# test_incline and test_sweep_module_engine compare rheodem.incline.run with the incline program
+# when it is built.
 set(rheodem_incline_env "")
 if(TARGET incline)
   set(rheodem_incline_env ";RHEODEM_INCLINE_EXE=$<TARGET_FILE:incline>")
