@@ -63,6 +63,13 @@ def test_bad_values_raise_naming_the_keyword(tmp_path):
         rheodem.incline.run(**{**SMALL, "quiet": "yes"}, out=out)
     with pytest.raises(TypeError, match="unknown keyword 'angle'"):
         rheodem.incline.run(angle=24, out=out, **SMALL)
+    # check(): the same checks, running nothing
+    with pytest.raises(rheodem.ParameterError) as e:
+        rheodem.incline.check(theta=95, out=out, **SMALL)
+    assert e.value.parameter == "theta" and e.value.allowed == "[0, 90) deg"
+    with pytest.raises(TypeError, match="unknown keyword 'angle'"):
+        rheodem.incline.check(angle=24, out=out, **SMALL)
+    assert rheodem.incline.check(theta=24, out=out, **SMALL) is None
     assert not out.exists()  # refused before anything is written
 
 
