@@ -23,6 +23,7 @@ def without_timing(summary):
 @pytest.mark.skipif("RHEODEM_INCLINE_EXE" not in os.environ, reason="the incline program is not built")
 def test_run_equals_the_program(tmp_path):
     summary = rheodem.incline.run(theta=24, out=tmp_path / "module", **SMALL)
+    summary.pop("profiles")  # the arrays of profiles.csv (test_incline_profiles.py); the rest is summary.json
     assert summary["parameters"]["theta_deg"] == 24 and summary["parameters"]["lx_d"] == 6
     assert summary["results"]["H_d"] > 5 and 0.5 < summary["results"]["phi_bulk"] < 0.65
     # argument vector, no shell
@@ -62,6 +63,13 @@ def test_bad_values_raise_naming_the_keyword(tmp_path):
         rheodem.incline.run(**{**SMALL, "quiet": "yes"}, out=out)
     with pytest.raises(TypeError, match="unknown keyword 'angle'"):
         rheodem.incline.run(angle=24, out=out, **SMALL)
+    # check(): the same checks, running nothing
+    with pytest.raises(rheodem.ParameterError) as e:
+        rheodem.incline.check(theta=95, out=out, **SMALL)
+    assert e.value.parameter == "theta" and e.value.allowed == "[0, 90) deg"
+    with pytest.raises(TypeError, match="unknown keyword 'angle'"):
+        rheodem.incline.check(angle=24, out=out, **SMALL)
+    assert rheodem.incline.check(theta=24, out=out, **SMALL) is None
     assert not out.exists()  # refused before anything is written
 
 
