@@ -4,6 +4,9 @@
     hstop.py run --incline PATH --out DIR [--H 6 8 10] [--seeds 1 2] [--theta-start 30] [--step 2]
                  [--precision 0.25] [-j N] [--idle] [-- further incline flags, e.g. --lx 10 --ly 10]
     hstop.py fit --out DIR        DIR/hstop.csv, DIR/flow_rule.csv, DIR/fits.json, plots
+    hstop.py joblist (the flags of run) [--time-limit-h 12]
+                                  DIR/jobs.txt (one chain per line, for GNU parallel) and
+                                  DIR/slurm_array.sh (one chain per task), as sweep.py joblist
 
 For each layer thickness H_i and seed, a chain of runs: a fresh flow at --theta-start (its state
 kept), then lower angles, each continued from the state of the lowest angle that still flowed
@@ -24,6 +27,7 @@ import argparse
 import json
 import math
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -34,6 +38,7 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from background import yield_to_foreground  # noqa: E402
+import job_list  # noqa: E402
 
 G = 9.81
 POULIQUEN_BETA = 0.136  # Pouliquen (1999), Phys. Fluids 11, 542: glass beads, u/sqrt(gh) = beta h/h_stop
@@ -183,6 +188,30 @@ def cmd_run(a):
         log("interrupted: run hstop.py run again to continue")
         return 130
     return 3 if any(r["status"] in ("failed", "error") for r in results) else 0
+
+
+def cmd_joblist(a):
+    """One line per chain: this script's `run` for one H_i and one seed, which continues the chain
+    where it stopped, so a line can run again at any time; its output goes to DIR/logs/."""
+    if not os.access(a.incline, os.X_OK):
+        sys.exit(f"hstop: --incline {a.incline} is not an executable")
+    a.out.mkdir(parents=True, exist_ok=True)
+    me, q = Path(__file__).resolve(), shlex.quote
+    named = []
+    for H in a.H:
+        for seed in a.seeds:
+            name = f"H{H:g}_s{seed}"
+            cmd = ["/usr/bin/python3", str(me), "run", "--incline", str(a.incline.resolve()), "--out", str(a.out.resolve()),
+                   "--H", f"{H:g}", "--seeds", str(seed), "--theta-start", f"{a.theta_start:g}", "--step", f"{a.step:g}",
+                   "--precision", f"{a.precision:g}"] + (["--idle"] if a.idle else []) + (["--", *a.incline_flags]
+                                                                                        if a.incline_flags else [])
+            named.append((name, f"{shlex.join(cmd)} >> {q(str(a.out.resolve() / 'logs' / (name + '.log')))} 2>&1"))
+    jobs, slurm, n = job_list.write_job_list(a.out, named, a.time_limit_h * 3600, "rheodem-hstop",
+                                             "one h_stop chain: one layer thickness, one seed")
+    print(f"wrote {jobs} ({n} chains, one per line) and {slurm}")
+    job_list.print_how_to_run(a.out, jobs, slurm, a.incline)
+    print(f"then:      /usr/bin/python3 {q(str(me))} fit --out {q(str(a.out))}")
+    return 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -353,20 +382,25 @@ def main(argv=None):
         argv, extra = argv[:k], argv[k + 1:]
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run")
-    r.add_argument("--incline", required=True, type=Path)
-    r.add_argument("--out", required=True, type=Path)
-    r.add_argument("--H", nargs="+", type=float, default=[6, 8, 10, 12])
-    r.add_argument("--seeds", nargs="+", type=int, default=[1])
-    r.add_argument("--theta-start", type=float, default=30.0)
-    r.add_argument("--step", type=float, default=2.0)
-    r.add_argument("--precision", type=float, default=0.25, help="final bracket width, deg")
-    r.add_argument("-j", "--jobs", type=int, default=1)
-    r.add_argument("--idle", action="store_true", help="run at the lowest priority (as sweep.py run --idle)")
+    for cmd in ("run", "joblist"):
+        r = sub.add_parser(cmd)
+        r.add_argument("--incline", required=True, type=Path)
+        r.add_argument("--out", required=True, type=Path)
+        r.add_argument("--H", nargs="+", type=float, default=[6, 8, 10, 12])
+        r.add_argument("--seeds", nargs="+", type=int, default=[1])
+        r.add_argument("--theta-start", type=float, default=30.0)
+        r.add_argument("--step", type=float, default=2.0)
+        r.add_argument("--precision", type=float, default=0.25, help="final bracket width, deg")
+        r.add_argument("--idle", action="store_true", help="run at the lowest priority (as sweep.py run --idle)")
+        if cmd == "run":
+            r.add_argument("-j", "--jobs", type=int, default=1)
+        else:
+            r.add_argument("--time-limit-h", type=float, default=12.0,
+                           help="SLURM time limit per chain, h (a chain cut off continues when resubmitted)")
     f = sub.add_parser("fit")
     f.add_argument("--out", required=True, type=Path)
     a = ap.parse_args(argv)
-    if a.cmd == "run":
+    if a.cmd in ("run", "joblist"):
         for name, v, lo in (("--step", a.step, 0), ("--precision", a.precision, 0), ("--theta-start", a.theta_start, 0)):
             if not v > lo:
                 ap.error(f"{name} = {v:g} is out of range; allowed: > {lo:g}")
@@ -378,6 +412,10 @@ def main(argv=None):
             ap.error(f"the incline flags after -- may not set {', '.join(bad)}: hstop.py sets them (or, for --config, "
                      "they would hide in a file)")
         a.incline_flags = extra
+        if a.cmd == "joblist":
+            if not a.time_limit_h > 0:
+                ap.error(f"--time-limit-h = {a.time_limit_h:g} is out of range; allowed: > 0")
+            return cmd_joblist(a)
         return cmd_run(a)
     return cmd_fit(a)
 

@@ -33,6 +33,8 @@ from pathlib import Path
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from background import yield_to_foreground  # noqa: E402
 import engines  # noqa: E402
+import job_list  # noqa: E402
+from job_list import write_atomic  # noqa: E402
 import paper_grid  # noqa: E402
 from progress import Progress, fmt_s  # noqa: E402
 import user_grid  # noqa: E402
@@ -223,11 +225,6 @@ def store_grid(d: Path, g: dict):
                                                "runs": {r.name: r.to_json() for r in g["runs"]}}, indent=1) + "\n")
 
 
-def write_atomic(path: Path, text: str):
-    """Writes through a temporary file and a rename: a kill mid-write never leaves half a file."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 FAILED = "sweep_failed.txt"  # written in a run's directory when incline stopped on an error (not an interruption)
@@ -499,71 +496,18 @@ def job_line(exe: Path, r: Run, rd: Path, log: Path, checkpoint_every: float) ->
             f"esac; exit $rc; fi")
 
 
-def numbered_jobs(d: Path, named_lines):
-    """The job list's (name, line) pairs, append-only: a job list written before keeps its lines at
-    their numbers (a running SLURM array goes on reading the same line for the same task), a run
-    no longer in the grid becomes a no-op line, and the grid's new runs are appended. The names
-    of the lines are kept in DIR/jobs.names, one per line."""
-    jobs, names = d / "jobs.txt", d / "jobs.names"
-    try:
-        old_lines = jobs.read_text().splitlines()
-        old_names = names.read_text().splitlines()
-    except OSError:
-        old_lines, old_names = [], []
-    if len(old_lines) != len(old_names):
-        old_lines, old_names = [], []  # not a list this script wrote with its names: numbered anew
-    new = dict(named_lines)
-    out = [(n, ln if n in new else f": {n} is no longer in the grid") for n, ln in zip(old_names, old_lines)]
-    seen = set(old_names)
-    out += [(n, ln) for n, ln in named_lines if n not in seen]
-    return out
-
-
 def cmd_joblist(args):
     d, g = prepare(args)
     exe = find_incline(args)
     runs = g["runs"]
-    named = numbered_jobs(d, [(r.name, job_line(exe, r, d / "runs" / r.name, d / "logs" / f"{r.name}.log",
-                                                args.checkpoint_every)) for r in runs])
-    lines = [ln for _, ln in named]
-    jobs = d / "jobs.txt"
-    write_atomic(jobs, "\n".join(lines) + "\n")
-    write_atomic(d / "jobs.names", "\n".join(n for n, _ in named) + "\n")
+    named = [(r.name, job_line(exe, r, d / "runs" / r.name, d / "logs" / f"{r.name}.log", args.checkpoint_every))
+             for r in runs]
     longest = max(r.est_cpu_s() for r in runs)
-    limit = max(600, int(3 * longest))  # 3x the estimate; an overrun resumes from its checkpoint on resubmission
-    slurm = d / "slurm_array.sh"
-    slurm.write_text(f"""#!/bin/bash
-# SLURM job array for the sweep in {d}: task i runs line i of jobs.txt (one incline run).
-# Submit: sbatch {slurm}          (resubmitting continues interrupted runs from their checkpoints)
-#SBATCH --job-name=rheodem-sweep
-#SBATCH --array=1-{len(lines)}
-#SBATCH --ntasks=1
-#SBATCH --cpus-per-task=1
-#SBATCH --time={limit // 3600:02d}:{(limit % 3600) // 60:02d}:{limit % 60:02d}
-#SBATCH --signal=B:TERM@120
-#SBATCH --output={d}/logs/slurm-%A_%a.out
-line=$(sed -n "${{SLURM_ARRAY_TASK_ID}}p" {shlex.quote(str(jobs))})
-[ -n "$line" ] || {{ echo "no line $SLURM_ARRAY_TASK_ID in jobs.txt"; exit 1; }}
-# 120 s before the time limit SLURM sends TERM to this shell: pass it on, so incline checkpoints.
-bash -c "$line" &
-child=$!
-trap 'pkill -TERM -P $child; kill -TERM $child 2>/dev/null' TERM
-wait $child
-rc=$?
-if kill -0 $child 2>/dev/null; then wait $child; rc=$?; fi
-exit $rc
-""")
-    slurm.chmod(0o755)
+    # 3x the estimate; an overrun resumes from its checkpoint on resubmission
+    jobs, slurm, n = job_list.write_job_list(d, named, 3 * longest, "rheodem-sweep", "one incline run")
+    print(f"wrote {jobs} ({n} runs, one incline invocation per line) and {slurm}")
+    job_list.print_how_to_run(d, jobs, slurm, exe)
     q = shlex.quote
-    print(f"wrote {jobs} ({len(lines)} runs, one incline invocation per line) and {slurm}")
-    print("run the job list with GNU parallel (each line skips a finished run and continues from a checkpoint):")
-    print(f"  local:   nice parallel --jobs {os.cpu_count() or 1} --eta --joblog {q(str(d / 'parallel.joblog'))} "
-          f"< {q(str(jobs))}")
-    print(f"  hosts:   parallel --sshlogin 8/host1,8/host2,: --eta --joblog {q(str(d / 'parallel.joblog'))} "
-          f"< {q(str(jobs))}")
-    print(f"           (or --sshloginfile hosts.txt; needs {d} and {exe} at the same paths on every host, "
-          "e.g. a shared file system)")
-    print(f"  SLURM:   sbatch {q(str(slurm))}")
     me = f"/usr/bin/python3 {q(str(Path(__file__).resolve()))}"
     print(f"then:      {me} collect --dir {q(str(d))} && {me} figures --dir {q(str(d))}")
 

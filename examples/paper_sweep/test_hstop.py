@@ -104,3 +104,31 @@ def test_flags_that_the_protocol_sets_are_refused(tmp_path, flags):
     p = subprocess.run([sys.executable, str(HERE / "hstop.py"), "run", "--incline", "/bin/true", "--out",
                         str(tmp_path / "x"), "--", *flags], capture_output=True, text=True)
     assert p.returncode == 2 and flags[0].split("=")[0] in p.stderr and not (tmp_path / "x").exists()
+
+
+def test_joblist_runs_each_chain_and_resumes(tmp_path):
+    exe = tmp_path / "incline_stand_in"
+    exe.write_text("#!/usr/bin/python3\n" + STAND_IN)
+    exe.chmod(0o755)
+    out = tmp_path / "hstop"
+    common = ["--incline", str(exe), "--out", str(out), "--H", "4", "10", "--seeds", "1", "3", "--theta-start", "28",
+              "--precision", "0.05"]
+    p = subprocess.run([sys.executable, str(HERE / "hstop.py"), "joblist", *common, "--", "--lx", "7"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    lines = (out / "jobs.txt").read_text().splitlines()
+    assert len(lines) == 4 and (out / "jobs.names").read_text().split() == ["H4_s1", "H4_s3", "H10_s1", "H10_s3"]
+    assert "#SBATCH --array=1-4" in (out / "slurm_array.sh").read_text()
+    for ln in lines:  # as GNU parallel or a SLURM task would: each line alone, through a shell
+        assert subprocess.run(["bash", "-c", ln]).returncode == 0
+    for H in (4, 10):
+        true = float(hstop.pouliquen_theta(H, A, TH1, TH2))
+        for seed in (1, 3):
+            r = json.loads((out / f"H{H}_s{seed}" / "result.json").read_text())
+            assert r["status"] == "done" and abs(r["theta_stop_deg"] - true) <= r["half_width_deg"] + 1e-9
+    log = (out / "H10_s3" / "chain.log").read_text()
+    assert "--lx 7" in log and "--seed 3" in log  # the flags after -- reach every run
+    # a line run again finds its chain finished and starts nothing; the task script runs its line
+    env = dict(os.environ, SLURM_ARRAY_TASK_ID="4")  # line 4: H10_s3
+    assert subprocess.run(["bash", str(out / "slurm_array.sh")], env=env, capture_output=True).returncode == 0
+    assert (out / "H10_s3" / "chain.log").read_text() == log
