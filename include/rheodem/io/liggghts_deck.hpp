@@ -24,22 +24,9 @@
 #include "rheodem/core/error.hpp"
 #include "rheodem/core/vec.hpp"
 #include "rheodem/io/atomic_file.hpp"
+#include "rheodem/io/grain_data.hpp"
 
 namespace rheodem::io {
-
-struct DeckGrain {
-  Vec3 x = Vec3::Zero(), v = Vec3::Zero(), omega = Vec3::Zero();
-  double radius = 0, density = 0;
-  bool glued = false;
-};
-
-// One `run` of the deck at a fixed inclination; dump_every > 0 writes frames every so many steps.
-struct DeckStage {
-  std::string name;  // for the script's comments
-  double theta_deg = 0;
-  std::uint64_t steps = 0;
-  std::uint64_t dump_every = 0;
-};
 
 struct LiggghtsDeck {
   std::string title = "rheodem export";
@@ -53,59 +40,17 @@ struct LiggghtsDeck {
   std::vector<DeckGrain> grains;  // atom ids 1..N in this order
 };
 
-namespace deck_detail {
-inline std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-}  // namespace deck_detail
-
 // The checks a deck must pass before anything is written (values LIGGGHTS would refuse or
 // misread); throws ParameterError naming the field.
 inline void validate(const LiggghtsDeck& d) {
-  if (d.grains.empty()) throw ParameterError("liggghts deck grains", "none", "at least one grain");
+  validate_grain_data("liggghts deck", d.lo, d.hi, d.grains);
   require_positive("liggghts deck dt", d.dt, "s");
   require_positive("liggghts deck skin", d.skin, "m");
-  for (int k = 0; k < 2; ++k)
-    if (!(d.hi[k] > d.lo[k])) throw ParameterError("liggghts deck box", "empty along x or y", "hi > lo");
   if (d.stages.empty()) throw ParameterError("liggghts deck stages", "none", "at least one stage");
-  for (const auto& g : d.grains)
-    if (!(g.radius > 0) || !(g.density > 0) || !g.x.allFinite() || !g.v.allFinite() || !g.omega.allFinite())
-      throw ParameterError("liggghts deck grain", "a radius, density, position or velocity that is not finite and positive",
-                           "finite values, radius and density > 0");
 }
 
-// data.grains: atom_style granular (id type diameter density x y z) and Velocities (id v omega),
-// positions wrapped into the periodic box; z bounds below the lowest and above the highest grain.
-inline std::string liggghts_data(const LiggghtsDeck& d) {
-  using deck_detail::num;
-  double zlo = d.plate_z, zhi = d.plate_z;
-  for (const auto& g : d.grains) zlo = std::min(zlo, g.x[2] - g.radius), zhi = std::max(zhi, g.x[2] + g.radius);
-  const double margin = 0.5 * (zhi - zlo) + 1e-3;  // (the top is shrink-wrapped in the run; room for the first steps)
-  std::ostringstream o;
-  o << "# " << d.title << "\n\n" << d.grains.size() << " atoms\n2 atom types\n\n";
-  o << num(d.lo[0]) << ' ' << num(d.hi[0]) << " xlo xhi\n" << num(d.lo[1]) << ' ' << num(d.hi[1]) << " ylo yhi\n";
-  o << num(zlo - 0.01 * (zhi - zlo)) << ' ' << num(zhi + margin) << " zlo zhi\n\nAtoms\n\n";
-  for (std::size_t k = 0; k < d.grains.size(); ++k) {
-    const auto& g = d.grains[k];
-    Vec3 x = g.x;
-    for (int a = 0; a < 2; ++a) {
-      const double len = d.hi[a] - d.lo[a];
-      x[a] -= len * std::floor((x[a] - d.lo[a]) / len);
-      if (x[a] >= d.hi[a]) x[a] = d.lo[a];  // (a rounding at the upper edge)
-    }
-    o << k + 1 << ' ' << (g.glued ? 2 : 1) << ' ' << num(2 * g.radius) << ' ' << num(g.density) << ' ' << num(x[0]) << ' '
-      << num(x[1]) << ' ' << num(x[2]) << '\n';
-  }
-  o << "\nVelocities\n\n";
-  for (std::size_t k = 0; k < d.grains.size(); ++k) {
-    const auto& g = d.grains[k];
-    o << k + 1 << ' ' << num(g.v[0]) << ' ' << num(g.v[1]) << ' ' << num(g.v[2]) << ' ' << num(g.omega[0]) << ' '
-      << num(g.omega[1]) << ' ' << num(g.omega[2]) << '\n';
-  }
-  return o.str();
-}
+// data.grains: atom_style granular (io/grain_data.hpp).
+inline std::string liggghts_data(const LiggghtsDeck& d) { return grain_data(d.title, d.lo, d.hi, d.plate_z, d.grains); }
 
 // in.run: the script (reads data.grains from the working directory).
 inline std::string liggghts_script(const LiggghtsDeck& d) {
