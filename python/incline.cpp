@@ -126,7 +126,7 @@ py::object run(const py::kwargs& kw) {
     throw py::error_already_set();
   }
   if (status != 0) throw RunError("incline exited with status " + std::to_string(status) + ": " + errors);
-  if (!o.export_liggghts.empty()) return py::none();  // the run stopped at the export: no summary
+  if (!o.export_liggghts.empty() || !o.export_lammps.empty()) return py::none();  // the run stopped at the export: no summary
   // a restart writes next to its checkpoint, a fresh run into out
   namespace fs = std::filesystem;
   const fs::path out = o.restart.empty() ? fs::path(o.out) : fs::weakly_canonical(fs::absolute(o.restart)).parent_path();
@@ -143,7 +143,7 @@ void bind_incline(py::module_& m) {
   py::register_exception<RunError>(sub, "RunError", PyExc_RuntimeError);
   sub.def("run", &run,
           "Runs the incline program with its options as keywords (theta=24, H=10, lx=20, mu_s=0.5, out='DIR', "
-          "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict (None with export_liggghts, "
+          "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict (None with export_liggghts or export_lammps, "
           "which stops once the deck is written). A bad value raises "
           "rheodem.ParameterError naming the keyword and its range; a run that fails raises incline.RunError.");
   sub.def("usage", [] { return incline::usage(); }, "The program's --help text (flag --x-y is keyword x_y)");

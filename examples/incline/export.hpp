@@ -1,6 +1,6 @@
 #pragma once
-// --export-liggghts DIR: the settled layer, at the moment the incline would tilt it, as a
-// LIGGGHTS deck (io/liggghts_deck.hpp) that runs the rest of the protocol at fixed times: the
+// --export-liggghts DIR, --export-lammps DIR: the settled layer, at the moment the incline would
+// tilt it, as a LIGGGHTS deck (io/liggghts_deck.hpp) or a LAMMPS deck (io/lammps_deck.hpp) that runs the rest of the protocol at fixed times: the
 // start-up tilt for --tilt-duration, --theta for --max-transient (a deck cannot test for a steady
 // state), then --measure with frames every --dump-every (else --sample-every). The settled state
 // is the one rheodem's own protocol decides (the fill, the base, the energy test of the settling);
@@ -9,6 +9,7 @@
 #include <string>
 
 #include "options.hpp"
+#include "rheodem/io/lammps_deck.hpp"
 #include "rheodem/io/liggghts_deck.hpp"
 #include "run_state.hpp"
 
@@ -43,14 +44,38 @@ io::LiggghtsDeck liggghts_deck(const Options& o, const Sim& sim) {
   return d;
 }
 
-// Writes the deck into o.export_liggghts (created if needed); OutputError on failure.
+// The LAMMPS deck of the same state: the same grains, box, stages and material, with the
+// rolling spring of the incline's grains (io/lammps_deck.hpp).
 template <class Sim>
-void export_liggghts(const Options& o, const Sim& sim) {
-  const std::filesystem::path dir = o.export_liggghts;
+io::LammpsDeck lammps_deck(const Options& o, const Sim& sim) {
+  const io::LiggghtsDeck l = liggghts_deck(o, sim);
+  io::LammpsDeck d;
+  d.title = l.title;
+  d.lo = l.lo, d.hi = l.hi;
+  d.youngs_modulus = l.youngs_modulus, d.poisson_ratio = l.poisson_ratio, d.restitution = l.restitution;
+  d.mu_s = l.mu_s, d.mu_r = l.mu_r;
+  d.frictional = l.frictional;
+  const auto& g = o.grains;
+  d.rolling = io::lammps_rolling_spring(g.youngs_modulus, g.poisson_ratio, g.radius(), g.density, l.gravity);
+  d.plate_z = l.plate_z, d.gravity = l.gravity, d.dt = l.dt, d.skin = l.skin;
+  d.stages = l.stages;
+  d.grains = l.grains;
+  return d;
+}
+
+// Writes the deck asked for into its directory (created if needed); OutputError on failure.
+template <class Sim>
+void export_deck(const Options& o, const Sim& sim) {
+  const bool lammps = !o.export_lammps.empty();
+  const std::filesystem::path dir = lammps ? o.export_lammps : o.export_liggghts;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw io::OutputError("cannot create --export-liggghts " + dir.string() + ": " + ec.message());
-  io::write_liggghts_deck(liggghts_deck(o, sim), dir);
+  if (ec) throw io::OutputError(std::string("cannot create ") + (lammps ? "--export-lammps " : "--export-liggghts ") +
+                                dir.string() + ": " + ec.message());
+  if (lammps)
+    io::write_lammps_deck(lammps_deck(o, sim), dir);
+  else
+    io::write_liggghts_deck(liggghts_deck(o, sim), dir);
 }
 
 }  // namespace incline

@@ -239,8 +239,8 @@ class InclineRun {
       char note[64];
       std::snprintf(note, sizeof note, "H_i = %.2f d", (st_.settled_top - st_.base.top_z) / o_.grains.diameter);
       bar_.finish(sim_.time(), note);
-      if (!o_.export_liggghts.empty()) {
-        export_liggghts(o_, sim_);
+      if (!o_.export_liggghts.empty() || !o_.export_lammps.empty()) {
+        export_deck(o_, sim_);
         exported_ = true;
         return;
       }
@@ -420,7 +420,7 @@ class InclineRun {
   std::vector<double> w_, z_;
   std::fstream dump_;
   bool bar_started_ = false;
-  bool exported_ = false;  // --export-liggghts: the deck is written, the run ends
+  bool exported_ = false;  // --export-liggghts, --export-lammps: the deck is written, the run ends
   clock::time_point start_ = clock::now(), last_checkpoint_ = clock::now();
 };
 

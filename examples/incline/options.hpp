@@ -51,6 +51,7 @@ struct Options {
   std::string continue_from;            // a finished run's state.ckpt to start this run from
   bool keep_state = false;              // keep DIR/state.ckpt when the run is finished
   std::string export_liggghts;          // write a LIGGGHTS deck of the settled layer here, then stop
+  std::string export_lammps;            // write a LAMMPS deck of the settled layer here, then stop
   std::uint64_t stop_at_step = UINT64_MAX;  // stop (as if interrupted) once this many steps are done
   std::vector<std::string> args;        // the arguments parsed, run file included (stored in checkpoints)
   std::set<std::string> given;          // the flags given (on the command line or in the run file)
@@ -167,6 +168,12 @@ inline const std::vector<cli::Flag<Options>>& flags() {
               "and stop there; the deck runs the tilt, --max-transient and --measure at\n"
               "fixed times (mpirun -np N liggghts -in in.run; docs/export.md)",
               [](auto& o) -> auto& { return o.export_liggghts; }, path("--export-liggghts", "a directory path")),
+      text<O>("--export-lammps", num, "DIR",
+              "write a LAMMPS deck (DIR/in.run, DIR/data.grains; pair_style granular) of\n"
+              "the settled layer into a new or empty DIR and stop there; the deck runs the\n"
+              "tilt, --max-transient and --measure at fixed times (mpirun -np N lmp -in\n"
+              "in.run; docs/export.md)",
+              [](auto& o) -> auto& { return o.export_lammps; }, path("--export-lammps", "a directory path")),
       toggle<O>("--no-plots", num, "do not call the plotting script", [](auto& o) -> auto& { return o.plots; }, true),
       toggle<O>("--quiet", num, "no progress bar", [](auto& o) -> auto& { return o.quiet; }),
   };
@@ -233,23 +240,30 @@ inline void check_run_size(const Options& o) {
 }
 }  // namespace detail
 
-// --export-liggghts DIR: a directory that can be made or written, without a deck in it unless
-// --overwrite, for a run whose model LIGGGHTS has and whose settling this run does.
-inline void check_export_dir(const Options& o) {
+// --export-liggghts DIR, --export-lammps DIR: a directory that can be made or written, for a run
+// whose model the other code has and whose settling this run does. A LIGGGHTS DIR may not hold a
+// deck, a LAMMPS DIR may hold nothing, unless --overwrite (then a deck there is replaced).
+inline void check_export_dir(const Options& o, bool lammps) {
   using rheodem::ParameterError;
   namespace fs = std::filesystem;
-  const std::string flag = "--export-liggghts";
-  const fs::path dir = o.export_liggghts;
+  const std::string flag = lammps ? "--export-lammps" : "--export-liggghts";
+  const std::string code = lammps ? "LAMMPS" : "LIGGGHTS";
+  const fs::path dir = lammps ? o.export_lammps : o.export_liggghts;
   if (dir.empty()) throw ParameterError(flag, "''", "a directory path");
+  if (lammps && o.given.count("--export-liggghts"))
+    throw ParameterError(flag, "given with --export-liggghts", "one deck per run: the two decks are written by two runs");
   if (o.contact != "liggghts")
-    throw ParameterError(flag, "given with --contact " + o.contact, "--contact liggghts (LIGGGHTS has only its own contact law)");
+    throw ParameterError(flag, "given with --contact " + o.contact,
+                         "--contact liggghts (the law the " + code + " deck reproduces; docs/export.md)");
   if (!o.continue_from.empty())
     throw ParameterError(flag, "given with --continue-from", "a fresh run: the deck is the layer this run settles");
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw ParameterError(flag, "'" + dir.string() + "' (not a directory)", "a directory, new or existing");
-  if (!o.overwrite && (fs::exists(dir / "in.run", ec) || fs::exists(dir / "data.grains", ec)))
+  if (!lammps && !o.overwrite && (fs::exists(dir / "in.run", ec) || fs::exists(dir / "data.grains", ec)))
     throw ParameterError(flag, "'" + dir.string() + "' (holds a deck: in.run)", "a directory without one, or pass --overwrite");
+  if (lammps && !o.overwrite && fs::is_directory(dir, ec) && !fs::is_empty(dir, ec))
+    throw ParameterError(flag, "'" + dir.string() + "' (not empty)", "a new or empty directory, or pass --overwrite");
   fs::path up = fs::absolute(dir, ec);  // the nearest existing folder must take new entries
   while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
   if (!fs::is_directory(up, ec) || ::access(up.c_str(), W_OK | X_OK) != 0)
@@ -282,7 +296,8 @@ inline void check(Options& o) {
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");
   require_range("--checkpoint-every", o.checkpoint_every, 0.0, 1e7, false, false, "s");
   if (o.out.empty()) throw ParameterError("--out", "''", "a directory path");
-  if (o.given.count("--export-liggghts")) check_export_dir(o);
+  if (o.given.count("--export-liggghts")) check_export_dir(o, false);
+  if (o.given.count("--export-lammps")) check_export_dir(o, true);
   if (!o.restart.empty() && !o.continue_from.empty())
     throw ParameterError("--continue-from", "given with --restart", "one of them: --restart continues a run, --continue-from starts one");
   // the time step against the stable limit, at the largest speed expected (a free fall through

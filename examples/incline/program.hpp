@@ -41,7 +41,7 @@ __attribute__((format(printf, 1, 2))) inline void report(const char* fmt, ...) {
   g_last_error += text.substr(b, e - b + 1);
 }
 
-constexpr int kExported = -1;  // execute's status when --export-liggghts wrote the deck
+constexpr int kExported = -1;  // execute's status when --export-liggghts or --export-lammps wrote the deck
 
 template <class Sim>
 int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& out, io::ByteReader* restart) {
@@ -304,6 +304,15 @@ inline int run(const std::vector<std::string>& args) {
   if (rc == kExported) {
     if (!fs::remove(out / "checkpoint.ckpt", ec) && ec)
       std::fprintf(stderr, "incline: warning: cannot remove %s: %s\n", (out / "checkpoint.ckpt").c_str(), ec.message().c_str());
+    if (!o.export_lammps.empty()) {
+      const fs::path deck = o.export_lammps;
+      std::fprintf(stderr,
+                   "LAMMPS deck of the settled layer in %s (in.run, data.grains); run it there with\n"
+                   "  mpirun -np N lmp -in in.run\nand analyse it with\n"
+                   "  rheodem-analyse --theta %g --glued-type 2 --dt %.9g %s\n",
+                   deck.c_str(), o.protocol.theta_deg, o.dt, (deck / "dump.lammpstrj").c_str());
+      return 0;
+    }
     const fs::path deck = o.export_liggghts;
     std::fprintf(stderr,
                  "LIGGGHTS deck of the settled layer in %s (in.run, data.grains); run it there with\n"

@@ -26,7 +26,7 @@ RUN_KEYS = {"friction", "mu_s", "mu_r", "H", "theta", "lx", "ly", "measure", "ma
             "series", "poly"}
 # set by the sweep for every run (or the run's own identity): not for a grid to give
 SWEEP_FLAGS = {"out", "restart", "continue_from", "quiet", "no_plots", "threads", "checkpoint_every", "overwrite",
-               "stop_at_step", "help", "keep_state", "export_liggghts"}
+               "stop_at_step", "help", "keep_state", "export_liggghts", "export_lammps"}
 # the sweep's own keys stand for these flags
 RUN_FLAGS = {"friction", "mu_s", "mu_r", "H", "theta", "lx", "ly", "measure", "max_transient", "tilt_duration", "seed",
              "polydispersity"}
