@@ -6,15 +6,15 @@
 // docs/export.md says what matches rheodem and what does not.
 //
 // The deck holds: a box periodic in x and y with a shrink-wrapped top; two atom types of one
-// material (1: mobile grains, 2: glued base grains, held by `fix freeze`, so that a contact with
-// one uses the mobile grain's mass, as rheodem does, and with zero velocity, as in the data file);
-// `pair_style granular` with Hertz normal
-// force (`hertz/material`) and Tsuji damping whose coefficient is rheodem's (lammps_tsuji_input),
-// Mindlin tangential stiffness 8 G* a with history and the tangential damping of rheodem, and
-// `rolling sds` limited at mu_r (frictional), or no tangential force (frictionless), against each
-// other and a flat plate at plate_z; gravity tilted to each stage's angle about y; the stages run
-// one after the other; during the dumped stages, atom frames in `dump.lammpstrj` (the columns
-// rheodem-analyse reads: id type x y z ix iy iz vx vy vz omegax omegay omegaz radius mass).
+// material (1: mobile grains, 2: glued base grains, held by `fix freeze` at the zero velocity of
+// the data file, so that a contact with one uses the mobile grain's mass, as rheodem does);
+// `pair_style granular` with Hertz normal force (`hertz/material`) and Tsuji damping whose
+// coefficient is rheodem's (lammps_tsuji_input), Mindlin tangential stiffness 8 G* a with history
+// and rheodem's tangential damping, and `rolling sds` limited at mu_r (frictional), or no
+// tangential force (frictionless), against each other and a flat plate at plate_z; gravity tilted
+// to each stage's angle about y; the stages run one after the other; during the dumped stages,
+// atom frames in `dump.lammpstrj` (the columns rheodem-analyse reads: id type x y z ix iy iz vx vy
+// vz omegax omegay omegaz radius mass).
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
