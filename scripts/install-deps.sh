@@ -5,7 +5,8 @@
 #                                      CLI11 (the programs' command line and run files)
 #   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots (the main job)
 #   scripts/install-deps.sh --tests    also what the test suite uses: doctest, Google Benchmark,
-#                                      LIGGGHTS (the peer the contact laws are compared with), GNU
+#                                      LIGGGHTS (the peer the contact laws are compared with),
+#                                      LAMMPS (runs the --export-lammps deck), GNU
 #                                      parallel, numpy/matplotlib, meshio (reads the ParaView frames
 #                                      back), pkg-config, pybind11 and pytest (the Python module and
 #                                      its tests), SciPy (the h_stop fit), jsonschema (summary.json
@@ -14,7 +15,7 @@
 #                                      OpenMP runtimes (CI's extra stages)
 set -euo pipefail
 pkgs=(g++ cmake ninja-build libeigen3-dev nlohmann-json3-dev libcli11-dev)
-tests=(doctest-dev libbenchmark-dev liggghts parallel python3-numpy python3-matplotlib python3-meshio pkgconf
+tests=(doctest-dev libbenchmark-dev liggghts lammps parallel python3-numpy python3-matplotlib python3-meshio pkgconf
        pybind11-dev python3-dev python3-pytest python3-scipy python3-jsonschema)
 for a in "$@"; do
   case "$a" in

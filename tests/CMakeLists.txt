@@ -46,7 +46,8 @@ target_compile_definitions(sim_test_golden PRIVATE RHEODEM_BUILD_SIGNATURE="${CM
 
 # The example tests run the real executables.
 if(RHEODEM_BUILD_EXAMPLES)
-  foreach(t test_incline test_incline_reliability test_incline_continuation test_incline_export)
+  foreach(t test_incline test_incline_reliability test_incline_continuation test_incline_export
+          test_incline_export_lammps)
     target_compile_definitions(examples_${t} PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>")
     add_dependencies(examples_${t} incline)
     set_tests_properties(examples/${t} PROPERTIES TIMEOUT 900)
@@ -65,6 +66,8 @@ if(RHEODEM_BUILD_EXAMPLES)
   add_dependencies(examples_test_analyse_liggghts rheodem-analyse)
   target_compile_definitions(examples_test_incline_export PRIVATE RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
   add_dependencies(examples_test_incline_export rheodem-analyse)
+  target_compile_definitions(examples_test_incline_export_lammps PRIVATE RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
+  add_dependencies(examples_test_incline_export_lammps rheodem-analyse)
   find_package(ZLIB QUIET)  # (as examples/ links rheodem-analyse: its gzip case runs where that has zlib)
   if(ZLIB_FOUND)
     target_compile_definitions(examples_test_analyse PRIVATE RHEODEM_ANALYSE_ZLIB=1)
