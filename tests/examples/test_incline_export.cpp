@@ -22,6 +22,7 @@
 #include "rheodem/io/lammps_dump.hpp"
 #include "rheodem/io/process.hpp"
 #include "rheodem/setup/protocol.hpp"
+#include "support/deck_reference.hpp"
 #include "support/liggghts_runner.hpp"
 #include "support/run_command.hpp"
 #include "support/summary_json.hpp"
@@ -61,31 +62,11 @@ using Sim = Simulator<contact::Hertz, presets::FrictionalFriction, boundary::Per
 // none) shifted by 1e-4 d in x.
 void rheodem_reference(const fs::path& data, const std::vector<std::uint64_t>& frame_steps, double zlo, double zhi,
                        const fs::path& dump, long moved) {
-  std::ifstream in(data);
-  std::string line, section;
-  struct Row {
-    double type, diameter, density;
-    Vec3 x, v = Vec3::Zero(), omega = Vec3::Zero();
-  };
-  std::map<long, Row> rows;
-  double lx = 0, ly = 0;
-  while (std::getline(in, line)) {
-    if (line == "Atoms" || line == "Velocities") section = line;
-    std::istringstream s(line);
-    double a[7];
-    if (line.find("xlo xhi") != std::string::npos) s >> a[0] >> lx;
-    if (line.find("ylo yhi") != std::string::npos) s >> a[0] >> ly;
-    if (!(s >> a[0] >> a[1] >> a[2] >> a[3] >> a[4] >> a[5] >> a[6])) continue;
-    auto& r = rows[static_cast<long>(a[0])];
-    if (section == "Atoms") r.type = a[1], r.diameter = a[2], r.density = a[3], r.x = Vec3(a[4] + (a[0] == moved ? 1e-7 : 0), a[5], a[6]);
-    else r.v = Vec3(a[1], a[2], a[3]), r.omega = Vec3(a[4], a[5], a[6]);
-  }
-  REQUIRE(rows.size() > 100);
-  ParticleStore st;  // mobile grains first (a store keeps them before the frozen ones), in id order
-  for (int glued = 0; glued < 2; ++glued)
-    for (const auto& [id, r] : rows)
-      if ((r.type == 2) == (glued == 1))
-        st.add({.x = r.x, .v = r.v, .omega = r.omega, .radius = 0.5 * r.diameter, .density = r.density, .frozen = glued == 1});
+  auto d = rheodem_test::read_deck_data(data);
+  REQUIRE(d.rows.size() > 100);
+  if (moved) d.rows.at(moved).x[0] += 1e-7;
+  const double lx = d.hi[0], ly = d.hi[1];
+  auto st = rheodem_test::deck_store(d);  // mobile grains first, in id order
   const setup::GrainParams g;  // the incline's default grains, as exported
   boundary::PeriodicXY b(Vec3::Zero(), Vec3(lx, ly, 0));
   b.add_wall({0.0, +1, 0});
@@ -107,27 +88,8 @@ void rheodem_reference(const fs::path& data, const std::vector<std::uint64_t>& f
   CHECK(next == frame_steps.size());
 }
 
-struct FrameMean {
-  std::uint64_t step;
-  double vx, sigma_vx;  // mean velocity of the flowing grains and the spread of theirs
-  std::size_t n;
-};
-// glued: the column and value that mark the base grains
-std::vector<FrameMean> frame_means(const fs::path& dump, const std::string& column, double glued) {
-  io::DumpReader r(dump);
-  io::DumpFrame f;
-  std::vector<FrameMean> out;
-  while (r.next(f)) {
-    const auto& mark = *f.column(column);
-    const auto& vx = *f.column("vx");
-    double s = 0, s2 = 0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < f.atoms; ++i)
-      if (mark[i] != glued) s += vx[i], s2 += vx[i] * vx[i], ++n;
-    out.push_back({f.timestep, s / n, std::sqrt(s2 / n - (s / n) * (s / n)), n});
-  }
-  return out;
-}
+using rheodem_test::FrameMean;
+using rheodem_test::frame_means;
 
 std::vector<std::string> analyse_args(const fs::path& out, const fs::path& dump) {
   return {analyse, "--theta", "24", "--blocks", "3", "--dt", "1.2e-5", "--no-plots", "--quiet", "--out", out.string(), dump.string()};
