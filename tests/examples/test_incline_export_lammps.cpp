@@ -1,7 +1,8 @@
 // incline --export-lammps: the LAMMPS deck (io/lammps_deck.hpp) run by LAMMPS (Debian `lammps`,
-// `lmp`, pair_style granular) against rheodem. Its contact law on impacts, force for force at
-// every step, and the restitution it gives; the exported layer (320 grains) on 1 and on 2 MPI
-// ranks: the forces of the first steps grain by grain, then the mean velocity of the flowing
+// `lmp`, pair_style granular) against rheodem. Its contact law on head-on impacts, force for
+// force at every step, and the restitution it gives; exported layers (320 grains) on 1 and on 2
+// MPI ranks: without friction the forces of the first 50 steps grain by grain; with friction
+// (where LAMMPS's tangential and rolling laws are its own) the mean velocity of the flowing
 // grains and rheodem-analyse's bulk phi within the scatter of rheodem's own runs of the same
 // state. A bad --export-lammps is refused before anything is written. Programs are spawned
 // without a shell (io/process.hpp); the LAMMPS cases are skipped without lmp or mpirun.
@@ -220,6 +221,30 @@ TEST_CASE("LAMMPS's Tsuji input for rheodem's damping") {
   CHECK(io::lammps_tsuji_input(0.5) != doctest::Approx(0.5).epsilon(0.01));  // c is not e
   CHECK_THROWS_AS(io::lammps_tsuji_input(1.0), ParameterError);  // written as no damping instead
   CHECK_THROWS_AS(io::lammps_tsuji_input(0.0), ParameterError);
+}
+
+TEST_CASE("the LAMMPS deck writer: the model's lines, and a bad deck refused before anything is written") {
+  const fs::path d = workdir("writer");
+  auto deck = impact_deck(0.5, true, 0.5, 1e-6, 10);
+  const std::string script = io::lammps_script(deck);
+  const std::string c = io::deck_detail::num(io::lammps_tsuji_input(0.5));
+  CHECK(script.find("pair_coeff * * hertz/material 1000000 " + c + " 0.29999999999999999 damping tsuji") != std::string::npos);
+  CHECK(script.find("wall/gran granular hertz/material " + io::deck_detail::num(1e6 / 1.3) + " " + c) != std::string::npos);
+  CHECK(script.find("rolling sds") != std::string::npos);
+  CHECK(script.find("fix glue base freeze") != std::string::npos);
+  deck.restitution = 1;  // no damping at all
+  CHECK(io::lammps_script(deck).find("hertz/material 1000000 0 0.29999999999999999 damping velocity") != std::string::npos);
+  deck.frictional = false;
+  CHECK(io::lammps_script(deck).find("rolling") == std::string::npos);
+  CHECK(io::lammps_script(deck).find("tangential linear_nohistory 0 0") != std::string::npos);
+  for (double e : {0.0, 1.5}) {
+    deck.restitution = e;
+    CHECK_THROWS_AS(io::write_lammps_deck(deck, d), ParameterError);
+  }
+  deck.restitution = 0.5;
+  deck.grains[1].radius = NAN;
+  CHECK_THROWS_AS(io::write_lammps_deck(deck, d), ParameterError);
+  CHECK(fs::is_empty(d));
 }
 
 TEST_CASE("the LAMMPS deck's contact law: head-on impacts force for force with rheodem, and their restitution" *
