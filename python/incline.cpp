@@ -140,7 +140,7 @@ py::object run(const py::kwargs& kw) {
     throw py::error_already_set();
   }
   if (status != 0) throw RunError("incline exited with status " + std::to_string(status) + ": " + errors);
-  if (!o.export_liggghts.empty()) return py::none();  // the run stopped at the export: no summary
+  if (!o.export_liggghts.empty() || !o.export_lammps.empty()) return py::none();  // the run stopped at the export: no summary
   // a restart writes next to its checkpoint, a fresh run into out
   namespace fs = std::filesystem;
   const fs::path out = o.restart.empty() ? fs::path(o.out) : fs::weakly_canonical(fs::absolute(o.restart)).parent_path();
@@ -160,7 +160,7 @@ void bind_incline(py::module_& m) {
           "Runs the incline program with its options as keywords (theta=24, H=10, lx=20, mu_s=0.5, out='DIR', "
           "quiet=True, plots=False, ...; see usage()) and returns DIR/summary.json as a dict, with one key more: "
           "'profiles', the columns of DIR/profiles.csv (name -> 1-d float64 array, one value per slab, at full "
-          "precision where the file has 10 digits). None with export_liggghts, which stops once the deck is written. "
+          "precision where the file has 10 digits). None with export_liggghts or export_lammps, which stop once the deck is written. "
           "A bad value raises rheodem.ParameterError naming the keyword and its range; a run that fails raises "
           "incline.RunError.");
   sub.def(
