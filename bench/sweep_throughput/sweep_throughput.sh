@@ -36,7 +36,8 @@ for h in $hs; do
   "$inc" --theta 24 --H "$h" --lx 20 --ly 20 --threads 2 --stop-at-step "$start" --quiet --no-plots \
     --out "$work/H$h/prep" >/dev/null 2>&1 || [[ $? -eq 130 ]]
   grains=$(grep -o '"mobile_grains": [0-9]*' "$work/H$h/prep/summary.json" | grep -o '[0-9]*$' || echo "?")
-  t0=$(now); cont "$h" 1 1 & cont "$h" 2 1 & wait; t1=$(now)
+  [[ -f "$work/H$h/prep/checkpoint.ckpt" ]] || { echo "H_i = $h: the preparation left no checkpoint" >&2; exit 1; }
+  t0=$(now); cont "$h" 1 1 & p1=$!; cont "$h" 2 1 & p2=$!; wait $p1; wait $p2; t1=$(now)
   t2=$(now); cont "$h" 3 2; cont "$h" 4 2; t3=$(now)
   awk -v h="$h" -v n="$grains" -v a="$t0" -v b="$t1" -v c="$t2" -v d="$t3" 'BEGIN {
     ja = b - a; tb = d - c;

@@ -218,6 +218,7 @@ int InclineRun<Sim>::write_outputs() const {
   io::AtomicTextFile js(out_ / "summary.json");
   js << json_output::text(j);
   js.commit();  // last: a summary describes the outputs beside it
+  if (!fault_.empty()) return 0;  // after a fault the fault's message stays the last word on stderr
   std::fprintf(stderr,
                "%s: H = %.2f d, phi = %.4f, I = %.4f, mu = %.4f (tan theta = %.4f), Bagnold A = %.4g +- %.2g (rel. residual %.3f)\n",
                setup::to_string(st_.state).c_str(), h / g.diameter, phi_bulk, i_bulk, mu_bulk, std::tan(theta), bag.a,

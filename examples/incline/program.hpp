@@ -55,10 +55,15 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
     report("\nincline: run stopped: %s\n", e.what());
     if (fs::exists(out / "checkpoint.ckpt"))
       report("the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
-    // what the run measured up to the fault (its time series shows e.g. a flow that accelerated)
+    // what the run measured up to the fault (its time series shows e.g. a flow that accelerated);
+    // a failed write of these does not hide the fault: the exit status stays 3
     run.set_fault(e.what());
-    run.write_outputs();
-    report("partial outputs up to the fault written (summary.json: protocol.fault)\n");
+    try {
+      run.write_outputs();
+      report("partial outputs up to the fault written (summary.json: protocol.fault)\n");
+    } catch (const std::exception& w) {
+      report("the partial outputs could not be written: %s\n", w.what());
+    }
     return 3;
   }
   run.write_outputs();
@@ -301,7 +306,7 @@ inline int run(const std::vector<std::string>& args) {
     report("\nincline: error: %s\n", e.what());
     return 2;
   } catch (const SimulationFault& e) {  // while the layer was prepared (before the protocol's run)
-    report("\nincline: run stopped: %s\n", e.what());
+    report("\nincline: run stopped while the layer was prepared (base and settling): %s\n", e.what());
     return 3;
   } catch (const std::exception& e) {
     report("\nincline: error: %s\n", e.what());

@@ -242,10 +242,12 @@ def depth_averaged_velocity(profiles: Path) -> float:
     return num / den if den > 0 else math.nan
 
 
-def is_ordered(summary: dict) -> bool:
-    """The incline's structure rule called the run's layer ordered (docs/structure.md)."""
+def is_ordered(summary: dict):
+    """Whether the incline's structure rule called the run's layer ordered (docs/structure.md):
+    True, False, or None where the summary does not say (missing, or written without a structure)."""
     st = summary.get("structure")
-    return isinstance(st, dict) and st.get("ordered") is True
+    o = st.get("ordered") if isinstance(st, dict) else None
+    return o if isinstance(o, bool) else None
 
 
 def cmd_fit(a):
@@ -267,14 +269,18 @@ def cmd_fit(a):
         # A layer that crystallised on the way down flows as an ordered block and stops at another
         # angle than the disordered flow the law describes: kept in the table, left out of the fits.
         r["ordered"] = is_ordered(js)
+        if r["ordered"] is None:
+            print(f"hstop: {low / 'summary.json'}: no structure verdict; the threshold is fitted as a "
+                  "disordered layer's", file=sys.stderr)
         rows.append(r)
     with open(a.out / "hstop.csv", "w") as f:
         f.write("H_i_d,seed,h_d,theta_stop_deg,half_width_deg,ordered\n")
         for r in rows:
             f.write(f"{r['H_i_d']:g},{r['seed']},{r['h_d']:.6g},{r['theta_stop_deg']:.6g},{r['half_width_deg']:.6g},"
-                    f"{int(r['ordered'])}\n")
-    fitted = [r for r in rows if not r["ordered"]]
-    fits = {"points": len(fitted), "ordered_left_out": [f"H{r['H_i_d']:g}_s{r['seed']}" for r in rows if r["ordered"]]}
+                    f"{'' if r['ordered'] is None else int(r['ordered'])}\n")
+    fitted = [r for r in rows if r["ordered"] is not True]
+    fits = {"points": len(fitted), "ordered_left_out": [f"H{r['H_i_d']:g}_s{r['seed']}" for r in rows if r["ordered"]],
+            "structure_unknown": [f"H{r['H_i_d']:g}_s{r['seed']}" for r in rows if r["ordered"] is None]}
     if len({r["H_i_d"] for r in fitted}) >= 3:
         h = np.array([r["h_d"] for r in fitted])
         th = np.array([r["theta_stop_deg"] for r in fitted])
@@ -305,6 +311,9 @@ def cmd_fit(a):
                 continue
             if is_ordered(js):
                 continue  # an ordered layer: not the flow the rule describes
+            if not (s.parent / "profiles.csv").is_file():
+                print(f"hstop: {s.parent}: no profiles.csv, left out of the flow rule", file=sys.stderr)
+                continue
             theta, hd, d = js["parameters"]["theta_deg"], js["results"].get("H_d"), js["parameters"]["diameter_m"]
             if not isinstance(hd, (int, float)) or not math.isfinite(hd) or hd <= 0:
                 continue  # no measured thickness (null)
@@ -340,7 +349,7 @@ def plots(out: Path, rows, fits, flow):
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     for ordered, fmt, label in ((False, "o", "stop angle (bisection bracket)"),
                                 (True, "s", "ordered layer (not fitted)")):
-        sel = [r for r in rows if r["ordered"] == ordered]
+        sel = [r for r in rows if (r["ordered"] is True) == ordered]
         if sel:
             ax[0].errorbar([r["theta_stop_deg"] for r in sel], [r["h_d"] for r in sel],
                            xerr=[r["half_width_deg"] for r in sel], fmt=fmt, mfc="none" if ordered else None,

@@ -1,12 +1,14 @@
 """Job lists for GNU parallel and SLURM job arrays, shared by sweep.py and hstop.py: DIR/jobs.txt
 holds one POSIX-shell line per job, DIR/slurm_array.sh runs line i as array task i.
 
-The numbering is append-only: a list written again keeps its lines at their numbers (a running
-SLURM array goes on reading the same line for the same task), a job no longer wanted becomes a
-no-op line, and new jobs are appended. The job names of the lines are kept in DIR/jobs.names."""
+The numbering is append-only: a list written again keeps every job at its line number (a running
+SLURM array goes on reading the same job for the same task), with the line's command as it is now
+written; a job no longer wanted becomes a no-op line, and new jobs are appended. Each line starts
+with `: NAME;` (a shell no-op naming its job), from which the next writing reads the numbers."""
 from __future__ import annotations
 
 import os
+import re
 import shlex
 from pathlib import Path
 
@@ -18,31 +20,41 @@ def write_atomic(path: Path, text: str):
     os.replace(tmp, path)
 
 
+def job_names(lines):
+    """The job name of each line (None for a line without the `: NAME;` prefix)."""
+    out = []
+    for ln in lines:
+        head = ln.split(";", 1)[0]
+        out.append(head[2:] if head.startswith(": ") and " " not in head[2:] and ";" in ln else None)
+    return out
+
+
 def numbered_jobs(d: Path, named_lines):
     """The (name, line) pairs of DIR's job list after adding named_lines, append-only."""
-    jobs, names = d / "jobs.txt", d / "jobs.names"
     try:
-        old_lines = jobs.read_text().splitlines()
-        old_names = names.read_text().splitlines()
+        old = job_names((d / "jobs.txt").read_text().splitlines())
     except OSError:
-        old_lines, old_names = [], []
-    if len(old_lines) != len(old_names):
-        old_lines, old_names = [], []  # not a list written with its names: numbered anew
+        old = []
+    if None in old:  # a list without names (written by hand, or by an older version): numbered anew
+        print(f"note: {d / 'jobs.txt'} has lines without a job name: the list is numbered anew")
+        old = []
     new = dict(named_lines)
-    out = [(n, ln if n in new else f": {n} is no longer in the list") for n, ln in zip(old_names, old_lines)]
-    seen = set(old_names)
+    out = [(n, new[n] if n in new else f"true  # {n} is no longer in the list") for n in old]
+    seen = set(old)
     out += [(n, ln) for n, ln in named_lines if n not in seen]
     return out
 
 
 def write_job_list(d: Path, named_lines, time_limit_s: int, job_name: str, what: str):
-    """Writes DIR/jobs.txt, DIR/jobs.names and DIR/slurm_array.sh; returns (jobs.txt, slurm_array.sh, lines).
+    """Writes DIR/jobs.txt and DIR/slurm_array.sh; returns (jobs.txt, slurm_array.sh, lines).
     what: one job, in words (for the script's comment), e.g. 'one incline run'."""
+    for n, _ in named_lines:
+        if not re.fullmatch(r"[A-Za-z0-9_.+-]+", n):
+            raise ValueError(f"job name {n!r}: letters, digits and _ . + - only (it is written into a shell line)")
     named = numbered_jobs(d, named_lines)
     (d / "logs").mkdir(parents=True, exist_ok=True)
     jobs = d / "jobs.txt"
-    write_atomic(jobs, "\n".join(ln for _, ln in named) + "\n")
-    write_atomic(d / "jobs.names", "\n".join(n for n, _ in named) + "\n")
+    write_atomic(jobs, "".join(f": {n}; {ln}\n" for n, ln in named))
     t = max(600, int(time_limit_s))
     slurm = d / "slurm_array.sh"
     write_atomic(slurm, f"""#!/bin/bash

@@ -6,9 +6,10 @@ previous stage of that family has finished, so the grid grows as results come in
 every machine (it depends on the finished runs' states alone):
   1. coarse: every 4 deg over the family's range (6 deg for the friction series);
   2. fill:   every 1 deg over the arrest side (from the highest non-flowing coarse angle below the
-             band to 4 deg above the band's lowest steady angle) and every 2 deg over the rest of
-             the band up to the highest steady coarse angle + 2 deg; 2 and 4 deg for the thick
-             layers (H_i >= 30 d) and the friction series;
+             band to 4 deg above the band's lowest steady angle), every 2 deg over the rest of
+             the band, and 2 deg above its highest steady coarse angle; for the thick layers
+             (H_i >= 30 d) and the friction series every 2 deg on the arrest side and every 4 deg
+             over the band (which adds no angle to a 4 deg coarse scan), and the upper edge;
   3. seeds:  seeds 2 at the two lowest and the highest steady angles (within 1 deg of the band's
              edges, and the lowest-I points, which the low-I exponents use).
 """
@@ -89,7 +90,7 @@ def fill_angles(coarse, states, steps=FINE):
     below = [a for a in coarse if a < lo]
     start = max(below) + arrest_step if below else lo
     fill = set(range(start, min(lo + 4, hi + 2) + 1, arrest_step))
-    fill |= set(range(lo + 4, hi + 3, band_step))
+    fill |= set(range(lo + 4, hi + 3, band_step)) | {hi + 2}  # and the band's upper edge
     return sorted(a for a in fill if a not in coarse)
 
 

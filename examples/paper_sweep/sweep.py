@@ -465,7 +465,7 @@ def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, 
                         queue = sorted(queue + new, key=lambda x: x[0].est_cpu_s())
                         prog.total += len(new)
                         cost_left += sum(q.est_cpu_s() for q, _ in new)
-            elif rc == 130 or (ck.is_file() and "run stopped:" not in why):
+            elif rc == 130 or (rc != 3 and ck.is_file() and "run stopped:" not in why):
                 # 130: interrupted, checkpoint written. Another error with a checkpoint and no
                 # simulation fault (e.g. writing the partial outputs failed) is resumable too.
                 results.append((r.name, f"interrupted (exit {rc}, checkpoint kept{': ' + why if rc != 130 else ''})"))
@@ -491,7 +491,8 @@ def job_line(exe: Path, r: Run, rd: Path, log: Path, checkpoint_every: float) ->
     lg, fl, ck = q(str(log)), q(str(rd / FAILED)), q(str(rd / "checkpoint.ckpt"))
     return (f"if grep -qs '\"interrupted\": false' {q(str(rd / 'summary.json'))} || [ -f {fl} ]; then :; else "
             f"if [ -f {q(str(rd / 'checkpoint.ckpt'))} ]; then {restart}; else {fresh}; fi >> {lg} 2>&1; rc=$?; "
-            f"case $rc in 0|130) ;; *) if [ -f {ck} ] && ! tail -n 3 {lg} | grep -q 'run stopped:'; then :; else "
+            f"case $rc in 0|130) ;; 3) {{ echo \"exit $rc\"; grep -h 'run stopped:' {lg} | tail -n 1; }} > {fl};; "
+            f"*) if [ -f {ck} ] && ! tail -n 3 {lg} | grep -q 'run stopped:'; then :; else "
             f"{{ echo \"exit $rc\"; grep -h 'run stopped:\\|error:' {lg} | tail -n 1; }} > {fl}; fi;; "
             f"esac; exit $rc; fi")
 

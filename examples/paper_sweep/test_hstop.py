@@ -87,7 +87,13 @@ def test_protocol_finds_the_law_and_the_flow_rule(tmp_path):
     p = subprocess.run([sys.executable, str(HERE / "hstop.py"), "fit", "--out", str(out)], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     fits = json.loads((out / "fits.json").read_text())
-    assert fits["ordered_left_out"] == ["H10_s2"] and fits["points"] == 7
+    assert fits["ordered_left_out"] == ["H10_s2"] and fits["points"] == 7 and fits["structure_unknown"] == []
+    flow_runs = [ln.split(",")[0] for ln in (out / "flow_rule.csv").read_text().splitlines()[1:]]
+    th10 = float(hstop.pouliquen_theta(10, A, TH1, TH2))
+    ordered_runs = [p.parent.name for p in (out / "H10_s2").glob("th*/summary.json")
+                    if float(p.parent.name[2:]) < th10]
+    assert ordered_runs and not any(f"H10_s2/{r}" in flow_runs for r in ordered_runs)  # the ordered flow is left out
+    assert any(r.startswith("H10_s2/") for r in flow_runs)  # its disordered runs above the threshold stay
     table = (out / "hstop.csv").read_text().splitlines()
     assert table[0].endswith(",ordered") and sum(ln.startswith("10,2,") and ln.endswith(",1") for ln in table) == 1
     po = fits["pouliquen"]
@@ -117,7 +123,7 @@ def test_joblist_runs_each_chain_and_resumes(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     lines = (out / "jobs.txt").read_text().splitlines()
-    assert len(lines) == 4 and (out / "jobs.names").read_text().split() == ["H4_s1", "H4_s3", "H10_s1", "H10_s3"]
+    assert [ln.split(";")[0] for ln in lines] == [": H4_s1", ": H4_s3", ": H10_s1", ": H10_s3"]
     assert "#SBATCH --array=1-4" in (out / "slurm_array.sh").read_text()
     for ln in lines:  # as GNU parallel or a SLURM task would: each line alone, through a shell
         assert subprocess.run(["bash", "-c", ln]).returncode == 0

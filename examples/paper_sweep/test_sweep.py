@@ -140,10 +140,14 @@ def main():
                   for r in sw.make_grid("full", Path(tmp))["runs"]), "paper grid: a second seed is named _s2, 8 blocks")
 
     # The coarser fill of the thick layers and the friction series: every 2 deg on the arrest side,
-    # every 4 deg over the rest of the band.
+    # every 4 deg over the rest of the band (nothing new on a 4 deg scan), 2 deg above the band.
     st = {16: "arrested", 20: "steady", 24: "steady", 28: "steady", 32: "accelerating"}
     got = sw.paper_grid.fill_angles([16, 20, 24, 28, 32], st, sw.paper_grid.COARSER)
-    check(got == [18, 22], f"paper grid: coarser fill steps ({got})")
+    check(got == [18, 22, 30], f"paper grid: coarser fill steps ({got})")
+    # the friction series' 6 deg scan: the band's 4 deg steps fall between its coarse angles
+    st6 = {16: "arrested", 22: "steady", 28: "steady", 34: "steady", 40: "accelerating"}
+    got = sw.paper_grid.fill_angles([16, 22, 28, 34, 40], st6, sw.paper_grid.COARSER)
+    check(got == [18, 20, 24, 26, 30, 36], f"paper grid: coarser fill on a 6 deg scan ({got})")
     check(sw.paper_grid.fill_angles([16, 20, 24, 28, 32], st) == [17, 18, 19, 21, 22, 23, 26, 30],
           "paper grid: fine fill steps by default")
 
@@ -179,6 +183,24 @@ def main():
         rows = read_results(df)
         check(len(rows) == 3 and all(r["status"] == "failed" and "overlap" in r["note"] for r in rows),
               "collect reports the faulted runs as failed, with the reason")
+        # the same through the job list, with a checkpoint left from before the fault and the
+        # lines incline writes after its fault message: the line records the failure (a rerun
+        # would repeat the fault bit for bit)
+        fake2 = work / "faulting_incline_with_outputs.sh"
+        fake2.write_text("#!/bin/sh\necho 'incline: run stopped: overlap of grains 1 and 2 reached 31 %' >&2\n"
+                         "echo 'the last good checkpoint is kept: x/checkpoint.ckpt' >&2\n"
+                         "echo 'partial outputs up to the fault written (summary.json: protocol.fault)' >&2\nexit 3\n")
+        fake2.chmod(0o755)
+        dj = work / "joblist_faults"
+        sweep("joblist", "--tiny", "--dir", str(dj), "--incline", str(fake2), "--fit-tool", a.fit_tool)
+        first = (dj / "jobs.txt").read_text().splitlines()[0]
+        name = first.split(";", 1)[0][2:]
+        (dj / "runs" / name).mkdir(parents=True, exist_ok=True)
+        (dj / "runs" / name / "checkpoint.ckpt").write_text("a checkpoint")
+        q = subprocess.run(["bash", "-c", first], capture_output=True, text=True)
+        failed = dj / "runs" / name / "sweep_failed.txt"
+        check(q.returncode == 3 and failed.is_file() and "overlap" in failed.read_text(),
+              "a job line whose run faults (exit 3) records it failed, even with a checkpoint there")
 
         # 1. interrupted runs leave checkpoints
         p = sweep("run", "--tiny", "--dir", str(d), *tools, "--stop-at-step", "120000", expect=(130,))
@@ -281,22 +303,28 @@ def main():
         slurm = (d2 / "slurm_array.sh").read_text() if (d2 / "slurm_array.sh").is_file() else ""
         check("#SBATCH --array=1-3" in slurm and "SLURM_ARRAY_TASK_ID" in slurm, "SLURM array script")
         check("parallel" in p.stdout and "--sshlogin" in p.stdout, "joblist prints the GNU parallel command lines")
-        # append-only: a list written before keeps its numbers (a grid that lost a run and gained
-        # two, as an adaptive grid's stages do: here by editing the kept list)
-        names = (d2 / "jobs.names").read_text().splitlines()
-        (d2 / "jobs.names").write_text("\n".join(["gone_run", names[1]]) + "\n")
-        (d2 / "jobs.txt").write_text("\n".join(["echo gone", jobs[1]]) + "\n")
+        # append-only: a list written again keeps every run at its number, with its line as now
+        # written, makes a run no longer in the grid a no-op and appends new runs (here a grid
+        # that lost a run and gained two, by editing the list: an adaptive grid's stages do so)
+        names = [ln.split(";", 1)[0][2:] for ln in jobs]
+        check(all(ln.startswith(f": {n}; ") for n, ln in zip(names, jobs)) and len(set(names)) == 3,
+              "each job line starts with its run's name")
+        (d2 / "jobs.txt").write_text(f": gone_run; echo gone\n: {names[1]}; echo an older line\n")
         sweep("joblist", "--tiny", "--dir", str(d2), *tools)
         again = (d2 / "jobs.txt").read_text().splitlines()
-        check(len(again) == 4 and again[0].startswith(": gone_run") and again[1] == jobs[1] and
-              sorted(again[2:]) == sorted([jobs[0], jobs[2]]) and
-              (d2 / "jobs.names").read_text().splitlines()[:2] == ["gone_run", names[1]] and
-              "#SBATCH --array=1-4" in (d2 / "slurm_array.sh").read_text(),
-              "joblist again: old lines keep their numbers, a dropped run is a no-op, new runs appended")
-        (d2 / "jobs.names").unlink()
+        check(len(again) == 4 and again[0].startswith(": gone_run; true") and again[1] == jobs[1] and
+              sorted(again[2:]) == sorted([jobs[0], jobs[2]]) and "#SBATCH --array=1-4" in
+              (d2 / "slurm_array.sh").read_text(),
+              "joblist again: a kept run keeps its number with its current line, a dropped run is a no-op, "
+              "new runs are appended")
+        (d2 / "jobs.txt").write_text(f": {names[2]}; true  # {names[2]} is no longer in the list\n")
+        sweep("joblist", "--tiny", "--dir", str(d2), *tools)
+        again = (d2 / "jobs.txt").read_text().splitlines()
+        check(len(again) == 3 and again[0] == jobs[2], "a run back in the grid gets its line back at its number")
+        (d2 / "jobs.txt").write_text("echo a line without a name\n")
         sweep("joblist", "--tiny", "--dir", str(d2), *tools)
         jobs = (d2 / "jobs.txt").read_text().splitlines()
-        check(len(jobs) == 3, "without jobs.names the list is numbered anew")
+        check(len(jobs) == 3, "a list with unnamed lines is numbered anew")
         par = shutil.which("parallel")
         if not par:
             print("note: GNU parallel not installed (apt-get install parallel): job list not executed")

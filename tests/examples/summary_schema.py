@@ -73,8 +73,10 @@ check(os.path.getsize(os.path.join(fault_dir, "timeseries.csv")) > 100, "the tim
 # softer still: the fault comes while the layer is prepared, before the protocol runs; still 3
 p = subprocess.run([a.incline, "--E", "3000", "--H", "6", "--lx", "6", "--ly", "6", "--no-plots", "--quiet", "--out",
                     os.path.join(a.work, "fault_early")], capture_output=True, text=True)
-check(p.returncode == 3 and "run stopped: overlap" in p.stderr,
-      "a fault while the layer is prepared exits with status 3 (%d: %s)" % (p.returncode, p.stderr.strip()[-120:]))
+check(p.returncode == 3 and "run stopped while the layer was prepared" in p.stderr and "overlap" in p.stderr and
+      sorted(os.listdir(os.path.join(a.work, "fault_early"))) == [".rheodem.lock", "config.toml"],
+      "a fault while the layer is prepared exits with status 3 and writes no outputs (%d: %s; %s)" %
+      (p.returncode, p.stderr.strip()[-120:], sorted(os.listdir(os.path.join(a.work, "fault_early")))))
 
 for name, s in summaries.items():
     e = errors(s)

@@ -265,6 +265,24 @@ TEST_CASE("stopped in any phase, at steps that are no multiple of the chunk size
   }
 }
 
+TEST_CASE("a run stopped by a fault exits 3 with its outputs up to the fault and the fault in its summary") {
+  // grains so soft that the tilted flow overlaps them beyond the limit within a fraction of a second
+  const std::string d = workdir() + "/fault";
+  fs::remove_all(d);
+  const auto r = run_command(exe + " --E 30000 --H 6 --lx 6 --ly 6 --theta 40 --tilt-duration 0.05 --max-transient 2"
+                                   " --measure 0.2 --no-plots --quiet --out " + d);
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 3);
+  CHECK(r.output.find("run stopped: overlap") != std::string::npos);
+  CHECK(r.output.find("partial outputs up to the fault written") != std::string::npos);
+  const std::string js = read_file(d + "/summary.json");
+  CHECK(js.find("\"fault\": \"overlap of grains") != std::string::npos);
+  CHECK(js.find("\"interrupted\": true") != std::string::npos);
+  CHECK(read_file(d + "/timeseries.csv").size() > 100);
+  // the fault's message stays the last line: a job list reads it there
+  CHECK(r.output.find("transient: H =") == std::string::npos);
+}
+
 TEST_CASE("a limit printed in a message, passed back as the value, is accepted") {
   // (the absurd derived quantities, repeated flags and empty values are in test_incline's table)
   // a limit printed in a message, passed back as the value, is accepted
