@@ -14,6 +14,7 @@
 
 #include "../common/json_output.hpp"
 #include "options.hpp"
+#include "rheodem/analysis/block_average.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
 #include "rheodem/io/atomic_file.hpp"
 #include "rheodem/io/directory_lock.hpp"
@@ -87,20 +88,32 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   const real top0 = cell.bottom_z + gap();
   analysis::ProfileBinner<> binner(analysis::ProfileParams{
       .z_lo = cell.bottom_z, .z_hi = top0 + d, .lx = lx, .ly = ly, .d = d, .width = 0, .z_base = cell.bottom_z});
+  // the same sums per block of the measurement (samples in order, equal shares); the scatter of
+  // the block values gives the error bars
+  const std::uint64_t n_samples = (measure + every - 1) / every;
+  std::vector<analysis::ProfileBinner<>> blocks(static_cast<std::size_t>(o.blocks), binner);
+  std::vector<Vec3> block_force(blocks.size(), Vec3::Zero());
   Vec3 force = Vec3::Zero();
   double gap_sum = 0, w_sum = 0;
-  std::uint64_t done = 0;
+  std::uint64_t done = 0, sample = 0;
   bar.begin("measure", measure, n);
   while (done < measure) {
     const std::uint64_t m = std::min(every, measure - done);
-    sim.run(m - 1, [&](const auto& s) { force += s.rigid_group().force(), w_sum += s.rigid_group().velocity()[2], gap_sum += gap(); });
+    const std::size_t b = analysis::block_index(sample++, n_samples, blocks.size());
+    const auto add = [&](const auto& s) {
+      force += s.rigid_group().force(), block_force[b] += s.rigid_group().force();
+      w_sum += s.rigid_group().velocity()[2], gap_sum += gap();
+    };
+    sim.run(m - 1, add);
     sim.record_contacts(true);
     sim.step();
-    force += sim.rigid_group().force(), w_sum += sim.rigid_group().velocity()[2], gap_sum += gap();
+    add(sim);
     const auto& p = sim.particles();
     const std::size_t nm = p.n_mobile();
-    binner.add_sample(std::span(p.x).first(nm), std::span(p.v).first(nm), std::span(p.radius).first(nm),
-                      std::span(p.mass).first(nm), sim.contacts());
+    const auto x = std::span(p.x).first(nm), v = std::span(p.v).first(nm);
+    const auto r = std::span(p.radius).first(nm), mass = std::span(p.mass).first(nm);
+    binner.add_sample(x, v, r, mass, sim.contacts());
+    blocks[b].add_sample(x, v, r, mass, sim.contacts());
     sim.record_contacts(false);
     done += m;
     bar.update(done, sim.time());
@@ -129,25 +142,47 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   j["version"] = std::string(version);
   j["parameters"] = {{"pressure_Pa", o.pressure}, {"velocity_m_per_s", o.velocity}, {"lx_d", o.lx_d}, {"ly_d", o.ly_d},
                      {"H_d", o.layers}, {"transient_strain", o.transient_strain}, {"measure_strain", o.measure_strain},
-                     {"samples", o.samples}, {"diameter_m", d}, {"density_kg_per_m3", g.density},
+                     {"samples", o.samples}, {"blocks", o.blocks}, {"diameter_m", d}, {"density_kg_per_m3", g.density},
                      {"youngs_modulus_Pa", g.youngs_modulus}, {"poisson_ratio", g.poisson_ratio}, {"restitution", g.restitution},
                      {"mu_s", g.mu_s}, {"mu_r", g.mu_r}, {"dt_s", o.dt_used}, {"seed", o.seed}, {"threads", o.threads}};
   j["system"] = {{"mobile_grains", n}, {"wall_grains", sim.particles().size() - n}, {"top_wall_grains", cell.top.size()},
                  {"top_wall_mass_kg", control.mass}, {"top_wall_damping_kg_per_s", control.damping},
                  {"compressed", compressed}, {"gap_compressed_d", number(gap_compressed / d)}};
+  // each <key>_error is the standard error of the mean of the block values (results.blocks)
+  std::vector<analysis::ProfileSnapshot> block_prof;
+  for (const auto& b : blocks) block_prof.push_back(b.snapshot());
+  const auto column = [&](std::vector<double> analysis::ProfileSnapshot::*c) {
+    std::vector<double> v;
+    for (const auto& s : block_prof) v.push_back(s.bulk_average(s.*c, top, margin));
+    return v;
+  };
+  std::vector<double> block_wall_mu;
+  for (const Vec3& f : block_force) block_wall_mu.push_back(-f[0] / f[2]);
+  const auto error = [](const std::vector<double>& v) { return number(analysis::block_estimate(v).error); };
+  using analysis::ProfileSnapshot;
   j["results"] = {{"mu", number(prof.bulk_average(prof.mu, top, margin))},
+                  {"mu_error", error(column(&ProfileSnapshot::mu))},
                   {"phi", number(prof.bulk_average(prof.phi, top, margin))},
+                  {"phi_error", error(column(&ProfileSnapshot::phi))},
                   {"I", number(prof.bulk_average(prof.inertial, top, margin))},
+                  {"I_error", error(column(&ProfileSnapshot::inertial))},
                   {"gammadot_per_s", number(prof.bulk_average(prof.gammadot, top, margin))},
+                  {"gammadot_per_s_error", error(column(&ProfileSnapshot::gammadot))},
                   {"P_bulk_Pa", number(prof.bulk_average(prof.pressure, top, margin))},
+                  {"P_bulk_Pa_error", error(column(&ProfileSnapshot::pressure))},
                   {"gap_d", number(gap_mean / d)},
                   {"wall_mu", number(-force[0] / force[2])},
+                  {"wall_mu_error", error(block_wall_mu)},
                   {"wall_force_over_PA", number(force[2] / (o.pressure * area))},
                   {"wall_velocity_z_m_per_s", number(w_mean)},
                   {"slip_bottom_m_per_s", number(fit.at(cell.bottom_z))},
                   {"slip_top_m_per_s", number(o.velocity - fit.at(top))},
                   {"slip_bottom_over_V", number(fit.at(cell.bottom_z) / o.velocity)},
                   {"slip_top_over_V", number(1.0 - fit.at(top) / o.velocity)}};
+  j["results"]["blocks"] = {{"count", blocks.size()}, {"mu", json_output::numbers(column(&ProfileSnapshot::mu))},
+                            {"phi", json_output::numbers(column(&ProfileSnapshot::phi))},
+                            {"I", json_output::numbers(column(&ProfileSnapshot::inertial))},
+                            {"wall_mu", json_output::numbers(block_wall_mu)}};
   j["run"] = {{"steps", sim.step_count()}, {"rebuilds", sim.rebuild_count()}, {"simulated_s", sim.time()}, {"wall_s", wall_s}};
   io::write_file_atomic(out / "summary.json", json_output::text(j));
   if (!o.quiet)

@@ -2,6 +2,7 @@
 // Command-line options of plane_shear: the option table (examples/common/cli.hpp, CLI11), defaults
 // and validation, all here. Every value is checked before anything is written; errors name the
 // flag, the value and the allowed range.
+#include <algorithm>
 #include <cstdint>
 #include <climits>
 #include <map>
@@ -24,6 +25,7 @@ struct Options {
   double transient_strain = 10;   // shear strain before the measurement
   double measure_strain = 20;     // shear strain measured
   int samples = 200;              // profile samples over the measurement
+  int blocks = 5;                 // blocks of the measurement for the error bars
   double dt = 0;                  // s as given; 0 = the default (setup/time_step.hpp)
   double dt_used = 0;             // s: the checked time step of the run
   std::uint64_t seed = 1;
@@ -50,6 +52,10 @@ inline const std::vector<cli::Flag<Options>>& flags() {
       real<O>("--measure-strain", cell, "X", "shear strain measured, (0, 1e4] (default 20)", [](auto& o) -> auto& { return o.measure_strain; }),
       integer<O>("--samples", cell, "N", "profile samples over the measurement, [1, 1e6] (default 200)",
                  [](auto& o) -> auto& { return o.samples; }, 1, 1000000, "[1, 1000000]"),
+      integer<O>("--blocks", cell, "N",
+                 "split the measurement into N blocks for the error bars (the standard error of the\n"
+                 "block values), [2, 100], at most --samples (default 5)",
+                 [](auto& o) -> auto& { return o.blocks; }, 2, 100, "[2, 100]"),
       real<O>("--mu-s", grains, "X", "sliding friction coefficient, [0, 10] (default 0.5)", [](auto& o) -> auto& { return o.grains.mu_s; }),
       real<O>("--mu-r", grains, "X", "rolling friction coefficient, [0, 1] (default 0.01)", [](auto& o) -> auto& { return o.grains.mu_r; }),
       real<O>("--E", grains, "PA", "Young's modulus, Pa (default 1e6)", [](auto& o) -> auto& { return o.grains.youngs_modulus; }),
@@ -91,6 +97,24 @@ void with_flag_names(F&& validate) {
   cli::renaming_parameters(flag, validate);
 }
 
+// Values within their own ranges can still make a run absurd together: a time step so short, for
+// the strain at that wall velocity, that the run takes more steps than any machine can do (or
+// than an integer counts). Refused with the flag that sets the time step and the bound.
+inline void check_run_size(const Options& o) {
+  using rheodem::detail::format_real;
+  constexpr double kMaxSteps = 1e12;
+  // compression at most 2 s; the shear strain over the gap, which compression makes smaller
+  // than the inserted layer's (2 H d, at phi = 0.3)
+  const double gap = 2.0 * o.layers * o.grains.diameter;
+  const double seconds = 2.0 + (o.transient_strain + o.measure_strain) * gap / o.velocity;
+  const double min_dt = seconds / kMaxSteps;  // tested as printed, so the printed value passes
+  if (!(o.dt_used >= min_dt))
+    throw rheodem::ParameterError(o.dt > 0 ? "--dt" : "the time step set by --E", format_real(o.dt_used) + " s",
+                                  ">= " + format_real(min_dt) + " s, so that the run's " + format_real(seconds) +
+                                      " s (2 s of compression, then --transient-strain + --measure-strain at --V " +
+                                      format_real(o.velocity) + " m/s over a gap of at most 2 --H) take at most 1e12 steps");
+}
+
 // Parses argv (and the run file of --config); throws rheodem::ParameterError on any unknown
 // flag, missing value or bad value.
 inline Options parse(const std::vector<std::string>& args) {
@@ -108,10 +132,14 @@ inline Options parse(const std::vector<std::string>& args) {
     require_range("--transient-strain", o.transient_strain, 0.0, 1e4, false, false);
     require_range("--measure-strain", o.measure_strain, 0.0, 1e4, true, false);
     require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");  // 0: the default
+    if (o.blocks > o.samples)
+      throw rheodem::ParameterError("--blocks", std::to_string(o.blocks),
+                                    "[2, " + std::to_string(std::min(100, o.samples)) + "] (at most --samples, one profile sample a block)");
     with_flag_names([&] {
       o.grains.validate();
       o.dt_used = rheodem::setup::checked_time_step(o.grains, o.dt, o.velocity);
     });
+    check_run_size(o);
   });
   return o;
 }

@@ -34,6 +34,12 @@ TEST_CASE("a short plane shear at imposed pressure: the bulk stress balances the
   CHECK(std::abs(mu / wall_mu - 1) < 0.03);  // sigma_xz / sigma_zz is uniform: the wall's ratio
   CHECK(std::abs(json_number(js, {"results", "P_bulk_Pa"}) / 1000 - 1) < 0.03);
   CHECK(std::abs(json_number(js, {"results", "wall_force_over_PA"}) - 1) < 0.03);
+  // error bars from 5 blocks of the measurement: positive, and small against the value
+  const double mu_err = json_number(js, {"results", "mu_error"});
+  CHECK(mu_err > 0);
+  CHECK(mu_err < 0.2 * mu);
+  CHECK(json_number(js, {"results", "phi_error"}) > 0);
+  CHECK(json_number(js, {"results", "blocks", "count"}) == 5);
   const double phi = json_number(js, {"results", "phi"});
   CHECK(phi > 0.55);
   CHECK(phi < 0.65);
@@ -66,10 +72,15 @@ TEST_CASE("plane_shear refuses bad input, naming the flag and its range, before 
            {"--dt 1", "--dt"},
            {"--dt -1e-5", "--dt = -1e-05 s is out of range; allowed: [0, 1] s"},
            {"--samples 0", "--samples"},
+           {"--blocks 1", "--blocks = 1 is out of range; allowed: [2, 100]"},
+           {"--samples 3 --blocks 4", "--blocks = 4 is out of range; allowed: [2, 3]"},
+           // steps beyond any machine (and an integer's count): refused, not run for ever
+           {"--dt 1e-18", "--dt = 1e-18 s is out of range; allowed: >= "},
+           {"--V 1e-12", "the time step set by --E = "},
            {"--P", "a value after --P"},
            {"--bogus 1", "'--bogus'"}}) {
     CAPTURE(flags);
-    const auto r = run_command(exe + " --quiet --out " + out + " " + flags);
+    const auto r = run_command("timeout 20 " + exe + " --quiet --out " + out + " " + flags);
     INFO(r.output);
     CHECK(r.exit_code == 2);
     CHECK(r.output.find(expect) != std::string::npos);
