@@ -3,8 +3,8 @@
 // answer) through nlohmann-json: keys in the order written, every double in its shortest form
 // that reads back to the same bits, and one null policy: a quantity that could not be computed
 // is null, never a sentinel (-1) or a non-finite number. The keys and units of incline's and
-// rheodem-analyse's summaries are in docs/summary.schema.json (its version: kSummarySchemaVersion);
-// plane_shear's summary is described in docs/plane-shear.md and not yet in the schema.
+// rheodem-analyse's summaries are in docs/summary.schema.json (its version: kSummarySchemaVersion),
+// plane_shear's in docs/plane_shear.schema.json (kPlaneShearSchemaVersion).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -17,6 +17,8 @@ using Json = nlohmann::ordered_json;
 
 // The layout of summary.json: raised when a key is renamed, removed or changes its meaning.
 inline constexpr int kSummarySchemaVersion = 1;
+// The layout of plane_shear's summary.json, raised on the same rule.
+inline constexpr int kPlaneShearSchemaVersion = 1;
 
 // A measured quantity: its value, or null where it is not finite (not computed).
 inline Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }

@@ -138,13 +138,14 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   using json_output::Json, json_output::number;
   Json j;
+  j["schema_version"] = json_output::kPlaneShearSchemaVersion;  // docs/plane_shear.schema.json
   j["program"] = "rheodem plane_shear";
   j["version"] = std::string(version);
   j["parameters"] = {{"pressure_Pa", o.pressure}, {"velocity_m_per_s", o.velocity}, {"lx_d", o.lx_d}, {"ly_d", o.ly_d},
                      {"H_d", o.layers}, {"transient_strain", o.transient_strain}, {"measure_strain", o.measure_strain},
                      {"samples", o.samples}, {"blocks", o.blocks}, {"diameter_m", d}, {"density_kg_per_m3", g.density},
                      {"youngs_modulus_Pa", g.youngs_modulus}, {"poisson_ratio", g.poisson_ratio}, {"restitution", g.restitution},
-                     {"mu_s", g.mu_s}, {"mu_r", g.mu_r}, {"dt_s", o.dt_used}, {"seed", o.seed}, {"threads", o.threads}};
+                     {"mu_s", g.mu_s}, {"mu_r", g.mu_r}, {"polydispersity", g.polydispersity}, {"dt_s", o.dt_used}, {"seed", o.seed}, {"threads", o.threads}};
   j["system"] = {{"mobile_grains", n}, {"wall_grains", sim.particles().size() - n}, {"top_wall_grains", cell.top.size()},
                  {"top_wall_mass_kg", control.mass}, {"top_wall_damping_kg_per_s", control.damping},
                  {"compressed", compressed}, {"gap_compressed_d", number(gap_compressed / d)}};

@@ -58,6 +58,10 @@ inline const std::vector<cli::Flag<Options>>& flags() {
                  [](auto& o) -> auto& { return o.blocks; }, 2, 100, "[2, 100]"),
       real<O>("--mu-s", grains, "X", "sliding friction coefficient, [0, 10] (default 0.5)", [](auto& o) -> auto& { return o.grains.mu_s; }),
       real<O>("--mu-r", grains, "X", "rolling friction coefficient, [0, 1] (default 0.01)", [](auto& o) -> auto& { return o.grains.mu_r; }),
+      real<O>("--polydispersity", grains, "X",
+              "relative half-width of the uniform radius distribution of the grains and the walls' grains,\n"
+              "[0, 0.3] (default 0: monodisperse)",
+              [](auto& o) -> auto& { return o.grains.polydispersity; }),
       real<O>("--E", grains, "PA", "Young's modulus, Pa (default 1e6)", [](auto& o) -> auto& { return o.grains.youngs_modulus; }),
       real<O>("--restitution", grains, "X", "restitution coefficient, (0.05, 1] (default 0.5)",
               [](auto& o) -> auto& { return o.grains.restitution; }),
@@ -93,7 +97,7 @@ inline std::string usage() {
 template <class F>
 void with_flag_names(F&& validate) {
   static const std::map<std::string, std::string> flag = {
-      {"mu_s", "--mu-s"}, {"mu_r", "--mu-r"}, {"youngs_modulus", "--E"}, {"restitution", "--restitution"}, {"dt", "--dt"}};
+      {"mu_s", "--mu-s"}, {"mu_r", "--mu-r"}, {"polydispersity", "--polydispersity"}, {"youngs_modulus", "--E"}, {"restitution", "--restitution"}, {"dt", "--dt"}};
   cli::renaming_parameters(flag, validate);
 }
 
