@@ -95,6 +95,19 @@ if(RHEODEM_BUILD_EXAMPLES)
                    --legacy ${PROJECT_SOURCE_DIR}/docs/reproduction/dt_study/fric_t24_dt05_s3/summary.json
                    --work ${CMAKE_CURRENT_BINARY_DIR}/work/summary_schema)
   set_tests_properties(examples/summary_schema PROPERTIES TIMEOUT 300)
+  # shear_sweep.py on a stand-in program with a known friction law: resumes, merges, fits, plots
+  add_test(NAME examples/plane_shear_sweep
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/plane_shear/test_shear_sweep.py
+                   --fit-tool $<TARGET_FILE:paper_sweep_fit>)
+  set_tests_properties(examples/plane_shear_sweep PROPERTIES TIMEOUT 120 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+  # plane_shear's summary.json against docs/plane_shear.schema.json (python3-jsonschema)
+  add_test(NAME examples/plane_shear_summary_schema
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/plane_shear_summary_schema.py
+                   --plane-shear $<TARGET_FILE:plane_shear>
+                   --schema ${PROJECT_SOURCE_DIR}/docs/plane_shear.schema.json
+                   --incline-summary ${PROJECT_SOURCE_DIR}/docs/reproduction/paper_scale/runs/fl_H10_th14/summary.json
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/work/plane_shear_summary_schema)
+  set_tests_properties(examples/plane_shear_summary_schema PROPERTIES TIMEOUT 120)
 endif()
 
 # Install the package into a scratch prefix and build a tiny consumer against it.
