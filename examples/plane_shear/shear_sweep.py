@@ -62,10 +62,13 @@ def done(run_dir: Path, want: dict) -> bool:
     return True
 
 
-def run_all(args, out: Path) -> None:
+def run_all(args, out: Path) -> list:
+    """Runs the missing runs; a failed run is reported and the sweep goes on (a later sweep tries
+    it again). Returns the names of the failed runs."""
     # the fast runs first, both frictions in turn: an interrupted sweep already spans both curves
     todo = [(f, v) for v in sorted(args.V, reverse=True) for f in args.series]
     log = out / "commands.txt"
+    failed = []
     for k, (series, v) in enumerate(todo):
         rd = out / "runs" / run_name(series, v)
         if done(rd, wanted(args, series, v)):
@@ -78,11 +81,14 @@ def run_all(args, out: Path) -> None:
         t0 = time.monotonic()
         p = subprocess.run(cmd, capture_output=True, text=True)
         wall = time.monotonic() - t0
-        if p.returncode != 0:
-            raise SystemExit(f"shear_sweep: {rd.name} failed (exit {p.returncode}):\n{p.stderr}")
         with open(log, "a") as o:
-            o.write(f"{' '.join(cmd)}  # {wall:.1f} s wall\n")
+            o.write(f"{' '.join(cmd)}  # {wall:.1f} s wall" + (f", failed (exit {p.returncode})" if p.returncode else "") + "\n")
+        if p.returncode != 0:
+            print(f"    failed (exit {p.returncode}) after {wall:.1f} s: {p.stderr.strip()}", flush=True)
+            failed.append(rd.name)
+            continue
         print(f"    {wall:.1f} s wall", flush=True)
+    return failed
 
 
 def collect(args, out: Path) -> list:
@@ -275,10 +281,11 @@ def main(argv=None) -> int:
     if any(not (v > 0) for v in args.V):
         ap.error("--V: every velocity must be > 0 m/s")
     args.out.mkdir(parents=True, exist_ok=True)
+    failed = []
     if not args.no_run:
         if not os.access(args.exe, os.X_OK):
             ap.error(f"--exe: {args.exe} is not an executable (build it: cmake --build build --target plane_shear)")
-        run_all(args, args.out)
+        failed = run_all(args, args.out)
     rows = collect(args, args.out)
     fits = fit_all(args, args.out, rows) if args.fit_tool.is_file() else {}
     if not args.fit_tool.is_file():
@@ -288,7 +295,9 @@ def main(argv=None) -> int:
     for k, f in fits.items():
         ps = ", ".join(f"{n} = {v['value']:.4g} +- {v['error']:.2g}" for n, v in f.get("params", {}).items())
         print(f"{k}: {ps if f.get('ok') else f.get('error', 'failed')}")
-    return 0
+    if failed:
+        print(f"shear_sweep: {len(failed)} run(s) failed, left out: {' '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 """shear_sweep.py on a stand-in for plane_shear with a known friction law: every run once, a
 second sweep reruns nothing, an interrupted run (a directory without summary.json) is run again,
 a directory holding a run of other parameters is refused, the CSV holds the runs' values, the fits
-give back the law's parameters, and the figure is written (PNG and PDF)."""
+give back the law's parameters, the figure is written (PNG and PDF), and a failed run is
+reported and left out while the others run."""
 import argparse
 import csv
 import json
@@ -36,6 +37,8 @@ os.makedirs(out, exist_ok=True)
 with open(os.path.join(os.path.dirname(os.path.dirname(out)), "calls.txt"), "a") as f:
     f.write(out + "\n")
 v, mu_s = float(a["--V"]), float(a["--mu-s"])
+if v == 10 and mu_s == 0 and os.environ.get("STUB_FAIL"):
+    sys.exit("plane_shear: run stopped: overlap")  # exit 1, as a run that stops
 i = 0.1 * v
 mu = (0.3 if mu_s > 0 else 0.1) + 0.2 / (1 + 0.25 / i)
 res = {"mu": mu, "mu_error": 1e-3, "phi": 0.6 - 0.2 * i, "phi_error": 1e-3, "I": i, "I_error": 1e-3 * i,
@@ -101,6 +104,12 @@ with tempfile.TemporaryDirectory() as t:
     os.remove(out / "runs" / "fl_V0.3" / "summary.json")  # as a run killed before its end leaves it
     rc, log = sweep()
     check(rc == 0 and calls()[n:] == [str(out / "runs" / "fl_V0.3")], "an interrupted run is run again, and only it")
+    # a run that fails is reported, left out of the CSV, and the others are still run
+    fresh = base[:base.index("--out") + 1] + [str(t / "failing")] + base[base.index("--out") + 2:]
+    p = subprocess.run(fresh, capture_output=True, text=True, env={**os.environ, "STUB_FAIL": "1"})
+    names = [r["name"] for r in csv.DictReader(open(t / "failing" / "results.csv"))]
+    check(p.returncode == 1 and "fl_V10" in p.stderr and len(names) == 11 and "fl_V10" not in names,
+          "a failed run: exit 1 naming it, the 11 others in results.csv")
     rc, log = sweep("--P", "2000")
     check(rc != 0 and "other parameters" in log and len(calls()) == n + 1,
           "a directory holding runs of another P is refused, nothing run")
