@@ -26,7 +26,14 @@ SERIES = {"frictional": (0.5, 0.01, 0.0), "frictionless": (0.0, 0.0, 0.0),
           "frictional_p5": (0.5, 0.01, 0.05), "frictionless_p5": (0.0, 0.0, 0.05)}
 COLUMNS = ["name", "series", "mu_s", "mu_r", "polydispersity", "P_Pa", "V_m_per_s", "lx_d", "ly_d", "H_d", "seed", "I", "I_error", "mu",
            "mu_error", "phi", "phi_error", "wall_mu", "wall_mu_error", "gammadot_per_s", "P_bulk_Pa", "gap_d",
-           "slip_bottom_over_V", "slip_top_over_V", "wall_force_over_PA", "mobile_grains", "steps", "wall_s"]
+           "slip_bottom_over_V", "slip_top_over_V", "bulk_share_of_V", "wall_force_over_PA", "mobile_grains", "steps",
+           "wall_s", "in_fits", "excluded"]
+# Monodisperse frictionless grains order between the walls (their bulk phi reaches that of a
+# close-packed crystal, 0.74), as they do on the incline; like the incline's analysis, the fits
+# leave them out. A run whose bulk takes less than this share of V slides as a block on the walls:
+# its bulk is not sheared and gives no point of mu(I).
+NOT_FITTED = {"frictionless": "monodisperse frictionless: the layer orders"}
+MIN_BULK_SHARE = 0.1
 
 
 def run_name(series: str, v: float) -> str:
@@ -108,6 +115,14 @@ def collect(args, out: Path) -> list:
             for k in COLUMNS:
                 if k not in row:
                     row[k] = res.get(k, "")
+            share = 1 - fnum(row["slip_bottom_over_V"]) - fnum(row["slip_top_over_V"])
+            row["bulk_share_of_V"] = share
+            why = NOT_FITTED.get(series, "")
+            if not share >= MIN_BULK_SHARE:
+                why = f"not sheared: the bulk takes {share:.2f} of V (< {MIN_BULK_SHARE:g})"
+            if not all(math.isfinite(fnum(row[k])) for k in ("I", "mu", "phi")):
+                why = "I, mu or phi not computed"
+            row["in_fits"], row["excluded"] = not why, why
             rows.append(row)
     with open(out / "results.csv", "w", newline="") as o:
         w = csv.DictWriter(o, COLUMNS)
@@ -153,15 +168,20 @@ def fit_jop(x, y, s) -> dict:
         return {"ok": False, "error": str(e)}
     e = np.sqrt(np.diag(c))
     chi2 = float(np.sum(((y - f(x, *p)) / s) ** 2) / max(1, len(x) - 3))
-    return {"model": "mu_s + (mu_2 - mu_s) / (1 + I0 / I)", "ok": bool(np.all(np.isfinite(e))), "points": len(x),
-            "params": {n: {"value": float(a), "error": float(b)} for n, a, b in zip(("mu_s", "mu_2", "I0"), p, e)},
-            "chi2_reduced": chi2}
+    # data that do not bend over in the range measured leave mu_2 and I0 unbounded
+    ok = bool(np.all(np.isfinite(e)) and np.all(e < np.abs(p)))
+    r = {"model": "mu_s + (mu_2 - mu_s) / (1 + I0 / I)", "ok": ok, "points": len(x),
+         "params": {n: {"value": float(a), "error": float(b)} for n, a, b in zip(("mu_s", "mu_2", "I0"), p, e)},
+         "chi2_reduced": chi2}
+    if not ok:
+        r["error"] = "ill-determined: a parameter's error exceeds its value (mu does not bend over in the range of I)"
+    return r
 
 
 def fit_all(args, out: Path, rows: list) -> dict:
     fits = {}
     for series in args.series:
-        rs = [r for r in rows if r["series"] == series and all(math.isfinite(fnum(r[k])) for k in ("I", "mu", "phi"))]
+        rs = [r for r in rows if r["series"] == series and r["in_fits"]]
         if len(rs) < 4:
             continue
         x = [fnum(r["I"]) for r in rs]
@@ -206,11 +226,15 @@ def plot(args, out: Path, rows: list, fits: dict) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 7.5))
     style = {"frictional": dict(color="C0", marker="o"), "frictionless": dict(color="C3", marker="D", mfc="none"),
              "frictional_p5": dict(color="C2", marker="o", mfc="none"), "frictionless_p5": dict(color="C3", marker="D")}
     for series in args.series:
-        rs = [r for r in rows if r["series"] == series]
+        out_of_fits = [r for r in rows if r["series"] == series and not r["in_fits"]]
+        for ax, k in ((a1, "mu"), (a2, "phi")):
+            ax.plot([fnum(r["I"]) for r in out_of_fits], [fnum(r[k]) for r in out_of_fits], ls="none", ms=6, color="0.6",
+                    marker=style[series]["marker"], mfc="none", label=f"plane shear, {series}, not fitted" if out_of_fits else None)
+        rs = [r for r in rows if r["series"] == series and r["in_fits"]]
         if not rs:
             continue
         x = np.array([fnum(r["I"]) for r in rs])
@@ -234,6 +258,20 @@ def plot(args, out: Path, rows: list, fits: dict) -> None:
             p = {n: v["value"] for n, v in f["params"].items()}
             a2.plot(xs, p["intercept"] + p["slope"] * xs, "-", color=style[series]["color"], lw=1,
                     label=f"{p['intercept']:.3f} {p['slope']:+.3f} I")
+    k = 4
+    for other in args.compare:  # other sweeps' fitted points: another P, size or seed
+        groups = {}
+        for r in csv.DictReader(open(other / "results.csv")):
+            if r["in_fits"] == "True":
+                groups.setdefault(r["series"], []).append(r)
+        for series, rs in groups.items():
+            r0 = rs[0]
+            lab = (f"plane shear, {series}, P = {fnum(r0['P_Pa']):g} Pa, {fnum(r0['lx_d']):g} x {fnum(r0['ly_d']):g} d, "
+                   f"H = {fnum(r0['H_d']):g} d, seed {r0['seed']}")
+            for ax, q in ((a1, "mu"), (a2, "phi")):
+                ax.errorbar([fnum(r["I"]) for r in rs], [fnum(r[q]) for r in rs], yerr=[fnum(r[q + "_error"]) for r in rs],
+                            ls="none", ms=5, color=f"C{k}", marker=style.get(series, {}).get("marker", "o"), mfc="none", label=lab)
+            k += 1
     grey = {"frictional": "0.45", "frictionless": "C1"}
     for k, (key, ps) in enumerate(incline_points().items()):
         fr = "frictionless" if "frictionless" in key else "frictional"
@@ -241,7 +279,7 @@ def plot(args, out: Path, rows: list, fits: dict) -> None:
             continue
         x = [p[0] for p in ps]
         open_marker = "ordered" in key or "quick" in key
-        sty = dict(ls="none", ms=5, marker="s" if "quick" in key else "^", color=grey[fr],
+        sty = dict(ls="none", ms=5, marker="s" if "quick" in key else "^" if "polydispersity" in key else "v", color=grey[fr],
                    mfc="none" if open_marker else grey[fr], label=key)
         a1.plot(x, [p[1] for p in ps], **sty)
         a2.plot(x, [p[2] for p in ps], **sty)
@@ -249,10 +287,11 @@ def plot(args, out: Path, rows: list, fits: dict) -> None:
         ax.set_xscale("log")
         ax.set_xlabel("$I$")
         ax.set_ylabel(lab)
-        ax.legend(fontsize=6)
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1, frameon=False)
     fig.suptitle(f"plane shear (p5: polydispersity 0.05) at P = {args.P:g} Pa, {args.lx:g} d x {args.ly:g} d, H = {args.H:g} d, "
                  f"strains {args.transient_strain:g} + {args.measure_strain:g}; grey/orange: inclined plane", fontsize=9)
     fig.tight_layout()
+    fig.subplots_adjust(bottom=0.36)
     for ext in ("png", "pdf"):
         fig.savefig(out / f"mu_phi_I.{ext}", dpi=150)
     plt.close(fig)
@@ -275,6 +314,7 @@ def main(argv=None) -> int:
     ap.add_argument("--blocks", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--nice", type=int, default=19, help="niceness of the runs (0: none)")
+    ap.add_argument("--compare", type=Path, nargs="*", default=[], help="other sweep directories whose fitted points the figure shows")
     ap.add_argument("--no-run", action="store_true", help="only merge, fit and plot the finished runs")
     ap.add_argument("--no-plot", action="store_true")
     args = ap.parse_args(argv)
