@@ -73,14 +73,29 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   bar.finish(sim.time());
   const real gap_compressed = gap();
 
-  sim.rigid_group().set_velocity(Vec3(o.velocity, 0, 0));
   const auto steps_for = [&](double strain) { return static_cast<std::uint64_t>(std::ceil(strain * gap() / (o.velocity * o.dt_used))); };
   const std::uint64_t transient = steps_for(o.transient_strain);
+  // the wall's velocity rises to V in 100 equal stages over the first --ramp-strain of the
+  // transient (the steps of V t / gap at V): a wall started at V at once drives its grains into
+  // the layer's grains faster than their contacts resolve
+  const std::uint64_t ramp = std::min(transient, steps_for(o.ramp_strain));
+  constexpr int kRampStages = 100;
   bar.begin("shear", transient, n);
-  for (std::uint64_t k = 0; k < transient; k += 1000) {
-    sim.run(std::min<std::uint64_t>(1000, transient - k));
-    bar.update(k + 1000, sim.time());
+  for (std::uint64_t k = 0; k < transient;) {
+    std::uint64_t m = std::min<std::uint64_t>(1000, transient - k);
+    double v = o.velocity;
+    if (k < ramp) {
+      const auto stage = static_cast<int>(k * kRampStages / ramp);  // 0 .. kRampStages - 1
+      v = o.velocity * (stage + 1) / kRampStages;
+      const std::uint64_t stage_end = (static_cast<std::uint64_t>(stage) + 1) * ramp / kRampStages;
+      m = std::max<std::uint64_t>(1, std::min(m, stage_end - k));
+    }
+    sim.rigid_group().set_velocity(Vec3(v, 0, 0));
+    sim.run(m);
+    k += m;
+    bar.update(k, sim.time());
   }
+  sim.rigid_group().set_velocity(Vec3(o.velocity, 0, 0));
   bar.finish(sim.time());
 
   const std::uint64_t measure = steps_for(o.measure_strain);
@@ -142,7 +157,7 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   j["program"] = "rheodem plane_shear";
   j["version"] = std::string(version);
   j["parameters"] = {{"pressure_Pa", o.pressure}, {"velocity_m_per_s", o.velocity}, {"lx_d", o.lx_d}, {"ly_d", o.ly_d},
-                     {"H_d", o.layers}, {"transient_strain", o.transient_strain}, {"measure_strain", o.measure_strain},
+                     {"H_d", o.layers}, {"transient_strain", o.transient_strain}, {"ramp_strain", o.ramp_strain}, {"measure_strain", o.measure_strain},
                      {"samples", o.samples}, {"blocks", o.blocks}, {"diameter_m", d}, {"density_kg_per_m3", g.density},
                      {"youngs_modulus_Pa", g.youngs_modulus}, {"poisson_ratio", g.poisson_ratio}, {"restitution", g.restitution},
                      {"mu_s", g.mu_s}, {"mu_r", g.mu_r}, {"polydispersity", g.polydispersity}, {"dt_s", o.dt_used}, {"seed", o.seed}, {"threads", o.threads}};

@@ -24,6 +24,7 @@ struct Options {
   double layers = 12;             // grains for a layer this many d thick at phi = 0.6
   double transient_strain = 10;   // shear strain before the measurement
   double measure_strain = 20;     // shear strain measured
+  double ramp_strain = 1;         // the wall's velocity rises to V over this much of the transient
   int samples = 200;              // profile samples over the measurement
   int blocks = 5;                 // blocks of the measurement for the error bars
   double dt = 0;                  // s as given; 0 = the default (setup/time_step.hpp)
@@ -49,6 +50,10 @@ inline const std::vector<cli::Flag<Options>>& flags() {
               [](auto& o) -> auto& { return o.layers; }),
       real<O>("--transient-strain", cell, "X", "shear strain V t / gap before measuring, [0, 1e4] (default 10)",
               [](auto& o) -> auto& { return o.transient_strain; }),
+      real<O>("--ramp-strain", cell, "X",
+              "the wall's velocity rises linearly to V over this part of the transient, [0, --transient-strain]\n"
+              "(default 1, or all of a shorter transient; 0: V at once)",
+              [](auto& o) -> auto& { return o.ramp_strain; }),
       real<O>("--measure-strain", cell, "X", "shear strain measured, (0, 1e4] (default 20)", [](auto& o) -> auto& { return o.measure_strain; }),
       integer<O>("--samples", cell, "N", "profile samples over the measurement, [1, 1e6] (default 200)",
                  [](auto& o) -> auto& { return o.samples; }, 1, 1000000, "[1, 1000000]"),
@@ -135,6 +140,11 @@ inline Options parse(const std::vector<std::string>& args) {
     require_range("--H", o.layers, 3.0, 1000.0, false, false, "d");
     require_range("--transient-strain", o.transient_strain, 0.0, 1e4, false, false);
     require_range("--measure-strain", o.measure_strain, 0.0, 1e4, true, false);
+    require_range("--ramp-strain", o.ramp_strain, 0.0, 1e4, false, false);
+    if (!p.given.count("--ramp-strain")) o.ramp_strain = std::min(o.ramp_strain, o.transient_strain);  // the default: at most the transient
+    if (o.ramp_strain > o.transient_strain)
+      throw rheodem::ParameterError("--ramp-strain", rheodem::detail::format_real(o.ramp_strain),
+                                    "[0, " + rheodem::detail::format_real(o.transient_strain) + "] (at most --transient-strain)");
     require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");  // 0: the default
     if (o.blocks > o.samples)
       throw rheodem::ParameterError("--blocks", std::to_string(o.blocks),

@@ -44,14 +44,14 @@ def wanted(args, series: str, v: float) -> dict:
     """The parameters a run's summary.json must hold to count as this run."""
     mu_s, mu_r, poly = SERIES[series]
     return {"pressure_Pa": args.P, "velocity_m_per_s": v, "lx_d": args.lx, "ly_d": args.ly, "H_d": args.H,
-            "transient_strain": args.transient_strain, "measure_strain": args.measure_strain, "blocks": args.blocks,
+            "transient_strain": args.transient_strain, "ramp_strain": args.ramp_strain, "measure_strain": args.measure_strain, "blocks": args.blocks,
             "mu_s": mu_s, "mu_r": mu_r, "polydispersity": poly, "seed": args.seed}
 
 
 def command(args, series: str, v: float, out: Path) -> list:
     mu_s, mu_r, poly = SERIES[series]
     return [str(args.exe), "--quiet", "--overwrite", "--P", f"{args.P:g}", "--V", f"{v:g}", "--lx", f"{args.lx:g}",
-            "--ly", f"{args.ly:g}", "--H", f"{args.H:g}", "--transient-strain", f"{args.transient_strain:g}",
+            "--ly", f"{args.ly:g}", "--H", f"{args.H:g}", "--transient-strain", f"{args.transient_strain:g}", "--ramp-strain", f"{args.ramp_strain:g}",
             "--measure-strain", f"{args.measure_strain:g}", "--blocks", str(args.blocks), "--mu-s", f"{mu_s:g}",
             "--mu-r", f"{mu_r:g}", "--polydispersity", f"{poly:g}", "--seed", str(args.seed), "--out", str(out)]
 
@@ -220,6 +220,32 @@ def incline_points() -> dict:
     return pts
 
 
+def compare_incline(args, out: Path, rows: list) -> None:
+    """incline_comparison.csv: each fitted plane-shear point against the incline's mu and phi at
+    its I, interpolated linearly in log I between the incline points of the same grains (not
+    ordered) that bracket it; empty where none do."""
+    import numpy as np
+    pts = incline_points()
+    match = {"frictional": "frictional, monodisperse", "frictional_p5": "frictional, polydispersity 0.05",
+             "frictionless": "frictionless, monodisperse", "frictionless_p5": "frictionless, polydispersity 0.05"}
+    with open(out / "incline_comparison.csv", "w", newline="") as o:
+        w = csv.writer(o)
+        w.writerow(["name", "I", "mu", "phi", "incline_points", "mu_incline", "phi_incline", "mu_minus_incline",
+                    "phi_minus_incline"])
+        for r in rows:
+            if not r["in_fits"]:
+                continue
+            ps = sorted(p for k, v in pts.items() if k.endswith(match[r["series"]]) for p in v)
+            i = fnum(r["I"])
+            if len(ps) < 2 or not ps[0][0] <= i <= ps[-1][0]:
+                w.writerow([r["name"], i, r["mu"], r["phi"], len(ps), "", "", "", ""])
+                continue
+            li = np.log([p[0] for p in ps])
+            mu_i = float(np.interp(np.log(i), li, [p[1] for p in ps]))
+            phi_i = float(np.interp(np.log(i), li, [p[2] for p in ps]))
+            w.writerow([r["name"], i, r["mu"], r["phi"], len(ps), mu_i, phi_i, fnum(r["mu"]) - mu_i, fnum(r["phi"]) - phi_i])
+
+
 def plot(args, out: Path, rows: list, fits: dict) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -310,6 +336,7 @@ def main(argv=None) -> int:
     ap.add_argument("--ly", type=float, default=10.0)
     ap.add_argument("--H", type=float, default=12.0)
     ap.add_argument("--transient-strain", type=float, default=10.0)
+    ap.add_argument("--ramp-strain", type=float, default=1.0)
     ap.add_argument("--measure-strain", type=float, default=20.0)
     ap.add_argument("--blocks", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1)
@@ -330,6 +357,7 @@ def main(argv=None) -> int:
     fits = fit_all(args, args.out, rows) if args.fit_tool.is_file() else {}
     if not args.fit_tool.is_file():
         print(f"shear_sweep: no fit tool at {args.fit_tool}: no fits (build paper_sweep_fit)", file=sys.stderr)
+    compare_incline(args, args.out, rows)
     if not args.no_plot:
         plot(args, args.out, rows, fits)
     for k, f in fits.items():

@@ -47,7 +47,7 @@ res = {"mu": mu, "mu_error": 1e-3, "phi": 0.6 - 0.2 * i, "phi_error": 1e-3, "I":
        "slip_bottom_over_V": 0.5 if v == 0.01 else 0.1, "slip_top_over_V": 0.45 if v == 0.01 else 0.12,
        "wall_force_over_PA": 1.0}
 par = {"pressure_Pa": float(a["--P"]), "velocity_m_per_s": v, "lx_d": float(a["--lx"]), "ly_d": float(a["--ly"]),
-       "H_d": float(a["--H"]), "transient_strain": float(a["--transient-strain"]),
+       "H_d": float(a["--H"]), "transient_strain": float(a["--transient-strain"]), "ramp_strain": float(a["--ramp-strain"]),
        "measure_strain": float(a["--measure-strain"]), "blocks": int(a["--blocks"]), "mu_s": mu_s,
        "mu_r": float(a["--mu-r"]), "polydispersity": float(a["--polydispersity"]), "seed": int(a["--seed"])}
 json.dump({"parameters": par, "system": {"mobile_grains": 100}, "results": res, "run": {"steps": 1000, "wall_s": 0.01}},

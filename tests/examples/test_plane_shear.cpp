@@ -72,6 +72,7 @@ TEST_CASE("plane_shear refuses bad input, naming the flag and its range, before 
            {"--dt 1", "--dt"},
            {"--dt -1e-5", "--dt = -1e-05 s is out of range; allowed: [0, 1] s"},
            {"--samples 0", "--samples"},
+           {"--transient-strain 0.5 --ramp-strain 1", "--ramp-strain = 1 is out of range; allowed: [0, 0.5] (at most --transient-strain)"},
            {"--blocks 1", "--blocks = 1 is out of range; allowed: [2, 100]"},
            {"--samples 3 --blocks 4", "--blocks = 4 is out of range; allowed: [2, 3]"},
            // steps beyond any machine (and an integer's count): refused, not run for ever
@@ -86,4 +87,21 @@ TEST_CASE("plane_shear refuses bad input, naming the flag and its range, before 
     CHECK(r.output.find(expect) != std::string::npos);
     CHECK(!fs::exists(out));
   }
+}
+
+TEST_CASE("the top wall's velocity ramps up: a start at V at once drives wall grains into the layer") {
+  // 10 d x 10 d, H = 12 d, V = 1.2 m/s, seed 1: started at V at once, a wall grain reaches an
+  // overlap of 30 % of a radius within 60 steps of the start of the shear (exit 3); ramped up
+  // over the default strain of 1 the run finishes
+  const std::string out = workdir() + "/ramp";
+  fs::remove_all(out);
+  const std::string cmd = exe + " --lx 10 --ly 10 --H 12 --V 1.2 --transient-strain 1.5 --measure-strain 0.5 --quiet --out " + out;
+  const auto ramped = run_command(cmd);
+  INFO(ramped.output);
+  CHECK(ramped.exit_code == 0);
+  CHECK(json_number(read_file(out + "/summary.json"), {"parameters", "ramp_strain"}) == 1);
+  const auto at_once = run_command(cmd + " --overwrite --ramp-strain 0");
+  INFO(at_once.output);
+  CHECK(at_once.exit_code == 3);
+  CHECK(at_once.output.find("overlap") != std::string::npos);
 }
