@@ -84,12 +84,14 @@ def run_all(args, out: Path) -> list:
         cmd = command(args, series, v, rd)
         if args.nice:
             cmd = ["nice", "-n", str(args.nice)] + cmd
-        print(f"[{k + 1}/{len(todo)}] {rd.name}: {' '.join(cmd)}", flush=True)
+        # paths inside the repository as relative to it, as the commands are committed
+        line = " ".join(os.path.relpath(c, REPO) if c.startswith(str(REPO) + os.sep) else c for c in cmd)
+        print(f"[{k + 1}/{len(todo)}] {rd.name}: {line}", flush=True)
         t0 = time.monotonic()
         p = subprocess.run(cmd, capture_output=True, text=True)
         wall = time.monotonic() - t0
         with open(log, "a") as o:
-            o.write(f"{' '.join(cmd)}  # {wall:.1f} s wall" + (f", failed (exit {p.returncode})" if p.returncode else "") + "\n")
+            o.write(f"{line}  # {wall:.1f} s wall" + (f", failed (exit {p.returncode})" if p.returncode else "") + "\n")
         if p.returncode != 0:
             print(f"    failed (exit {p.returncode}) after {wall:.1f} s: {p.stderr.strip()}", flush=True)
             failed.append(rd.name)
@@ -147,9 +149,11 @@ def fit_tool(args, work: Path, key: str, model: str, x, y, s) -> dict:
             o.write(f"{a!r},{b!r},{c!r}\n")
     p = subprocess.run([str(args.fit_tool), model, str(f)], capture_output=True, text=True)
     try:
-        return json.loads(p.stdout)
+        res = json.loads(p.stdout)
     except ValueError:
-        return {"ok": False, "error": (p.stderr or p.stdout).strip()}
+        res = {"ok": False, "error": (p.stderr or p.stdout).strip()}
+    res["file"] = f"{work.name}/{f.name}"  # relative to the sweep directory
+    return res
 
 
 def fit_jop(x, y, s) -> dict:
