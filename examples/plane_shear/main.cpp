@@ -9,14 +9,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "../common/json_output.hpp"
 #include "options.hpp"
+#include "run_state.hpp"
 #include "rheodem/analysis/block_average.hpp"
 #include "rheodem/analysis/profile_binning.hpp"
 #include "rheodem/io/atomic_file.hpp"
+#include "rheodem/io/checkpoint.hpp"
 #include "rheodem/io/directory_lock.hpp"
 #include "rheodem/io/progress.hpp"
 #include "rheodem/rheodem.hpp"
@@ -44,80 +47,140 @@ Line bulk_fit(const analysis::ProfileSnapshot& p, double lo, double hi) {
   return l;
 }
 
+// Exit status of a run stopped by --stop-at-step, its checkpoint written (as incline's).
+constexpr int kStopped = 130;
+
 int run(const plane_shear::Options& o, const fs::path& out) {
+  using plane_shear::Phase;
   const auto t0 = std::chrono::steady_clock::now();
   const setup::GrainParams& g = o.grains;
   const real d = g.diameter, lx = o.lx_d * d, ly = o.ly_d * d, area = lx * ly;
   const real v_grain = std::numbers::pi / 6.0 * d * d * d;
   const auto n = static_cast<std::size_t>(0.6 * area * o.layers * d / v_grain);
+  // the cell is made again on a restart (the same seed makes the same cell); the checkpoint then
+  // replaces the simulator's state
   const setup::RoughBase base = setup::make_rough_base(g, lx, ly, o.seed, o.dt_used);
   const setup::ShearCell cell = setup::make_shear_cell(g, lx, ly, base, n, 0.3, o.seed);
-  presets::FrictionalHertz sim(cell.grains, MaterialTable(g.material(), g.pair()),
-                               boundary::PeriodicXY(Vec3::Zero(), Vec3(lx, ly, 0)),
-                               SimulatorOptions{.dt = o.dt_used, .skin = 0.1 * d, .threads = o.threads});
+  using Sim = presets::FrictionalHertz;
+  Sim sim(cell.grains, MaterialTable(g.material(), g.pair()), boundary::PeriodicXY(Vec3::Zero(), Vec3(lx, ly, 0)),
+          SimulatorOptions{.dt = o.dt_used, .skin = 0.1 * d, .threads = o.threads});
   sim.set_rigid_group(setup::top_wall(cell, g, 0.0, o.pressure, o.layers));
   const PressureControl control = *sim.rigid_group().control();
   auto gap = [&] { return cell.top_surface(sim) - cell.bottom_z; };
   io::ProgressBar bar(o.quiet);
 
-  // compression: until the gap moves by less than 1e-3 d over 2000 steps (at most 2 s)
-  bar.begin("compress", 0, n);
-  bool compressed = false;
-  for (real last = gap(); sim.time() < 2.0;) {
-    sim.run(2000);
-    bar.update(sim.step_count(), sim.time(), "gap " + detail::format_short(gap() / d) + " d");
-    const real now = gap();
-    if ((compressed = std::abs(now - last) < 1e-3 * d)) break;
-    last = now;
-  }
-  bar.finish(sim.time());
-  const real gap_compressed = gap();
-
-  const auto steps_for = [&](double strain) { return static_cast<std::uint64_t>(std::ceil(strain * gap() / (o.velocity * o.dt_used))); };
-  const std::uint64_t transient = steps_for(o.transient_strain);
-  // the wall's velocity rises to V in 100 equal stages over the first --ramp-strain of the
-  // transient (the steps of V t / gap at V): a wall started at V at once drives its grains into
-  // the layer's grains faster than their contacts resolve
-  const std::uint64_t ramp = std::min(transient, steps_for(o.ramp_strain));
-  constexpr int kRampStages = 100;
-  bar.begin("shear", transient, n);
-  for (std::uint64_t k = 0; k < transient;) {
-    std::uint64_t m = std::min<std::uint64_t>(1000, transient - k);
-    double v = o.velocity;
-    if (k < ramp) {
-      const auto stage = static_cast<int>(k * kRampStages / ramp);  // 0 .. kRampStages - 1
-      v = o.velocity * (stage + 1) / kRampStages;
-      const std::uint64_t stage_end = (static_cast<std::uint64_t>(stage) + 1) * ramp / kRampStages;
-      m = std::max<std::uint64_t>(1, std::min(m, stage_end - k));
+  plane_shear::RunState st;
+  // the profile sums, over the whole measurement and per block of it (samples in order, equal
+  // shares: the scatter of the block values gives the error bars); made when the measurement begins
+  std::optional<analysis::ProfileBinner<>> binner;
+  std::vector<analysis::ProfileBinner<>> blocks;
+  const auto make_binners = [&] {
+    binner.emplace(analysis::ProfileParams{
+        .z_lo = cell.bottom_z, .z_hi = st.top0 + d, .lx = lx, .ly = ly, .d = d, .width = 0, .z_base = cell.bottom_z});
+    blocks.assign(static_cast<std::size_t>(o.blocks), *binner);
+  };
+  const std::string kind = "rheodem-plane_shear/1/" + Sim::kind();
+  const std::string key = plane_shear::run_key(o);  // the options a checkpoint must have been written with
+  const fs::path ckpt = out / "checkpoint.ckpt";
+  if (!o.restart.empty()) {
+    const std::vector<std::uint8_t> payload = io::unframe_checkpoint(io::read_file_bytes(o.restart), kind, o.restart);
+    io::ByteReader r(payload.data(), payload.size(), o.restart);
+    if (r.get_string() != key)
+      throw io::CheckpointError(o.restart + ": written by a run of other options than " + (out / "config.toml").string());
+    st.read(r);
+    sim.rigid_group().read_state(r);
+    if (st.phase == Phase::measure) {
+      make_binners();
+      binner->read_state(r);
+      for (auto& b : blocks) b.read_state(r);
+      if (st.block_force.size() != blocks.size()) throw io::CheckpointError(o.restart + ": block count differs");
     }
-    sim.rigid_group().set_velocity(Vec3(v, 0, 0));
-    sim.run(m);
-    k += m;
-    bar.update(k, sim.time());
+    sim.read_state(r);
+    r.expect_end();
+    ++st.restarts;
+  } else {
+    st.last_gap = gap();
   }
-  sim.rigid_group().set_velocity(Vec3(o.velocity, 0, 0));
-  bar.finish(sim.time());
+  // at --stop-at-step: the checkpoint, then the exit (checked between chunks of steps)
+  const auto stop_here = [&] {
+    if (sim.step_count() < o.stop_at_step) return false;
+    if (!sim.is_set_up()) sim.setup();  // what the first step would do: a checkpoint before it is complete
+    io::ByteWriter w;
+    w.put_string(key);
+    plane_shear::RunState copy = st;
+    copy.wall_before += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    copy.write(w);
+    sim.rigid_group().write_state(w);
+    if (st.phase == Phase::measure) {
+      binner->write_state(w);
+      for (const auto& b : blocks) b.write_state(w);
+    }
+    sim.write_state(w);
+    io::write_file_atomic(ckpt, io::frame_checkpoint(kind, w.bytes()));
+    bar.finish(sim.time(), "stopped");
+    std::fprintf(stderr, "plane_shear: stopped at step %llu: checkpoint %s (continue with --restart %s)\n",
+                 static_cast<unsigned long long>(sim.step_count()), ckpt.c_str(), ckpt.c_str());
+    return true;
+  };
+  const auto steps_for = [&](double strain) { return static_cast<std::uint64_t>(std::ceil(strain * gap() / (o.velocity * o.dt_used))); };
 
-  const std::uint64_t measure = steps_for(o.measure_strain);
-  const std::uint64_t every = std::max<std::uint64_t>(1, measure / static_cast<std::uint64_t>(o.samples));
-  const real top0 = cell.bottom_z + gap();
-  analysis::ProfileBinner<> binner(analysis::ProfileParams{
-      .z_lo = cell.bottom_z, .z_hi = top0 + d, .lx = lx, .ly = ly, .d = d, .width = 0, .z_base = cell.bottom_z});
-  // the same sums per block of the measurement (samples in order, equal shares); the scatter of
-  // the block values gives the error bars
-  const std::uint64_t n_samples = (measure + every - 1) / every;
-  std::vector<analysis::ProfileBinner<>> blocks(static_cast<std::size_t>(o.blocks), binner);
-  std::vector<Vec3> block_force(blocks.size(), Vec3::Zero());
-  Vec3 force = Vec3::Zero();
-  double gap_sum = 0, w_sum = 0;
-  std::uint64_t done = 0, sample = 0;
-  bar.begin("measure", measure, n);
-  while (done < measure) {
-    const std::uint64_t m = std::min(every, measure - done);
-    const std::size_t b = analysis::block_index(sample++, n_samples, blocks.size());
+  if (st.phase == Phase::compress) {
+    // compression: until the gap moves by less than 1e-3 d over 2000 steps (at most 2 s)
+    bar.begin("compress", 0, n);
+    while (sim.time() < 2.0) {
+      if (stop_here()) return kStopped;
+      sim.run(2000);
+      bar.update(sim.step_count(), sim.time(), "gap " + detail::format_short(gap() / d) + " d");
+      const real now = gap();
+      if ((st.compressed = std::abs(now - st.last_gap) < 1e-3 * d)) break;
+      st.last_gap = now;
+    }
+    bar.finish(sim.time());
+    st.gap_compressed = gap();
+    st.transient = steps_for(o.transient_strain);
+    // the wall's velocity rises to V in 100 equal stages over the first --ramp-strain of the
+    // transient (the steps of V t / gap at V): a wall started at V at once drives its grains into
+    // the layer's grains faster than their contacts resolve
+    st.ramp = std::min(st.transient, steps_for(o.ramp_strain));
+    st.phase = Phase::shear;
+  }
+  if (st.phase == Phase::shear) {
+    constexpr int kRampStages = 100;
+    bar.begin("shear", st.transient, n);
+    while (st.phase_steps < st.transient) {
+      if (stop_here()) return kStopped;
+      const std::uint64_t k = st.phase_steps;
+      std::uint64_t m = std::min<std::uint64_t>(1000, st.transient - k);
+      double v = o.velocity;
+      if (k < st.ramp) {
+        const auto stage = static_cast<int>(k * kRampStages / st.ramp);  // 0 .. kRampStages - 1
+        v = o.velocity * (stage + 1) / kRampStages;
+        const std::uint64_t stage_end = (static_cast<std::uint64_t>(stage) + 1) * st.ramp / kRampStages;
+        m = std::max<std::uint64_t>(1, std::min(m, stage_end - k));
+      }
+      sim.rigid_group().set_velocity(Vec3(v, 0, 0));
+      sim.run(m);
+      st.phase_steps += m;
+      bar.update(st.phase_steps, sim.time());
+    }
+    sim.rigid_group().set_velocity(Vec3(o.velocity, 0, 0));
+    bar.finish(sim.time());
+    st.measure = steps_for(o.measure_strain);
+    st.every = std::max<std::uint64_t>(1, st.measure / static_cast<std::uint64_t>(o.samples));
+    st.n_samples = (st.measure + st.every - 1) / st.every;
+    st.top0 = cell.bottom_z + gap();
+    st.block_force.assign(static_cast<std::size_t>(o.blocks), Vec3::Zero());
+    make_binners();
+    st.phase = Phase::measure;
+  }
+  bar.begin("measure", st.measure, n);
+  while (st.done < st.measure) {
+    if (stop_here()) return kStopped;
+    const std::uint64_t m = std::min(st.every, st.measure - st.done);
+    const std::size_t b = analysis::block_index(st.sample++, st.n_samples, blocks.size());
     const auto add = [&](const auto& s) {
-      force += s.rigid_group().force(), block_force[b] += s.rigid_group().force();
-      w_sum += s.rigid_group().velocity()[2], gap_sum += gap();
+      st.force += s.rigid_group().force(), st.block_force[b] += s.rigid_group().force();
+      st.w_sum += s.rigid_group().velocity()[2], st.gap_sum += gap();
     };
     sim.run(m - 1, add);
     sim.record_contacts(true);
@@ -127,17 +190,21 @@ int run(const plane_shear::Options& o, const fs::path& out) {
     const std::size_t nm = p.n_mobile();
     const auto x = std::span(p.x).first(nm), v = std::span(p.v).first(nm);
     const auto r = std::span(p.radius).first(nm), mass = std::span(p.mass).first(nm);
-    binner.add_sample(x, v, r, mass, sim.contacts());
+    binner->add_sample(x, v, r, mass, sim.contacts());
     blocks[b].add_sample(x, v, r, mass, sim.contacts());
     sim.record_contacts(false);
-    done += m;
-    bar.update(done, sim.time());
+    st.done += m;
+    bar.update(st.done, sim.time());
   }
   bar.finish(sim.time());
-  force /= static_cast<double>(measure);
-  const double gap_mean = gap_sum / static_cast<double>(measure), w_mean = w_sum / static_cast<double>(measure);
+  st.phase = Phase::done;
+  const Vec3 force = st.force / static_cast<double>(st.measure);
+  const std::vector<Vec3>& block_force = st.block_force;
+  const bool compressed = st.compressed;
+  const real gap_compressed = st.gap_compressed;
+  const double gap_mean = st.gap_sum / static_cast<double>(st.measure), w_mean = st.w_sum / static_cast<double>(st.measure);
 
-  const analysis::ProfileSnapshot prof = binner.snapshot();
+  const analysis::ProfileSnapshot prof = binner->snapshot();
   const double top = cell.bottom_z + gap_mean, margin = 2 * d;
   const Line fit = bulk_fit(prof, cell.bottom_z + margin, top - margin);
   std::vector<double> z_over_d(prof.size());
@@ -150,7 +217,7 @@ int run(const plane_shear::Options& o, const fs::path& out) {
     prof.write_csv(csv, {{"z_over_d_from_bottom_wall", z_over_d}});
     csv.commit();
   }
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall_s = st.wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   using json_output::Json, json_output::number;
   Json j;
   j["schema_version"] = json_output::kPlaneShearSchemaVersion;  // docs/plane_shear.schema.json
@@ -201,6 +268,8 @@ int run(const plane_shear::Options& o, const fs::path& out) {
                             {"wall_mu", json_output::numbers(block_wall_mu)}};
   j["run"] = {{"steps", sim.step_count()}, {"rebuilds", sim.rebuild_count()}, {"simulated_s", sim.time()}, {"wall_s", wall_s}};
   io::write_file_atomic(out / "summary.json", json_output::text(j));
+  std::error_code ec;
+  fs::remove(ckpt, ec);  // the run is finished: its checkpoint is not needed
   if (!o.quiet)
     std::fprintf(stderr, "plane_shear: mu = %.4f, phi = %.4f, I = %.4g in the bulk; results in %s\n",
                  prof.bulk_average(prof.mu, top, margin), prof.bulk_average(prof.phi, top, margin),
@@ -235,7 +304,8 @@ int main(int argc, char** argv) {
                    out.c_str());
       return 2;
     }
-    io::write_file_atomic(out / "config.toml",
+    if (o.restart.empty())  // a restart keeps the run file of the run it continues
+      io::write_file_atomic(out / "config.toml",
                           cli::run_file(o, plane_shear::flags(),
                                         "# plane_shear (rheodem " + std::string(rheodem::version) +
                                             "): the options of the run in this directory, every one with its value.\n"
@@ -244,6 +314,9 @@ int main(int argc, char** argv) {
   } catch (const SimulationFault& e) {
     std::fprintf(stderr, "\nplane_shear: run stopped: %s\n", e.what());
     return 3;
+  } catch (const io::CheckpointError& e) {
+    std::fprintf(stderr, "\nplane_shear: error: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nplane_shear: error: %s\n", e.what());
     return 1;

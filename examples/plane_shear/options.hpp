@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <climits>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -32,6 +33,8 @@ struct Options {
   std::uint64_t seed = 1;
   int threads = 1;
   std::string out = "out/plane_shear";
+  std::uint64_t stop_at_step = UINT64_MAX;  // stop, writing a checkpoint, once this many steps are done
+  std::string restart;                      // the checkpoint a run continues from
   bool overwrite = false, quiet = false, help = false, version = false;
 };
 
@@ -80,6 +83,21 @@ inline const std::vector<cli::Flag<Options>>& flags() {
               [](const std::string& v) {
                 if (v.empty()) throw ParameterError("--out", "''", "a directory path");
               }),
+      [&num] {  // (not set: no stop)
+        auto f = integer<O>("--stop-at-step", num, "N",
+                            "stop at the first pause (every 2000 steps or fewer) at or after N steps in total,\n"
+                            "writing DIR/checkpoint.ckpt, >= 0 (exit 130)",
+                            [](auto& o) -> auto& { return o.stop_at_step; }, 0, LLONG_MAX, ">= 0");
+        f.get = [](const O& o) { return o.stop_at_step == UINT64_MAX ? std::vector<std::string>{} : text_of(o.stop_at_step); };
+        return f;
+      }(),
+      text<O>("--restart", num, "FILE",
+              "continue, bit-identically, the run whose DIR/checkpoint.ckpt FILE is, with the options of\n"
+              "DIR/config.toml; only --quiet and --stop-at-step may be given with it",
+              [](auto& o) -> auto& { return o.restart; },
+              [](const std::string& v) {
+                if (v.empty()) throw ParameterError("--restart", "''", "the path of a checkpoint file");
+              }),
       toggle<O>("--overwrite", num, "allow writing into a DIR that already holds results", [](auto& o) -> auto& { return o.overwrite; }),
       toggle<O>("--quiet", num, "no progress bar", [](auto& o) -> auto& { return o.quiet; }),
   };
@@ -94,7 +112,8 @@ inline std::string usage() {
       "outputs in DIR: config.toml (every option's value: plane_shear --config DIR/config.toml --out OTHER reruns it),\n"
       "profiles.csv (slab profiles between the walls), summary.json (bulk mu = tau/P, phi, I, shear\n"
       "rate, the wall's force and the slip at both walls).\n\n"
-      "exit codes: 0 done, 1 failed writing or the run stopped, 2 bad input (nothing written), 3 a fault of the simulation",
+      "exit codes: 0 done, 1 failed writing or the run stopped, 2 bad input (nothing written) or a checkpoint refused,\n"
+      "3 a fault of the simulation, 130 stopped by --stop-at-step (a checkpoint written)",
       flags());
 }
 
@@ -124,6 +143,19 @@ inline void check_run_size(const Options& o) {
                                       format_real(o.velocity) + " m/s over a gap of at most 2 --H) take at most 1e12 steps");
 }
 
+// The options a checkpoint belongs to: those that change the run's trajectory (not --threads,
+// bit-identical across thread counts, nor the output flags).
+inline std::string run_key(const Options& o) {
+  using rheodem::detail::format_real;
+  const auto& g = o.grains;
+  std::string k;
+  for (double v : {o.pressure, o.velocity, o.lx_d, o.ly_d, o.layers, o.transient_strain, o.ramp_strain, o.measure_strain,
+                   static_cast<double>(o.samples), static_cast<double>(o.blocks), g.mu_s, g.mu_r, g.youngs_modulus,
+                   g.restitution, g.polydispersity, o.dt_used})
+    k += format_real(v) + " ";
+  return k + std::to_string(o.seed);
+}
+
 // Parses argv (and the run file of --config); throws rheodem::ParameterError on any unknown
 // flag, missing value or bad value.
 inline Options parse(const std::vector<std::string>& args) {
@@ -132,6 +164,21 @@ inline Options parse(const std::vector<std::string>& args) {
   const cli::Parsed p = cli::parse(o, flags(), args, "plane_shear");
   o.help = p.help, o.version = p.version;
   if (o.help || o.version) return o;
+  if (!o.restart.empty()) {  // the run's own options, from the run file beside its checkpoint
+    for (const std::string& f : p.given)
+      if (f != "--restart" && f != "--quiet" && f != "--stop-at-step")
+        throw rheodem::ParameterError(f, "given with --restart", "only --quiet and --stop-at-step (the run's options are its config.toml's)");
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::path(o.restart).parent_path().empty() ? fs::path(".") : fs::path(o.restart).parent_path();
+    if (!fs::is_regular_file(o.restart))
+      throw rheodem::ParameterError("--restart", "'" + o.restart + "'", "an existing checkpoint file");
+    if (!fs::is_regular_file(dir / "config.toml"))
+      throw rheodem::ParameterError("--restart", "'" + o.restart + "' (no config.toml beside it)",
+                                    "the checkpoint.ckpt of a plane_shear run directory");
+    Options r = parse({"--config", (dir / "config.toml").string()});
+    r.restart = o.restart, r.quiet = r.quiet || o.quiet, r.stop_at_step = o.stop_at_step, r.out = dir.string();
+    return r;
+  }
   cli::naming_the_run_file(p, [&] {
     require_range("--P", o.pressure, 0.0, 1e7, true, false, "Pa");
     require_range("--V", o.velocity, 0.0, 100.0, true, false, "m/s");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "support/run_command.hpp"
 #include "support/summary_json.hpp"
@@ -104,4 +105,45 @@ TEST_CASE("the top wall's velocity ramps up: a start at V at once drives wall gr
   INFO(at_once.output);
   CHECK(at_once.exit_code == 3);
   CHECK(at_once.output.find("overlap") != std::string::npos);
+}
+
+TEST_CASE("plane_shear stopped in each phase and restarted gives the uninterrupted run, bit for bit") {
+  const std::string a = workdir() + "/whole", b = workdir() + "/restarted";
+  fs::remove_all(a), fs::remove_all(b);
+  const std::string opts = " --quiet --lx 6 --ly 6 --H 8 --V 0.4 --transient-strain 2 --measure-strain 2";
+  REQUIRE(run_command(exe + opts + " --out " + a).exit_code == 0);
+  // before the first step, in the compression, in the shear, in the measurement (steps 4000,
+  // 9000, 12508 of 13815 in this build)
+  auto r = run_command(exe + opts + " --out " + b + " --stop-at-step 0");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 130);
+  CHECK(!fs::exists(b + "/summary.json"));
+  for (const char* at : {"3000", "9000", "12500"}) {
+    CAPTURE(at);
+    r = run_command(exe + " --quiet --restart " + b + "/checkpoint.ckpt --stop-at-step " + at);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 130);
+  }
+  // only --quiet and --stop-at-step go with --restart; a corrupted checkpoint is refused
+  r = run_command(exe + " --restart " + b + "/checkpoint.ckpt --V 0.5");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("--V") != std::string::npos);
+  fs::copy_file(b + "/checkpoint.ckpt", b + "/copy.ckpt");
+  {
+    std::fstream f(b + "/copy.ckpt", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(200);
+    f.put('\x5a');
+  }
+  r = run_command(exe + " --quiet --restart " + b + "/copy.ckpt");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("checksum") != std::string::npos);
+  r = run_command(exe + " --quiet --restart " + b + "/checkpoint.ckpt");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(!fs::exists(b + "/checkpoint.ckpt"));  // a finished run removes it
+  const std::string ja = read_file(a + "/summary.json"), jb = read_file(b + "/summary.json");
+  CHECK(ja.substr(ja.find("\"results\""), ja.find("\"run\"") - ja.find("\"results\"")) ==
+        jb.substr(jb.find("\"results\""), jb.find("\"run\"") - jb.find("\"results\"")));
+  CHECK(json_number(ja, {"run", "steps"}) == json_number(jb, {"run", "steps"}));
+  CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
 }

@@ -65,6 +65,21 @@ class RigidGroup {
   // The group's displacement since it was set, m.
   const Vec3& displacement() const { return displacement_; }
 
+  // The group's changing state (velocity, last force, displacement) for a checkpoint; the
+  // members and the control are the setup's, made again by a restarted run. W, R:
+  // io::ByteWriter, io::ByteReader.
+  template <class W>
+  void write_state(W& w) const {
+    w.put(velocity_), w.put(force_), w.put(displacement_);
+  }
+  template <class R>
+  void read_state(R& r) {
+    const Vec3 v = r.template get<Vec3>(), f = r.template get<Vec3>(), d = r.template get<Vec3>();
+    if (!v.allFinite() || !f.allFinite() || !d.allFinite())
+      throw ParameterError("rigid group state", "non-finite", "finite velocity, force and displacement");
+    velocity_ = v, force_ = f, displacement_ = d;
+  }
+
   // Checks that every member is a frozen grain, once (index_of: store index by id).
   void check_members(const ParticleStore& s, std::span<const std::uint32_t> index_of) const {
     for (const std::uint32_t id : members_)
