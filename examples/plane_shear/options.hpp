@@ -2,8 +2,10 @@
 // Command-line options of plane_shear: the option table (examples/common/cli.hpp, CLI11), defaults
 // and validation, all here. Every value is checked before anything is written; errors name the
 // flag, the value and the allowed range.
+#include <algorithm>
 #include <cstdint>
 #include <climits>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -23,12 +25,16 @@ struct Options {
   double layers = 12;             // grains for a layer this many d thick at phi = 0.6
   double transient_strain = 10;   // shear strain before the measurement
   double measure_strain = 20;     // shear strain measured
+  double ramp_strain = 1;         // the wall's velocity rises to V over this much of the transient
   int samples = 200;              // profile samples over the measurement
+  int blocks = 5;                 // blocks of the measurement for the error bars
   double dt = 0;                  // s as given; 0 = the default (setup/time_step.hpp)
   double dt_used = 0;             // s: the checked time step of the run
   std::uint64_t seed = 1;
   int threads = 1;
   std::string out = "out/plane_shear";
+  std::uint64_t stop_at_step = UINT64_MAX;  // stop, writing a checkpoint, once this many steps are done
+  std::string restart;                      // the checkpoint a run continues from
   bool overwrite = false, quiet = false, help = false, version = false;
 };
 
@@ -47,11 +53,23 @@ inline const std::vector<cli::Flag<Options>>& flags() {
               [](auto& o) -> auto& { return o.layers; }),
       real<O>("--transient-strain", cell, "X", "shear strain V t / gap before measuring, [0, 1e4] (default 10)",
               [](auto& o) -> auto& { return o.transient_strain; }),
+      real<O>("--ramp-strain", cell, "X",
+              "the wall's velocity rises linearly to V over this part of the transient, [0, --transient-strain]\n"
+              "(default 1, or all of a shorter transient; 0: V at once)",
+              [](auto& o) -> auto& { return o.ramp_strain; }),
       real<O>("--measure-strain", cell, "X", "shear strain measured, (0, 1e4] (default 20)", [](auto& o) -> auto& { return o.measure_strain; }),
       integer<O>("--samples", cell, "N", "profile samples over the measurement, [1, 1e6] (default 200)",
                  [](auto& o) -> auto& { return o.samples; }, 1, 1000000, "[1, 1000000]"),
+      integer<O>("--blocks", cell, "N",
+                 "split the measurement into N blocks for the error bars (the standard error of the\n"
+                 "block values), [2, 100], at most --samples (default 5)",
+                 [](auto& o) -> auto& { return o.blocks; }, 2, 100, "[2, 100]"),
       real<O>("--mu-s", grains, "X", "sliding friction coefficient, [0, 10] (default 0.5)", [](auto& o) -> auto& { return o.grains.mu_s; }),
       real<O>("--mu-r", grains, "X", "rolling friction coefficient, [0, 1] (default 0.01)", [](auto& o) -> auto& { return o.grains.mu_r; }),
+      real<O>("--polydispersity", grains, "X",
+              "relative half-width of the uniform radius distribution of the grains and the walls' grains,\n"
+              "[0, 0.3] (default 0: monodisperse)",
+              [](auto& o) -> auto& { return o.grains.polydispersity; }),
       real<O>("--E", grains, "PA", "Young's modulus, Pa (default 1e6)", [](auto& o) -> auto& { return o.grains.youngs_modulus; }),
       real<O>("--restitution", grains, "X", "restitution coefficient, (0.05, 1] (default 0.5)",
               [](auto& o) -> auto& { return o.grains.restitution; }),
@@ -64,6 +82,21 @@ inline const std::vector<cli::Flag<Options>>& flags() {
       text<O>("--out", num, "DIR", "output directory (default out/plane_shear)", [](auto& o) -> auto& { return o.out; },
               [](const std::string& v) {
                 if (v.empty()) throw ParameterError("--out", "''", "a directory path");
+              }),
+      [&num] {  // (not set: no stop)
+        auto f = integer<O>("--stop-at-step", num, "N",
+                            "stop at the first pause (every 2000 steps or fewer) at or after N steps in total,\n"
+                            "writing DIR/checkpoint.ckpt, >= 0 (exit 130)",
+                            [](auto& o) -> auto& { return o.stop_at_step; }, 0, LLONG_MAX, ">= 0");
+        f.get = [](const O& o) { return o.stop_at_step == UINT64_MAX ? std::vector<std::string>{} : text_of(o.stop_at_step); };
+        return f;
+      }(),
+      text<O>("--restart", num, "FILE",
+              "continue, bit-identically, the run whose DIR/checkpoint.ckpt FILE is, with the options of\n"
+              "DIR/config.toml; only --quiet and --stop-at-step may be given with it",
+              [](auto& o) -> auto& { return o.restart; },
+              [](const std::string& v) {
+                if (v.empty()) throw ParameterError("--restart", "''", "the path of a checkpoint file");
               }),
       toggle<O>("--overwrite", num, "allow writing into a DIR that already holds results", [](auto& o) -> auto& { return o.overwrite; }),
       toggle<O>("--quiet", num, "no progress bar", [](auto& o) -> auto& { return o.quiet; }),
@@ -79,7 +112,8 @@ inline std::string usage() {
       "outputs in DIR: config.toml (every option's value: plane_shear --config DIR/config.toml --out OTHER reruns it),\n"
       "profiles.csv (slab profiles between the walls), summary.json (bulk mu = tau/P, phi, I, shear\n"
       "rate, the wall's force and the slip at both walls).\n\n"
-      "exit codes: 0 done, 1 failed writing or the run stopped, 2 bad input (nothing written), 3 a fault of the simulation",
+      "exit codes: 0 done, 1 failed writing or the run stopped, 2 bad input (nothing written) or a checkpoint refused,\n"
+      "3 a fault of the simulation, 130 stopped by --stop-at-step (a checkpoint written)",
       flags());
 }
 
@@ -87,8 +121,39 @@ inline std::string usage() {
 template <class F>
 void with_flag_names(F&& validate) {
   static const std::map<std::string, std::string> flag = {
-      {"mu_s", "--mu-s"}, {"mu_r", "--mu-r"}, {"youngs_modulus", "--E"}, {"restitution", "--restitution"}, {"dt", "--dt"}};
+      {"mu_s", "--mu-s"}, {"mu_r", "--mu-r"}, {"polydispersity", "--polydispersity"}, {"youngs_modulus", "--E"}, {"restitution", "--restitution"}, {"dt", "--dt"}};
   cli::renaming_parameters(flag, validate);
+}
+
+// Values within their own ranges can still make a run absurd together: a time step so short, for
+// the strain at that wall velocity, that the run takes more steps than any machine can do (or
+// than an integer counts). Refused with the flag that sets the time step and the bound.
+inline void check_run_size(const Options& o) {
+  using rheodem::detail::format_real;
+  constexpr double kMaxSteps = 1e12;
+  // compression at most 2 s; the shear strain over the gap, which compression makes smaller
+  // than the inserted layer's (2 H d, at phi = 0.3)
+  const double gap = 2.0 * o.layers * o.grains.diameter;
+  const double seconds = 2.0 + (o.transient_strain + o.measure_strain) * gap / o.velocity;
+  const double min_dt = seconds / kMaxSteps;  // tested as printed, so the printed value passes
+  if (!(o.dt_used >= min_dt))
+    throw rheodem::ParameterError(o.dt > 0 ? "--dt" : "the time step set by --E", format_real(o.dt_used) + " s",
+                                  ">= " + format_real(min_dt) + " s, so that the run's " + format_real(seconds) +
+                                      " s (2 s of compression, then --transient-strain + --measure-strain at --V " +
+                                      format_real(o.velocity) + " m/s over a gap of at most 2 --H) take at most 1e12 steps");
+}
+
+// The options a checkpoint belongs to: those that change the run's trajectory (not --threads,
+// bit-identical across thread counts, nor the output flags).
+inline std::string run_key(const Options& o) {
+  using rheodem::detail::format_real;
+  const auto& g = o.grains;
+  std::string k;
+  for (double v : {o.pressure, o.velocity, o.lx_d, o.ly_d, o.layers, o.transient_strain, o.ramp_strain, o.measure_strain,
+                   static_cast<double>(o.samples), static_cast<double>(o.blocks), g.mu_s, g.mu_r, g.youngs_modulus,
+                   g.restitution, g.polydispersity, o.dt_used})
+    k += format_real(v) + " ";
+  return k + std::to_string(o.seed);
 }
 
 // Parses argv (and the run file of --config); throws rheodem::ParameterError on any unknown
@@ -99,6 +164,21 @@ inline Options parse(const std::vector<std::string>& args) {
   const cli::Parsed p = cli::parse(o, flags(), args, "plane_shear");
   o.help = p.help, o.version = p.version;
   if (o.help || o.version) return o;
+  if (!o.restart.empty()) {  // the run's own options, from the run file beside its checkpoint
+    for (const std::string& f : p.given)
+      if (f != "--restart" && f != "--quiet" && f != "--stop-at-step")
+        throw rheodem::ParameterError(f, "given with --restart", "only --quiet and --stop-at-step (the run's options are its config.toml's)");
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::path(o.restart).parent_path().empty() ? fs::path(".") : fs::path(o.restart).parent_path();
+    if (!fs::is_regular_file(o.restart))
+      throw rheodem::ParameterError("--restart", "'" + o.restart + "'", "an existing checkpoint file");
+    if (!fs::is_regular_file(dir / "config.toml"))
+      throw rheodem::ParameterError("--restart", "'" + o.restart + "' (no config.toml beside it)",
+                                    "the checkpoint.ckpt of a plane_shear run directory");
+    Options r = parse({"--config", (dir / "config.toml").string()});
+    r.restart = o.restart, r.quiet = r.quiet || o.quiet, r.stop_at_step = o.stop_at_step, r.out = dir.string();
+    return r;
+  }
   cli::naming_the_run_file(p, [&] {
     require_range("--P", o.pressure, 0.0, 1e7, true, false, "Pa");
     require_range("--V", o.velocity, 0.0, 100.0, true, false, "m/s");
@@ -107,11 +187,20 @@ inline Options parse(const std::vector<std::string>& args) {
     require_range("--H", o.layers, 3.0, 1000.0, false, false, "d");
     require_range("--transient-strain", o.transient_strain, 0.0, 1e4, false, false);
     require_range("--measure-strain", o.measure_strain, 0.0, 1e4, true, false);
+    require_range("--ramp-strain", o.ramp_strain, 0.0, 1e4, false, false);
+    if (!p.given.count("--ramp-strain")) o.ramp_strain = std::min(o.ramp_strain, o.transient_strain);  // the default: at most the transient
+    if (o.ramp_strain > o.transient_strain)
+      throw rheodem::ParameterError("--ramp-strain", rheodem::detail::format_real(o.ramp_strain),
+                                    "[0, " + rheodem::detail::format_real(o.transient_strain) + "] (at most --transient-strain)");
     require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");  // 0: the default
+    if (o.blocks > o.samples)
+      throw rheodem::ParameterError("--blocks", std::to_string(o.blocks),
+                                    "[2, " + std::to_string(std::min(100, o.samples)) + "] (at most --samples, one profile sample a block)");
     with_flag_names([&] {
       o.grains.validate();
       o.dt_used = rheodem::setup::checked_time_step(o.grains, o.dt, o.velocity);
     });
+    check_run_size(o);
   });
   return o;
 }
