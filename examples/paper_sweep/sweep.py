@@ -315,8 +315,10 @@ KEPT_OUTPUTS = ("summary.json", "profiles.csv", "slabs_microscopic.csv", "msd.cs
 
 
 def summary_last():
-    """The kept outputs with summary.json last: it is what marks a run finished."""
-    return sorted(KEPT_OUTPUTS, key=lambda f: f == "summary.json")
+    """The kept outputs with summary.json last: it is what marks a run finished. A failed run's
+    FAILED file (its exit status and message; with the partial outputs a fault writes) is kept too,
+    so that a kept grid shows its faults and a fresh machine does not rerun them."""
+    return sorted(list(KEPT_OUTPUTS) + [FAILED], key=lambda f: f == "summary.json")
 
 
 def keep_outputs(d: Path, keep: Path, name: str):
@@ -341,9 +343,9 @@ def sync_kept(d: Path, keep: Path):
             names |= {p.name for p in top.iterdir() if p.is_dir()}
     for n in sorted(names):
         here, kept = run_status(d / "runs" / n), run_status(keep / "runs" / n)
-        if here == "done" and kept != "done":
+        if here in ("done", "failed") and kept != here:
             keep_outputs(d, keep, n)
-        elif kept == "done" and here not in ("done", "checkpoint"):
+        elif kept in ("done", "failed") and here not in ("done", "failed", "checkpoint"):
             for f in summary_last():
                 if (keep / "runs" / n / f).is_file():
                     (d / "runs" / n).mkdir(parents=True, exist_ok=True)
@@ -474,6 +476,8 @@ def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, 
                 (d / "runs" / r.name).mkdir(parents=True, exist_ok=True)
                 (d / "runs" / r.name / FAILED).write_text(f"exit {rc}\n{why}\n")
                 results.append((r.name, f"failed (exit {rc}: {why}; see logs/{r.name}.log)"))
+                if args.keep:
+                    keep_outputs(d, Path(args.keep), r.name)
             prog.running = len(running)
         prog.show(cost_left, jobs)
     prog.show(cost_left, jobs, force=True)

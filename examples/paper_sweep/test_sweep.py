@@ -176,9 +176,16 @@ def main():
                         "of the smaller radius' >&2\nexit 3\n")
         fake.chmod(0o755)
         df = work / "sweep_faults"
+        kf = work / "kept_faults"
         p = sweep("run", "--tiny", "--dir", str(df), "--incline", str(fake), "--fit-tool", a.fit_tool,
-                  expect=(3,))
+                  "--keep", str(kf), expect=(3,))
         check(p.returncode == 3, f"run whose runs all end in a fault: exit 3 (got {p.returncode})")
+        kept_failed = sorted(f.parent.name for f in kf.glob("runs/*/sweep_failed.txt"))
+        check(len(kept_failed) == 3, f"run --keep keeps the failed runs' messages ({kept_failed})")
+        p = sweep("run", "--tiny", "--dir", str(work / "sweep_faults_fresh"), "--incline", str(fake), "--fit-tool",
+                  a.fit_tool, "--keep", str(kf), expect=(0, 3))
+        check(not (work / "sweep_faults_fresh" / "logs").is_dir() or not any((work / "sweep_faults_fresh" / "logs").iterdir()),
+              "a fresh sweep directory with the same --keep takes the kept faults as failed and reruns none")
         sweep("collect", "--dir", str(df))
         rows = read_results(df)
         check(len(rows) == 3 and all(r["status"] == "failed" and "overlap" in r["note"] for r in rows),
