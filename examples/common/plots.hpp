@@ -50,12 +50,14 @@ inline std::filesystem::path plot_script(const std::string& name = "plot_incline
   return fs::is_regular_file(source, ec) ? source : fs::path();
 }
 
-// Draws the plots of the outputs in `out`. On stderr: why they were skipped, or the script's own
-// messages (figures it skipped, its errors) and, when it failed, that the plots failed and why.
-inline void draw(const char* program, const std::filesystem::path& out) {
-  const std::filesystem::path script = plot_script();
+// Draws the plots of the outputs in `out` with the plot script `script_name` (scripts/). On
+// stderr: why they were skipped, or the script's own messages (figures it skipped, its errors)
+// and, when it failed, that the plots failed and why.
+inline void draw(const char* program, const std::filesystem::path& out, const std::string& script_name = "plot_incline.py") {
+  const std::filesystem::path script = plot_script(script_name);
   if (script.empty()) {
-    std::fprintf(stderr, "plots skipped: plot_incline.py is neither installed beside this program nor in its source tree\n");
+    std::fprintf(stderr, "plots skipped: %s is neither installed beside this program nor in its source tree\n",
+                 script_name.c_str());
     return;
   }
   const Interpreter py = plotting_python();
