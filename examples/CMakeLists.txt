@@ -37,3 +37,6 @@ target_link_libraries(custom_contact_law PRIVATE rheodem::rheodem rheodem_build_
 # plane_shear: grains sheared between two rough walls at imposed pressure (docs/plane-shear.md).
 add_executable(plane_shear plane_shear/main.cpp)
 target_link_libraries(plane_shear PRIVATE rheodem::rheodem rheodem_build_flags nlohmann_json::nlohmann_json CLI11::CLI11)
+# its plot script, scripts/plot_plane_shear.py, is found in the source tree the program was built from
+target_compile_definitions(plane_shear PRIVATE RHEODEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           RHEODEM_BIN_TO_DATA="../${CMAKE_INSTALL_DATADIR}/rheodem")

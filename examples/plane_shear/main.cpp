@@ -3,7 +3,7 @@
 // compresses the loose layer; it then moves at V along x, to a shear strain --transient-strain,
 // and the run measures over --measure-strain: profiles between the walls, the bulk mu = tau/P,
 // phi and I = gammadot d sqrt(rho/P) 2 d clear of both walls, the force on the top wall and the
-// slip at both walls.
+// slip at both walls; the grains' frames in dump.lammpstrj and the profiles' plots.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "../common/json_output.hpp"
+#include "../common/plots.hpp"
+#include "dump_file.hpp"
 #include "options.hpp"
 #include "run_state.hpp"
 #include "rheodem/analysis/block_average.hpp"
@@ -79,7 +81,8 @@ int run(const plane_shear::Options& o, const fs::path& out) {
         .z_lo = cell.bottom_z, .z_hi = st.top0 + d, .lx = lx, .ly = ly, .d = d, .width = 0, .z_base = cell.bottom_z});
     blocks.assign(static_cast<std::size_t>(o.blocks), *binner);
   };
-  const std::string kind = "rheodem-plane_shear/1/" + Sim::kind();
+  // the version counts layouts of the checkpoint: an older one is refused, not misread
+  const std::string kind = "rheodem-plane_shear/2/" + Sim::kind();
   const std::string key = plane_shear::run_key(o);  // the options a checkpoint must have been written with
   const fs::path ckpt = out / "checkpoint.ckpt";
   if (!o.restart.empty()) {
@@ -101,6 +104,10 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   } else {
     st.last_gap = gap();
   }
+  plane_shear::DumpFile dump(out / "dump.lammpstrj", st.dump_bytes);
+  // steps of the measurement between frames of the dump (0: the final frame only)
+  const std::uint64_t dump_steps =
+      o.dump_every > 0 ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(o.dump_every / o.dt_used + 0.5)) : 0;
   // at --stop-at-step: the checkpoint, then the exit (checked between chunks of steps)
   const auto stop_here = [&] {
     if (sim.step_count() < o.stop_at_step) return false;
@@ -109,6 +116,7 @@ int run(const plane_shear::Options& o, const fs::path& out) {
     w.put_string(key);
     plane_shear::RunState copy = st;
     copy.wall_before += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    copy.dump_bytes = dump.sync();
     copy.write(w);
     sim.rigid_group().write_state(w);
     if (st.phase == Phase::measure) {
@@ -178,9 +186,11 @@ int run(const plane_shear::Options& o, const fs::path& out) {
     if (stop_here()) return kStopped;
     const std::uint64_t m = std::min(st.every, st.measure - st.done);
     const std::size_t b = analysis::block_index(st.sample++, st.n_samples, blocks.size());
+    std::uint64_t measured = st.done;  // steps of the measurement done, this one included
     const auto add = [&](const auto& s) {
       st.force += s.rigid_group().force(), st.block_force[b] += s.rigid_group().force();
       st.w_sum += s.rigid_group().velocity()[2], st.gap_sum += gap();
+      if (dump_steps && ++measured % dump_steps == 0) dump.frame(s);
     };
     sim.run(m - 1, add);
     sim.record_contacts(true);
@@ -198,6 +208,9 @@ int run(const plane_shear::Options& o, const fs::path& out) {
   }
   bar.finish(sim.time());
   st.phase = Phase::done;
+  // the final frame, unless the --dump-every schedule has written this step already
+  if (!(dump_steps && st.measure % dump_steps == 0)) dump.frame(sim);
+  dump.close();
   const Vec3 force = st.force / static_cast<double>(st.measure);
   const std::vector<Vec3>& block_force = st.block_force;
   const bool compressed = st.compressed;
@@ -274,6 +287,8 @@ int run(const plane_shear::Options& o, const fs::path& out) {
     std::fprintf(stderr, "plane_shear: mu = %.4f, phi = %.4f, I = %.4g in the bulk; results in %s\n",
                  prof.bulk_average(prof.mu, top, margin), prof.bulk_average(prof.phi, top, margin),
                  prof.bulk_average(prof.inertial, top, margin), out.c_str());
+  // the plots come last: a failure there is reported and leaves the run's outputs as they are
+  if (o.plots) plots::draw("plane_shear", out, "plot_plane_shear.py");
   return 0;
 }
 

@@ -35,6 +35,8 @@ struct Options {
   std::string out = "out/plane_shear";
   std::uint64_t stop_at_step = UINT64_MAX;  // stop, writing a checkpoint, once this many steps are done
   std::string restart;                      // the checkpoint a run continues from
+  double dump_every = 0;                    // s of simulated time between dump frames while measuring (0: final frame only)
+  bool plots = true;                        // draw profiles.png and profiles.pdf
   bool overwrite = false, quiet = false, help = false, version = false;
 };
 
@@ -91,15 +93,20 @@ inline const std::vector<cli::Flag<Options>>& flags() {
         f.get = [](const O& o) { return o.stop_at_step == UINT64_MAX ? std::vector<std::string>{} : text_of(o.stop_at_step); };
         return f;
       }(),
+      real<O>("--dump-every", num, "S",
+              "append a frame to DIR/dump.lammpstrj every S s of simulated time while measuring, [0, 1e5]\n"
+              "(default 0: the final frame only)",
+              [](auto& o) -> auto& { return o.dump_every; }),
       text<O>("--restart", num, "FILE",
               "continue, bit-identically, the run whose DIR/checkpoint.ckpt FILE is, with the options of\n"
-              "DIR/config.toml; only --quiet and --stop-at-step may be given with it",
+              "DIR/config.toml; only --quiet, --no-plots and --stop-at-step may be given with it",
               [](auto& o) -> auto& { return o.restart; },
               [](const std::string& v) {
                 if (v.empty()) throw ParameterError("--restart", "''", "the path of a checkpoint file");
               }),
       toggle<O>("--overwrite", num, "allow writing into a DIR that already holds results", [](auto& o) -> auto& { return o.overwrite; }),
       toggle<O>("--quiet", num, "no progress bar", [](auto& o) -> auto& { return o.quiet; }),
+      toggle<O>("--no-plots", num, "do not draw profiles.png and profiles.pdf", [](auto& o) -> auto& { return o.plots; }, true),
   };
   return table;
 }
@@ -111,7 +118,9 @@ inline std::string usage() {
       "usage: plane_shear [options]",
       "outputs in DIR: config.toml (every option's value: plane_shear --config DIR/config.toml --out OTHER reruns it),\n"
       "profiles.csv (slab profiles between the walls), summary.json (bulk mu = tau/P, phi, I, shear\n"
-      "rate, the wall's force and the slip at both walls).\n\n"
+      "rate, the wall's force and the slip at both walls), dump.lammpstrj (the grains' final frame, and\n"
+      "one every --dump-every while measuring; OVITO, rheodem-analyse), and profiles.png and .pdf (v_x, phi,\n"
+      "mu and I across the gap) when python3 or /usr/bin/python3 has matplotlib.\n\n"
       "exit codes: 0 done, 1 failed writing or the run stopped, 2 bad input (nothing written) or a checkpoint refused,\n"
       "3 a fault of the simulation, 130 stopped by --stop-at-step (a checkpoint written)",
       flags());
@@ -144,14 +153,15 @@ inline void check_run_size(const Options& o) {
 }
 
 // The options a checkpoint belongs to: those that change the run's trajectory (not --threads,
-// bit-identical across thread counts, nor the output flags).
+// bit-identical across thread counts, nor the output flags), and --dump-every, which sets the
+// frames of the dump the checkpoint continues.
 inline std::string run_key(const Options& o) {
   using rheodem::detail::format_real;
   const auto& g = o.grains;
   std::string k;
   for (double v : {o.pressure, o.velocity, o.lx_d, o.ly_d, o.layers, o.transient_strain, o.ramp_strain, o.measure_strain,
                    static_cast<double>(o.samples), static_cast<double>(o.blocks), g.mu_s, g.mu_r, g.youngs_modulus,
-                   g.restitution, g.polydispersity, o.dt_used})
+                   g.restitution, g.polydispersity, o.dt_used, o.dump_every})
     k += format_real(v) + " ";
   return k + std::to_string(o.seed);
 }
@@ -166,8 +176,9 @@ inline Options parse(const std::vector<std::string>& args) {
   if (o.help || o.version) return o;
   if (!o.restart.empty()) {  // the run's own options, from the run file beside its checkpoint
     for (const std::string& f : p.given)
-      if (f != "--restart" && f != "--quiet" && f != "--stop-at-step")
-        throw rheodem::ParameterError(f, "given with --restart", "only --quiet and --stop-at-step (the run's options are its config.toml's)");
+      if (f != "--restart" && f != "--quiet" && f != "--no-plots" && f != "--stop-at-step")
+        throw rheodem::ParameterError(f, "given with --restart",
+                                      "only --quiet, --no-plots and --stop-at-step (the run's options are its config.toml's)");
     namespace fs = std::filesystem;
     const fs::path dir = fs::path(o.restart).parent_path().empty() ? fs::path(".") : fs::path(o.restart).parent_path();
     if (!fs::is_regular_file(o.restart))
@@ -176,7 +187,7 @@ inline Options parse(const std::vector<std::string>& args) {
       throw rheodem::ParameterError("--restart", "'" + o.restart + "' (no config.toml beside it)",
                                     "the checkpoint.ckpt of a plane_shear run directory");
     Options r = parse({"--config", (dir / "config.toml").string()});
-    r.restart = o.restart, r.quiet = r.quiet || o.quiet, r.stop_at_step = o.stop_at_step, r.out = dir.string();
+    r.restart = o.restart, r.quiet = r.quiet || o.quiet, r.plots = r.plots && o.plots, r.stop_at_step = o.stop_at_step, r.out = dir.string();
     return r;
   }
   cli::naming_the_run_file(p, [&] {
@@ -193,6 +204,7 @@ inline Options parse(const std::vector<std::string>& args) {
       throw rheodem::ParameterError("--ramp-strain", rheodem::detail::format_real(o.ramp_strain),
                                     "[0, " + rheodem::detail::format_real(o.transient_strain) + "] (at most --transient-strain)");
     require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");  // 0: the default
+    require_range("--dump-every", o.dump_every, 0.0, 1e5, false, false, "s");  // 0: the final frame only
     if (o.blocks > o.samples)
       throw rheodem::ParameterError("--blocks", std::to_string(o.blocks),
                                     "[2, " + std::to_string(std::min(100, o.samples)) + "] (at most --samples, one profile sample a block)");
