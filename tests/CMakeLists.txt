@@ -52,8 +52,9 @@ if(RHEODEM_BUILD_EXAMPLES)
     add_dependencies(examples_${t} incline)
     set_tests_properties(examples/${t} PROPERTIES TIMEOUT 900)
   endforeach()
-  target_compile_definitions(examples_test_plane_shear PRIVATE RHEODEM_PLANE_SHEAR_EXE="$<TARGET_FILE:plane_shear>")
-  add_dependencies(examples_test_plane_shear plane_shear)
+  target_compile_definitions(examples_test_plane_shear PRIVATE RHEODEM_PLANE_SHEAR_EXE="$<TARGET_FILE:plane_shear>"
+                             RHEODEM_ANALYSE_EXE="$<TARGET_FILE:rheodem-analyse>")
+  add_dependencies(examples_test_plane_shear plane_shear rheodem-analyse)
   # the example's own contact law: its two-grain rebound against the closed-form restitution
   add_test(NAME examples/custom_contact_law COMMAND custom_contact_law)
   target_compile_definitions(examples_test_analyse PRIVATE RHEODEM_INCLINE_EXE="$<TARGET_FILE:incline>"

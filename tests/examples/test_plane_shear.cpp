@@ -1,13 +1,17 @@
 // plane_shear end to end: a short shear at imposed pressure gives a dense flow whose bulk stress
 // balances the wall (sigma_zz = P, mu from the stresses = the wall's -F_x / F_z), with a velocity
-// profile between the walls'; bad input is refused before anything is written.
+// profile between the walls'; bad input is refused before anything is written; the dump holds the
+// run's grains and the plots are drawn unless --no-plots.
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
+#include "rheodem/io/dump_series.hpp"
+#include "rheodem/setup/plane_shear.hpp"
 #include "support/run_command.hpp"
 #include "support/summary_json.hpp"
 
@@ -20,6 +24,21 @@ std::string workdir() {
   return std::string(w ? w : "/tmp/rheodem_test_work") + "/plane_shear";
 }
 const std::string exe = RHEODEM_PLANE_SHEAR_EXE;
+
+// Whether the plots can be drawn here: python3 or /usr/bin/python3 imports numpy and matplotlib.
+bool have_matplotlib() {
+  return run_command("python3 -c 'import numpy, matplotlib' || /usr/bin/python3 -c 'import numpy, matplotlib'").exit_code == 0;
+}
+
+// Every frame of a dump, read with the library's reader.
+std::vector<rheodem::io::DumpFrame> read_dump(const std::string& path) {
+  rheodem::io::DumpSeries series({path});
+  std::vector<rheodem::io::DumpFrame> frames;
+  for (rheodem::io::DumpFrame f; series.next(f);) frames.push_back(f);
+  CHECK(series.repeats() == 0);
+  CHECK(series.cut_off().empty());
+  return frames;
+}
 }  // namespace
 
 TEST_CASE("a short plane shear at imposed pressure: the bulk stress balances the wall") {
@@ -60,6 +79,83 @@ TEST_CASE("a short plane shear at imposed pressure: the bulk stress balances the
   const std::string config = read_file(out + "/config.toml");
   CHECK(config.find("P = 1000") != std::string::npos);
   CHECK(config.find("measure-strain = 5") != std::string::npos);
+  // the plots, where matplotlib is installed
+  if (have_matplotlib()) {
+    CHECK(fs::file_size(out + "/profiles.png") > 1000);
+    CHECK(fs::file_size(out + "/profiles.pdf") > 1000);
+  } else {
+    MESSAGE("no python3 with numpy and matplotlib: the plots are not checked");
+  }
+}
+
+TEST_CASE("plane_shear's dump: the final frame holds the run's grains, the walls' glued; --no-plots draws nothing") {
+  using namespace rheodem;
+  const std::string out = workdir() + "/dump";
+  fs::remove_all(out);
+  const auto r = run_command(exe + " --lx 6 --ly 6 --H 8 --V 0.4 --transient-strain 2 --measure-strain 2 --quiet --no-plots --out " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(!fs::exists(out + "/profiles.png"));
+  CHECK(!fs::exists(out + "/profiles.pdf"));
+  const std::string js = read_file(out + "/summary.json");
+  const auto frames = read_dump(out + "/dump.lammpstrj");
+  REQUIRE(frames.size() == 1);  // without --dump-every: the final frame alone
+  const io::DumpFrame& f = frames[0];
+  const auto n_mobile = static_cast<std::size_t>(json_number(js, {"system", "mobile_grains"}));
+  const auto n_wall = static_cast<std::size_t>(json_number(js, {"system", "wall_grains"}));
+  REQUIRE(f.atoms == n_mobile + n_wall);
+  CHECK(f.timestep == static_cast<std::uint64_t>(json_number(js, {"run", "steps"})));
+  CHECK(f.time == doctest::Approx(json_number(js, {"run", "simulated_s"})).epsilon(1e-15));
+  // the cell the run made (the same options and seed make the same cell): ids 1..N in order, the
+  // bottom wall where the cell put it, the top wall moved rigidly (along x and z), every mobile
+  // grain between the walls
+  setup::GrainParams g;
+  const real d = g.diameter, lx = 6 * d, ly = 6 * d, dt = json_number(js, {"parameters", "dt_s"});
+  const auto n = static_cast<std::size_t>(0.6 * lx * ly * 8 * d / (std::numbers::pi / 6.0 * d * d * d));
+  REQUIRE(n == n_mobile);
+  const setup::RoughBase base = setup::make_rough_base(g, lx, ly, 1, dt);
+  const setup::ShearCell cell = setup::make_shear_cell(g, lx, ly, base, n, 0.3, 1);
+  REQUIRE(cell.grains.size() == f.atoms);
+  const auto& id = *f.column("id");
+  const auto& mobile = *f.column("mobile");
+  const auto& radius = *f.column("radius");
+  const std::vector<Vec3> xu = f.positions(true);
+  std::vector<bool> on_top(f.atoms, false);
+  for (const std::uint32_t k : cell.top) on_top[k] = true;
+  const auto top0 = cell.top[0];
+  const Vec3 shift = xu[top0] - cell.grains.x[top0];  // (the cell's store is in id order: nothing sorted it)
+  CHECK(shift[0] > 0);
+  std::size_t glued = 0, between = 0;
+  for (std::size_t i = 0; i < f.atoms; ++i) {
+    CAPTURE(i);
+    REQUIRE(id[i] == static_cast<double>(i + 1));
+    REQUIRE(cell.grains.id[i] == i);
+    CHECK(radius[i] == doctest::Approx(cell.grains.radius[i]).epsilon(1e-8));
+    CHECK(mobile[i] == (cell.grains.is_frozen(i) ? 0 : 1));
+    if (!cell.grains.is_frozen(i)) continue;
+    ++glued;
+    const Vec3 expect = cell.grains.x[i] + (on_top[i] ? shift : Vec3::Zero());
+    CHECK((xu[i] - expect).norm() < 1e-9 * d);
+  }
+  CHECK(glued == n_wall);
+  // the top wall's surface (the mean bottom of its rough layer's grains) in this frame: the gap
+  // near the measurement's mean, every mobile grain between the walls' surfaces (within a grain:
+  // some sit in the walls' holes)
+  double z_top = 0;
+  for (std::size_t k = 0; k < cell.top_layer; ++k) z_top += xu[cell.top[k]][2] - radius[cell.top[k]];
+  z_top /= static_cast<double>(cell.top_layer);
+  CHECK(std::abs((z_top - cell.bottom_z) / d - json_number(js, {"results", "gap_d"})) < 0.2);
+  for (std::size_t i = 0; i < n_mobile; ++i) between += xu[i][2] > cell.bottom_z - d && xu[i][2] < z_top + d;
+  CHECK(between == n_mobile);
+  // rheodem-analyse reads it: the walls are its glued grains
+  const auto a = run_command(std::string(RHEODEM_ANALYSE_EXE) + " --theta 0 --density 2500 --no-plots --out " + out +
+                             "/analysed " + out + "/dump.lammpstrj");
+  INFO(a.output);
+  REQUIRE(a.exit_code == 0);
+  const std::string ja = read_file(out + "/analysed/summary.json");
+  CHECK(json_number(ja, {"input", "atoms_first_frame"}) == static_cast<double>(f.atoms));
+  CHECK(json_number(ja, {"system", "mobile_grains"}) == static_cast<double>(n_mobile));
+  CHECK(json_number(ja, {"system", "base_grains"}) == static_cast<double>(n_wall));
 }
 
 TEST_CASE("plane_shear refuses bad input, naming the flag and its range, before writing anything") {
@@ -110,7 +206,8 @@ TEST_CASE("the top wall's velocity ramps up: a start at V at once drives wall gr
 TEST_CASE("plane_shear stopped in each phase and restarted gives the uninterrupted run, bit for bit") {
   const std::string a = workdir() + "/whole", b = workdir() + "/restarted";
   fs::remove_all(a), fs::remove_all(b);
-  const std::string opts = " --quiet --lx 6 --ly 6 --H 8 --V 0.4 --transient-strain 2 --measure-strain 2";
+  // frames every 0.01 s of the measurement: its steps 731, 1462, 2193, and the final one (2917)
+  const std::string opts = " --quiet --no-plots --lx 6 --ly 6 --H 8 --V 0.4 --transient-strain 2 --measure-strain 2 --dump-every 0.01";
   REQUIRE(run_command(exe + opts + " --out " + a).exit_code == 0);
   // before the first step, in the compression, in the shear, in the measurement (steps 4000,
   // 9000, 12508 of 13815 in this build)
@@ -137,6 +234,20 @@ TEST_CASE("plane_shear stopped in each phase and restarted gives the uninterrupt
   r = run_command(exe + " --quiet --restart " + b + "/copy.ckpt");
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("checksum") != std::string::npos);
+  fs::remove(b + "/copy.ckpt");
+  // a dump shorter than the checkpoint recorded (two frames written) is refused
+  const std::string c = workdir() + "/short_dump";
+  fs::remove_all(c);
+  fs::copy(b, c);
+  fs::resize_file(c + "/dump.lammpstrj", 100);
+  r = run_command(exe + " --quiet --restart " + c + "/checkpoint.ckpt");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("restore the run's dump") != std::string::npos);
+  // a frame written after the checkpoint (a run killed later) is dropped by the restart
+  {
+    std::ofstream d(b + "/dump.lammpstrj", std::ios::app);
+    d << "ITEM: TIMESTEP\n99999\n";
+  }
   r = run_command(exe + " --quiet --restart " + b + "/checkpoint.ckpt");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -146,4 +257,7 @@ TEST_CASE("plane_shear stopped in each phase and restarted gives the uninterrupt
         jb.substr(jb.find("\"results\""), jb.find("\"run\"") - jb.find("\"results\"")));
   CHECK(json_number(ja, {"run", "steps"}) == json_number(jb, {"run", "steps"}));
   CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
+  // the dump too: each frame once, none lost
+  CHECK(read_file(a + "/dump.lammpstrj") == read_file(b + "/dump.lammpstrj"));
+  CHECK(read_dump(b + "/dump.lammpstrj").size() == 4);
 }
