@@ -187,7 +187,8 @@ inline Options parse(const std::vector<std::string>& args) {
       throw rheodem::ParameterError("--restart", "'" + o.restart + "' (no config.toml beside it)",
                                     "the checkpoint.ckpt of a plane_shear run directory");
     Options r = parse({"--config", (dir / "config.toml").string()});
-    r.restart = o.restart, r.quiet = r.quiet || o.quiet, r.plots = r.plots && o.plots, r.stop_at_step = o.stop_at_step, r.out = dir.string();
+    r.restart = o.restart, r.quiet = r.quiet || o.quiet, r.plots = r.plots && o.plots;
+    r.stop_at_step = o.stop_at_step, r.out = dir.string();
     return r;
   }
   cli::naming_the_run_file(p, [&] {

@@ -248,9 +248,10 @@ TEST_CASE("plane_shear stopped in each phase and restarted gives the uninterrupt
     std::ofstream d(b + "/dump.lammpstrj", std::ios::app);
     d << "ITEM: TIMESTEP\n99999\n";
   }
-  r = run_command(exe + " --quiet --restart " + b + "/checkpoint.ckpt");
+  r = run_command(exe + " --quiet --no-plots --restart " + b + "/checkpoint.ckpt");  // (--no-plots goes with --restart)
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
+  CHECK(!fs::exists(b + "/profiles.png"));
   CHECK(!fs::exists(b + "/checkpoint.ckpt"));  // a finished run removes it
   const std::string ja = read_file(a + "/summary.json"), jb = read_file(b + "/summary.json");
   CHECK(ja.substr(ja.find("\"results\""), ja.find("\"run\"") - ja.find("\"results\"")) ==
