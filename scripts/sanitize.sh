@@ -7,24 +7,21 @@ scripts/install-deps.sh --tests
 # No Python module: a sanitized extension cannot be loaded into the unsanitized interpreter.
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRHEODEM_BUILD_BENCH=OFF -DRHEODEM_BUILD_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow -fno-omit-frame-pointer" >/dev/null
-# Only what this pass runs is built: the executables the selected tests' commands name (ctest
-# knows them after configuring), the example programs and the example tests run below.
+# Only what this pass runs is built: the test executables of the selected tests (test NAME DIR/X
+# is target DIR_X; ctest lists the names after configuring), the example programs and the
+# example tests run below. A selected test without such a target stops the script.
 asan_tests='^(examples|package)/'
 targets=$(ctest --test-dir build-asan --show-only=json-v1 -E "$asan_tests" | /usr/bin/python3 -c '
-import json, os, subprocess, sys
-root = os.path.abspath("build-asan") + "/"
+import json, subprocess, sys
 known = {ln.split(": ")[0] for ln in subprocess.run(["ninja", "-C", "build-asan", "-t", "targets", "all"],
                                                      capture_output=True, text=True, check=True).stdout.splitlines()}
-out = set()
-for t in json.load(sys.stdin)["tests"]:
-    for arg in t.get("command") or []:
-        for part in arg.split("="):
-            if part.startswith(root) and part[len(root):] in known:
-                out.add(part[len(root):])
-print(" ".join(sorted(out)))')
-cmake --build build-asan -j"$(nproc)" --target $targets examples/incline examples/rheodem-analyse \
-  tests/examples_test_incline tests/examples_test_incline_reliability tests/examples_test_analyse \
-  tests/examples_test_analyse_liggghts
+names = [t["name"] for t in json.load(sys.stdin)["tests"]]
+missing = [n for n in names if n.replace("/", "_") not in known]
+if missing or not names:
+    sys.exit("sanitize.sh: no build target for the tests " + ", ".join(missing or ["(none selected)"]))
+print(" ".join(sorted(n.replace("/", "_") for n in names)))')
+cmake --build build-asan -j"$(nproc)" --target $targets incline rheodem-analyse \
+  examples_test_incline examples_test_incline_reliability examples_test_analyse examples_test_analyse_liggghts
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Every test, except the packaging ones (they configure, build and install consumers: no memory of
 # ours to check) and the example-driving ones (test_sweep drives the same example through Python;
