@@ -19,6 +19,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_incline import column, read_csv  # noqa: E402  (the same profiles.csv layout)
+
 MARGIN_D = 2.0  # the bulk: slabs this many d clear of both walls' surfaces (as plane_shear)
 
 
@@ -27,24 +30,6 @@ def num(x):
     if isinstance(x, bool) or not isinstance(x, (int, float)):
         return math.nan
     return float(x)
-
-
-def read_csv(path):
-    with open(path) as f:
-        lines = [l for l in f if not l.startswith("#")]
-    if len(lines) < 2:
-        raise ValueError("%s has no rows" % path)
-    names = lines[0].strip().split(",")
-    data = np.atleast_2d(np.genfromtxt(lines[1:], delimiter=",", dtype=float))
-    if data.shape[1] != len(names):
-        raise ValueError("%s: %d columns in the header, %d in the rows" % (path, len(names), data.shape[1]))
-    return {n: data[:, k] for k, n in enumerate(names)}
-
-
-def column(table, name, path):
-    if name not in table:
-        raise ValueError("%s has no column %s" % (path, name))
-    return table[name]
 
 
 def draw(out):

@@ -83,7 +83,7 @@ class SubprocessEngine:
     def start(self, run, rd: Path, status: str, log: Path) -> Job:
         cmd = self.command(run, rd, status)
         job = Job(log, header(status, shlex.join(cmd)))
-        # a session of its own: a Ctrl-C in the terminal reaches the driver, which passes it on
+        # its own process group (setsid): a Ctrl-C in the terminal reaches the driver, which passes it on
         job.process = subprocess.Popen(cmd, stdout=job.log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                        start_new_session=True)
         return job

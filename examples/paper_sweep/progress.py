@@ -29,7 +29,7 @@ class Progress:
     def eta(self, cost_left_now, workers):
         el = time.time() - self.t0
         if self.cost_done > 0 and el > 0:
-            return cost_left_now * el / self.cost_done  # measured wall per estimated CPU s, this session
+            return cost_left_now * el / self.cost_done  # measured wall per estimated CPU s, this invocation
         return cost_left_now / max(1, workers)
 
     def show(self, cost_left_now, workers, force=False):

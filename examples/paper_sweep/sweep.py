@@ -45,7 +45,7 @@ REPO = HERE.parents[1]
 # ---------------------------------------------------------------------------------------------
 # Cost model (measured, see docs/sweep.md): a frictional run costs about 1 / RATE CPU seconds per
 # mobile-grain time step, on one core; dt = 1.368e-5 s (10 % of T_R, the default) for the paper's grains. Used for `plan` and
-# for the ETA before the first run of a session finishes.
+# for the ETA before the first run of an invocation finishes.
 DT_S = 1.368314896e-5
 # The rates were measured at dt = 5 % of T_R; at the default 10 % a step rebuilds the neighbour list
 # about twice as often and the rate is 0.90 of that (docs/sweep.md), applied to both families.
