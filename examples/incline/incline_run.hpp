@@ -110,7 +110,6 @@ class InclineRun {
     msd_ = analysis::MsdAccumulator(mobile_ids_.size(), corr_interval(), analysis::msd_default_params, 8, micro_slabs());
     vacf_ = analysis::MultipleTauCorrelator(mobile_ids_.size(), corr_interval(), {}, 8, micro_slabs());
   }
-  static constexpr std::uint64_t kSettleTestEvery = 200;  // steps between the settle phase's energy tests
   static constexpr int kStructureFrames = 5;  // frames of the measurement analysed for order
 
   analysis::StructureParams structure_params() const {
@@ -227,11 +226,13 @@ class InclineRun {
     bar_started_ = true;
     const double threshold = 1e-5 * o_.grains.mass() * setup::standard_gravity * o_.grains.diameter;
     const std::uint64_t max_steps = steps_of(2.0 + 0.05 * o_.geometry.h_i_d);
-    // the energy test falls on every 200th step of the phase, counted from its start, so a run
-    // resumed from a checkpoint at any step tests at the same steps as one that never stopped
+    // the energy test falls on every settle_test_steps-th step of the phase, counted from its
+    // start, so a run resumed from a checkpoint at any step tests at the same steps as one that
+    // never stopped
+    const std::uint64_t test_every = setup::settle_test_steps(o_.grains.diameter, o_.dt);
     do {
       if (!step()) return;
-    } while (st_.phase_steps % kSettleTestEvery != 0);
+    } while (st_.phase_steps % test_every != 0);
     bar_.update(st_.phase_steps, sim_.time());
     const double ke = sim_.kinetic_energy() / static_cast<double>(std::max<std::size_t>(1, sim_.particles().n_mobile()));
     if (ke < threshold || st_.phase_steps >= max_steps) {

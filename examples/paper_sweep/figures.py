@@ -22,6 +22,8 @@ PAPER_PHI_C = {"frictional": 0.6, "frictionless": 0.64}
 PAPER_MU_C_FRICTIONLESS = 0.1
 PAPER_LC = (0.25, 1.5, 0.52)  # l_c/d = a (1 + b / I^beta)
 PAPER_TAU = 0.26  # tau = 0.26 d / (l_c gammadot)
+PAPER_BETA_I_MAX = 0.07  # l_c/d ~ I^-0.52 "for small I values (I < 0.07)"
+PAPER_GAMMA_I_SPLIT = 0.1  # frictional gamma = 0.95 for I <~ 0.1, closer to 0.4 above
 
 
 def find_fit_tool(args) -> Path:
@@ -287,10 +289,14 @@ def cmd_figures(args):
         for lab, rs in (("frictional", fr), ("frictionless", fl)):
             if len(rs) >= 4:
                 fits_1c[lab] = fit(f"fig1c_{lab}", "above", col(rs, "I_bulk"), [mu_of(r) for r in rs])
-            small = [r for r in rs if fnum(r["I_bulk"]) < 0.1]
+            small = [r for r in rs if fnum(r["I_bulk"]) < PAPER_GAMMA_I_SPLIT]
+            large = [r for r in rs if fnum(r["I_bulk"]) >= PAPER_GAMMA_I_SPLIT]
             if lab == "frictional" and len(small) >= 4 and len(small) < len(rs):
                 fits_1c["frictional_I<0.1"] = fit("fig1c_frictional_I_lt_0.1", "above", col(small, "I_bulk"),
                                                   [mu_of(r) for r in small])
+            if lab == "frictional" and len(large) >= 4 and len(large) < len(rs):  # the paper's regime change
+                fits_1c["frictional_I>=0.1"] = fit("fig1c_frictional_I_ge_0.1", "above", col(large, "I_bulk"),
+                                                   [mu_of(r) for r in large])
         fig, ax = plt.subplots(figsize=(5, 4))
         rows_1c = []
         for lab, rs, sty, ls in (("frictional", fr, FR, "-"), ("frictionless", fl, FL, "--")):
@@ -373,11 +379,11 @@ def cmd_figures(args):
     # --- Fig. 2a: delta v / (gammadot d) vs I: I^-beta at small I, crossover a (1 + b / I^beta) ---
     with section("fig2a_dv_over_gammadot_d"):
         both = [r for r in fr + fl if math.isfinite(fnum(r["lc_over_d"])) and fnum(r["lc_over_d"]) > 0]
-        low = [r for r in both if fnum(r["I_bulk"]) < 0.05]
-        low_label = "I < 0.05"
+        low = [r for r in both if fnum(r["I_bulk"]) < PAPER_BETA_I_MAX]
+        low_label = f"I < {PAPER_BETA_I_MAX:g}"
         if len(low) < 3:  # the paper's range holds too few runs: the smallest I values instead
             low = sorted(both, key=lambda r: fnum(r["I_bulk"]))[:max(3, len(both) // 2)]
-            low_label = f"the {len(low)} smallest I (too few runs with I < 0.05)"
+            low_label = f"the {len(low)} smallest I (too few runs with I < {PAPER_BETA_I_MAX:g})"
         f_pow = fit("fig2a_power_low_I", "power", col(low, "I_bulk"), col(low, "lc_over_d")) if len(low) >= 3 else None
         f_cross = fit("fig2a_crossover", "crossover", col(both, "I_bulk"), col(both, "lc_over_d")) if len(both) >= 4 else None
         fig, ax = plt.subplots(figsize=(5, 4))

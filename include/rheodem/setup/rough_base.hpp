@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -75,7 +76,12 @@ inline RoughBase make_rough_base(const GrainParams& g, real lx, real ly, std::ui
   const auto& p = sim.particles();
   for (std::size_t i = 0; i < p.size(); ++i)
     if (p.x[i][2] < 1.02 * p.radius[i]) keep.push_back({Vec3(p.x[i][0], p.x[i][1], p.radius[i]), p.radius[i]});
-  return summarise_base(std::move(keep), lx, ly);
+  RoughBase base = summarise_base(std::move(keep), lx, ly);
+  // a settled pour covers about 0.65 of the plate; far less means the grains never came down
+  if (base.coverage < 0.3)
+    throw std::runtime_error("the rough base covers only " + std::to_string(base.coverage) +
+                             " of the plate (a settled pour covers about 0.65): its grains did not settle");
+  return base;
 }
 
 }  // namespace rheodem::setup

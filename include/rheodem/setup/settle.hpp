@@ -12,16 +12,26 @@
 
 namespace rheodem::setup {
 
+// Steps between two tests of a settle's kinetic energy: at least `min_steps`, and at least
+// 0.05 sqrt(d/g) of simulated time. Grains released at rest have, after that time, a kinetic
+// energy of 1.25e-3 m g d, far above the settle thresholds; a test after a fixed number of tiny
+// steps (stiff grains: dt ~ 1e-8 s for E = 70 GPa) would find them still at rest and stop.
+inline std::uint64_t settle_test_steps(real diameter, real dt, std::uint64_t min_steps = 200) {
+  const real t = 0.05 * std::sqrt(diameter / standard_gravity);
+  return std::max<std::uint64_t>(min_steps, static_cast<std::uint64_t>(std::ceil(t / dt)));
+}
+
 // Runs `sim` until the mean kinetic energy per mobile grain is below `ke_fraction` m g d (the
-// kinetic energy of a fall through ke_fraction grain diameters), checking every `check_every`
-// steps; stops at max_time. Returns the time spent.
+// kinetic energy of a fall through ke_fraction grain diameters), testing every
+// settle_test_steps(d, dt) steps; stops at max_time. Returns the time spent.
 template <class Sim>
-real settle(Sim& sim, const GrainParams& g, real ke_fraction, real max_time, std::size_t check_every = 200) {
+real settle(Sim& sim, const GrainParams& g, real ke_fraction, real max_time) {
   const real t0 = sim.time();
   const real n = static_cast<real>(std::max<std::size_t>(1, sim.particles().n_mobile()));
   const real threshold = ke_fraction * g.mass() * standard_gravity * g.diameter;
+  const auto every = static_cast<std::size_t>(settle_test_steps(g.diameter, sim.options().dt));
   while (sim.time() - t0 < max_time) {
-    sim.run(check_every);
+    sim.run(every);
     if (sim.kinetic_energy() / n < threshold) break;
   }
   return sim.time() - t0;
