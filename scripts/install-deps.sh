@@ -4,6 +4,7 @@
 #                                      nlohmann-json (the programs write summary.json with it),
 #                                      CLI11 (the programs' command line and run files)
 #   scripts/install-deps.sh --plots    also numpy/matplotlib for the PNG plots (the main job)
+#   scripts/install-deps.sh --python   also pybind11, the Python headers and numpy (the rheodem module)
 #   scripts/install-deps.sh --tests    also what the test suite uses: doctest, Google Benchmark,
 #                                      LIGGGHTS (the peer the contact laws are compared with),
 #                                      LAMMPS (runs the --export-lammps deck), GNU
@@ -20,9 +21,10 @@ tests=(doctest-dev libbenchmark-dev liggghts lammps parallel python3-numpy pytho
 for a in "$@"; do
   case "$a" in
     --plots) pkgs+=(python3-numpy python3-matplotlib) ;;
+    --python) pkgs+=(pybind11-dev python3-dev python3-numpy) ;;
     --tests) pkgs+=("${tests[@]}") ;;
     --ci) pkgs+=("${tests[@]}" clang libclang-rt-14-dev libomp-14-dev) ;;
-    *) echo "install-deps: unknown option '$a' (--plots, --tests or --ci)" >&2; exit 2 ;;
+    *) echo "install-deps: unknown option '$a' (--plots, --python, --tests or --ci)" >&2; exit 2 ;;
   esac
 done
 missing=()

@@ -88,6 +88,11 @@ if(RHEODEM_BUILD_EXAMPLES)
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_figures.py
                    --fit-tool $<TARGET_FILE:paper_sweep_fit>)
   set_tests_properties(examples/sweep_figures PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  # paper_table.py: the paper's claims with verdicts, on synthetic sweeps of known laws (pytest)
+  add_test(NAME examples/paper_table
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/examples/paper_sweep/test_paper_table.py)
+  set_tests_properties(examples/paper_table PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;RHEODEM_SWEEP_FIT=$<TARGET_FILE:paper_sweep_fit>")
   # the plot script on synthetic outputs: PNG and PDF, the paper's marks, nulls, a broken input
   add_test(NAME examples/plot_incline COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/test_plot_incline.py)
   set_tests_properties(examples/plot_incline PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)

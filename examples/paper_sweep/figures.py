@@ -52,6 +52,8 @@ class Fitter:
         except ValueError:
             res = {"ok": False, "error": (p.stderr or p.stdout).strip()}
         res["points"] = res.get("points", len(x))
+        if "file" in res:  # relative to figures/, so that a committed fits.json names no machine's path
+            res["file"] = f"{self.work.name}/{f.name}"
         self.fits[key] = res
         return res
 

@@ -40,17 +40,19 @@ def check(cond, what):
     return cond
 
 
-def write_run(runs: Path, friction: str, k: int):
-    law = LAWS[friction]
-    I = 0.05 * 1.5 ** k
+def write_run(runs: Path, friction: str, k: int, law=None, lc_law=(0.3, 1.0, 0.5), tau_c=0.08, I0=0.05):
+    """A steady run at I = I0 1.5^k following `law` (default LAWS[friction]), l_c/d = a (1 + b / I^beta)
+    from lc_law = (a, b, beta), and tau = tau_c d / (l_c gammadot)."""
+    law = law or LAWS[friction]
+    I = I0 * 1.5 ** k
     mu, phi = law["mu_c"] + law["A"] * I ** law["gamma"], law["phi_c"] - law["B"] * I ** law["alpha"]
     theta = math.degrees(math.atan(mu))
     name = f"{'fr_mus0.5_mur0.01' if friction == 'frictional' else 'fl_p5'}_H10_th{theta:.2f}"
     rd = runs / name
     rd.mkdir(parents=True)
-    gd, lc = 40.0 * (1 + k), 0.3 * (1 + 1 / I ** 0.5)
+    gd, lc = 40.0 * (1 + k), lc_law[0] * (1 + lc_law[1] / I ** lc_law[2])
     dv = lc * gd * 1e-3
-    tau = 0.08 / (lc * gd)
+    tau = tau_c / (lc * gd)
     summary = {
         "parameters": {"friction": friction, "mu_s": 0.5 if friction == "frictional" else 0, "mu_r": 0.01 if friction ==
                        "frictional" else 0, "H_i_requested_d": 10, "theta_deg": theta, "polydispersity":

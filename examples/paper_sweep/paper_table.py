@@ -1,0 +1,301 @@
+#!/usr/bin/python3
+"""The paper's claims against a sweep: one Markdown table with a verdict per claim.
+
+    paper_table.py --dir SWEEP_DIR [--out FILE.md]
+
+Reads what `sweep.py collect` and `sweep.py figures` wrote in SWEEP_DIR (results.csv,
+steady_ranges.csv, figures/fits.json, figures/fit_inputs/) and each run's summary.json, and writes
+(default SWEEP_DIR/table.md):
+
+- the grid: runs per family and H_i, by final state, and their summed wall time;
+- each claim of Dumont et al. with the paper's value, ours, the runs and I range behind it, and a
+  verdict: "agrees" where |ours - paper| <= 2 sigma, sigma combining our error and the paper's
+  (a value the paper gives as "about x" counts with half a unit of its last digit); "differs"
+  with the distance in sigma otherwise; "not tested" where the sweep has too few runs;
+- the steady band of angles per family and H_i.
+No fit is made here: the numbers are those of `figures` (docs/sweep.md), so the table and the
+figures always agree.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import statistics
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from figures import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
+                     PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU)
+
+NAN = float("nan")
+
+
+def fnum(v) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return NAN
+
+
+def rounding(text: str) -> float:
+    """Half a unit of the last digit of a value quoted as 'about x' (0.64 -> 0.005)."""
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    return 0.5 * 10 ** -decimals
+
+
+def verdict(ours: float, err: float, paper: float, paper_err: float = 0.0) -> str:
+    if not math.isfinite(ours):
+        return "not tested"
+    s = math.hypot(err if math.isfinite(err) else 0.0, paper_err)
+    if s == 0:
+        return "agrees" if ours == paper else "**differs**"
+    n = abs(ours - paper) / s
+    return f"agrees ({n:.1f}σ)" if n <= 2 else f"**differs** ({n:.1f}σ)"
+
+
+def fmt(v: float, e: float = NAN, digits: int = 3) -> str:
+    if not math.isfinite(v):
+        return "n/a"
+    return f"{v:.{digits}g}" + (f" ± {e:.2g}" if math.isfinite(e) else "")
+
+
+class Sweep:
+    def __init__(self, d: Path):
+        self.d = d
+        for f in ("results.csv", "figures/fits.json"):
+            if not (d / f).is_file():
+                raise SystemExit(f"paper_table: {d / f} not found: run `sweep.py collect --dir {d}` and "
+                                 f"`sweep.py figures --dir {d}` first")
+        with open(d / "results.csv") as f:
+            self.rows = list(csv.DictReader(ln for ln in f if not ln.startswith("#")))
+        self.fits = json.loads((d / "figures" / "fits.json").read_text()).get("fits", {})
+        self.summaries = {}
+
+    def summary(self, name: str) -> dict:
+        if name not in self.summaries:
+            try:
+                self.summaries[name] = json.loads((self.d / "runs" / name / "summary.json").read_text())
+            except (OSError, ValueError):
+                self.summaries[name] = {}
+        return self.summaries[name]
+
+    def err(self, r: dict, key: str) -> float:
+        s = self.summary(r["name"])
+        for part in ("results", "microscopic"):
+            v = (s.get(part) or {}).get(key)
+            if v is not None:
+                return fnum(v)
+        return NAN
+
+    def param(self, key: str, name: str):
+        f = self.fits.get(key) or {}
+        if not f.get("ok"):
+            return NAN, NAN
+        p = f["params"].get(name) or {}
+        return fnum(p.get("value")), fnum(p.get("error"))
+
+    def fit_span(self, key: str) -> str:
+        """'N runs, I = lo-hi' of a fit, from its input file."""
+        f = self.d / "figures" / "fit_inputs" / f"{key}.csv"
+        if not (self.fits.get(key) or {}).get("ok") or not f.is_file():
+            return "—"
+        with open(f) as h:
+            xs = [fnum(r["x"]) for r in csv.DictReader(h)]
+        return f"{len(xs)} runs, I = {min(xs):.3g}–{max(xs):.3g}" if xs else "—"
+
+
+def family(r: dict) -> str:
+    if r["friction"] == "frictionless":
+        return "frictionless, 5 % polydisperse" if fnum(r["polydispersity"]) > 0 else "frictionless, monodisperse"
+    if abs(fnum(r["mu_s"]) - 0.5) < 1e-9 and abs(fnum(r["mu_r"]) - 0.01) < 1e-9:
+        return "frictional"
+    return f"frictional, μ_s = {fnum(r['mu_s']):g}"
+
+
+def grid_section(sw: Sweep) -> list:
+    groups = {}
+    for r in sw.rows:
+        state = {"missing": "not run yet"}.get(r["status"], r["status"]) if r["status"] != "done" else ("ordered" if r.get("ordered") == "True" and r["state"] == "steady"
+                                                           else r["state"])
+        g = groups.setdefault((family(r), fnum(r["H_i_d"])), {"n": 0, "states": {}, "wall": 0.0})
+        g["n"] += 1
+        g["states"][state] = g["states"].get(state, 0) + 1
+        w = fnum(r.get("wall_time_s"))
+        g["wall"] += w if math.isfinite(w) else 0.0
+    out = ["## The grid", "", "| family | H_i (d) | runs | final states | wall time (h) |", "|---|---|---|---|---|"]
+    total = 0.0
+    for (fam, H), g in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1])):
+        st = ", ".join(f"{k} {v}" for k, v in sorted(g["states"].items()))
+        out.append(f"| {fam} | {H:g} | {g['n']} | {st} | {g['wall'] / 3600:.2f} |")
+        total += g["wall"]
+    out += ["", f"{len(sw.rows)} runs in the grid, {total / 3600:.1f} h of wall time summed over the finished runs (one core "
+            "each; a failed run's time is not recorded). 'ordered': steady "
+            "but layered or crystal-like by the structure rule, left out of every fit; 'failed': a simulation fault "
+            "(its message in runs/NAME/sweep_failed.txt).", ""]
+    return out
+
+
+def ratio_stats(values: list):
+    """mean and standard deviation of per-run ratios (nan for fewer than 2)."""
+    v = [x for x in values if math.isfinite(x)]
+    if len(v) < 2:
+        return (v[0] if v else NAN), NAN, len(v), v
+    return statistics.fmean(v), statistics.stdev(v), len(v), v
+
+
+def i_span(rs: list) -> str:
+    xs = [fnum(r["I_bulk"]) for r in rs]
+    return f"{len(xs)} runs, I = {min(xs):.3g}–{max(xs):.3g}" if xs else "—"
+
+
+def claims_section(sw: Sweep) -> list:
+    steady = [r for r in sw.rows if r["in_fits"] == "True"]
+    fr = [r for r in steady if family(r) == "frictional"]
+    fl = [r for r in steady if r["friction"] == "frictionless"]
+    rows = []
+
+    def claim(q, paper_text, ours, err, span, paper, paper_err=0.0, note=""):
+        rows.append(f"| {q} | {paper_text} | {fmt(ours, err)} | {span} | {verdict(ours, err, paper, paper_err)} | {note} |")
+
+    def ratio_claim(q, paper_text, rs, ratio, paper=1.0, note=""):
+        m, s, n, v = ratio_stats([ratio(r) for r in rs])
+        span = f"{n} runs" + (f", {min(v):.3g}–{max(v):.3g}" if v else "")
+        claim(q, paper_text, m, s, span, paper, 0.0, note or "mean ± standard deviation over the runs")
+
+    for lab, rs in (("frictional", fr), ("frictionless", fl)):
+        ratio_claim(f"{lab}: μ_bulk / tan θ", "1 (momentum balance)", rs,
+                    lambda r: fnum(r["mu_bulk"]) / fnum(r["tan_theta"]))
+    v, e = sw.param("fig1c_frictional_I_lt_0.1", "exponent")
+    claim(f"frictional γ, I < {PAPER_GAMMA_I_SPLIT:g}", f"{PAPER_GAMMA['frictional']} ± 0.01", v, e,
+          sw.fit_span("fig1c_frictional_I_lt_0.1"), PAPER_GAMMA["frictional"], 0.01, "μ − μ_c = A I^γ")
+    v, e = sw.param("fig1c_frictional_I_ge_0.1", "exponent")
+    claim(f"frictional γ, I ≥ {PAPER_GAMMA_I_SPLIT:g}", "about 0.4 (large θ)", v, e,
+          sw.fit_span("fig1c_frictional_I_ge_0.1"), 0.4, rounding("0.4"))
+    v, e = sw.param("fig1c_frictional", "exponent")
+    mc, mce = sw.param("fig1c_frictional", "threshold")
+    rows.append(f"| frictional γ, all I (μ_c) | — | {fmt(v, e)} (μ_c = {fmt(mc, mce)}) | {sw.fit_span('fig1c_frictional')} | — | "
+                "one law over both regimes |")
+    for lab in ("frictional", "frictionless"):
+        v, e = sw.param(f"fig1d_{lab}", "threshold")
+        pt = f"{PAPER_PHI_C[lab]:g}"
+        claim(f"{lab}: φ_c", f"about {pt}", v, e, sw.fit_span(f"fig1d_{lab}"), PAPER_PHI_C[lab], rounding(pt),
+              "φ_c − φ = B I^α")
+        a, ae = sw.param(f"fig1d_{lab}", "exponent")
+        pe = {"frictional": 0.1, "frictionless": 0.34}[lab]
+        claim(f"{lab}: α", f"{PAPER_ALPHA[lab]} ± {pe}", a, ae, sw.fit_span(f"fig1d_{lab}"), PAPER_ALPHA[lab], pe)
+    v, e = sw.param("fig1c_frictionless", "threshold")
+    claim("frictionless: μ_c", f"about {PAPER_MU_C_FRICTIONLESS:g}", v, e, sw.fit_span("fig1c_frictionless"),
+          PAPER_MU_C_FRICTIONLESS, rounding(f"{PAPER_MU_C_FRICTIONLESS:g}"))
+    v, e = sw.param("fig1c_frictionless", "exponent")
+    claim("frictionless: γ", f"{PAPER_GAMMA['frictionless']} ± 0.01", v, e, sw.fit_span("fig1c_frictionless"),
+          PAPER_GAMMA["frictionless"], 0.01)
+    pa, pb, pbeta = PAPER_LC
+    v, e = sw.param("fig2a_power_low_I", "exponent")
+    span = sw.fit_span("fig2a_power_low_I")
+    low_note = "both families" if span == "—" or float(span.split("–")[-1]) < PAPER_BETA_I_MAX else \
+        f"too few runs below I = {PAPER_BETA_I_MAX:g}: the smallest I instead"
+    claim(f"β, l_c/d ~ I^−β, I < {PAPER_BETA_I_MAX:g}", f"{pbeta} ± 0.01", v, e, span, pbeta, 0.01, low_note)
+    for name, pv_ in (("a", pa), ("b", pb), ("beta", pbeta)):
+        v, e = sw.param("fig2a_crossover", name)
+        claim(f"crossover {name.replace('beta', 'β')} in a(1 + b/I^β)", f"{pv_:g}", v, e, sw.fit_span("fig2a_crossover"),
+              pv_, rounding(f"{pv_:g}"), "both families, every I")
+    curve = lambda r: pa * (1 + pb * fnum(r["I_bulk"]) ** -pbeta)  # noqa: E731
+    lc = [r for r in fr + fl if fnum(r["lc_over_d"]) > 0]
+    for lab in ("frictional", "frictionless"):
+        ratio_claim(f"{lab}: l_c/d over the paper's curve", f"1 ({pa:g}(1 + {pb:g}/I^{pbeta:g}))",
+                    [r for r in lc if (r["friction"] == "frictionless") == (lab == "frictionless")],
+                    lambda r: fnum(r["lc_over_d"]) / curve(r))
+    ta = [r for r in fr + fl if fnum(r["tau_exp_s"]) > 0 and fnum(r["tau_predicted_0.26_d_over_lc_gammadot_s"]) > 0]
+    for lab in ("frictional", "frictionless"):
+        ratio_claim(f"{lab}: c in τ = c d/(l_c γ̇)", f"{PAPER_TAU}",
+                    [r for r in ta if (r["friction"] == "frictionless") == (lab == "frictionless")],
+                    lambda r: PAPER_TAU * fnum(r["tau_exp_s"]) / fnum(r["tau_predicted_0.26_d_over_lc_gammadot_s"]),
+                    PAPER_TAU, "measured l_c and γ̇ of each run; mean ± standard deviation")
+    kubo = [r for r in fr + fl if r.get("D_z_msd_diffusive") == "True" and fnum(r["D_z_msd_m2_per_s"]) > 0]
+    ratio_claim("Kubo D_z / MSD D_z", "1", kubo, lambda r: fnum(r["D_z_kubo_m2_per_s"]) / fnum(r["D_z_msd_m2_per_s"]),
+                note="runs whose MSD reached its diffusive regime")
+    bag = [fnum(r["bagnold_relative_residual"]) for r in fr + fl if math.isfinite(fnum(r["bagnold_relative_residual"]))]
+    if bag:
+        rows.append(f"| Bagnold profile: relative residual | Bagnold | {min(bag):.3f}–{max(bag):.3f} | {len(bag)} runs | — | "
+                    "shape only |")
+    rows += scaling_rows(sw)
+    head = ["## The paper's claims", "",
+            "| quantity | paper | ours | runs | verdict | note |", "|---|---|---|---|---|---|"]
+    return head + rows + [""]
+
+
+def scaling_rows(sw: Sweep) -> list:
+    f = sw.fits.get("scaling_check_frictionless") or {}
+    if not f.get("ok"):
+        return ["| scaling model ν from α, β, γ | ν = 0.5–0.6 from all three | n/a | — | not tested | |"]
+    parts, ranges = [], []
+    for x in f.get("exponents", []):
+        lo, hi = fnum(x.get("nu_lo")), fnum(x.get("nu_hi"))
+        parts.append(f"{x['name']}: {lo:.2f}–{hi:.2f}")
+        if math.isfinite(lo) and math.isfinite(hi):
+            ranges.append((lo, hi))
+    common = ranges and max(r[0] for r in ranges) <= min(r[1] for r in ranges)
+    in_paper = common and max(r[0] for r in ranges) <= 0.6 and min(r[1] for r in ranges) >= 0.5
+    v = "agrees" if in_paper else ("a common ν outside 0.5–0.6" if common else "**no common ν**")
+    return [f"| scaling model: ν implied by α, β, γ (frictionless α, γ; β of both) | 0.5–0.6 from all three | "
+            f"{'; '.join(parts)} | — | {v} | each exponent ± its error |"]
+
+
+def friction_series_section(sw: Sweep) -> list:
+    out = ["## The μ_s series (Fig. S1)", "", "| μ_s | steady runs | μ_c (linear, I < 0.1) | γ (all I) |", "|---|---|---|---|"]
+    found = False
+    for key in sorted(k for k in sw.fits if k.startswith("figS1_mu_linear_mus")):
+        mus = key.removeprefix("figS1_mu_linear_mus")
+        mc, mce = sw.param(key, "intercept")
+        g, ge = sw.param(f"figS1_mu_power_mus{mus}", "exponent")
+        n = sum(1 for r in sw.rows if r["in_fits"] == "True" and r["friction"] == "frictional" and f"{fnum(r['mu_s']):g}" == mus)
+        out.append(f"| {mus} | {n} | {fmt(mc, mce)} | {fmt(g, ge)} |")
+        found = True
+    if not found:
+        out.append("| — | not enough steady runs per μ_s to fit | | |")
+    return out + ["", "The paper: μ_c grows with μ_s, the exponents do not change.", ""]
+
+
+def band_section(sw: Sweep) -> list:
+    f = sw.d / "steady_ranges.csv"
+    out = ["## The steady band", "", "| family | H_i (d) | steady θ (deg) | states by θ |", "|---|---|---|---|"]
+    if f.is_file():
+        with open(f) as h:
+            for r in csv.DictReader(h):
+                fam = family({**r, "mu_r": r.get("mu_r", "0.01")})
+                lo, hi = r["theta_steady_min"], r["theta_steady_max"]
+                band = f"{fnum(lo):g}–{fnum(hi):g}" if lo and hi else "none"
+                out.append(f"| {fam} | {fnum(r['H_i_d']):g} | {band} | {r['states_by_theta']} |")
+    return out + [""]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dir", required=True, type=Path, help="a sweep directory after collect and figures")
+    ap.add_argument("--out", type=Path, help="the Markdown file (default DIR/table.md)")
+    a = ap.parse_args(argv)
+    sw = Sweep(a.dir)
+    text = ["# The paper's claims against this sweep", "",
+            f"Written by `examples/paper_sweep/paper_table.py` from `{a.dir.name}/results.csv` and `figures/fits.json`. "
+            "Verdict: agrees where |ours − paper| ≤ 2σ (σ: our fit's or the runs' standard deviation and the paper's "
+            "error, or half a unit of the last digit of a value the paper gives as 'about'). "
+            "Dumont et al., *Microscopic foundation of the μ(I) rheology for dense granular flows on inclined planes*.",
+            ""]
+    text += claims_section(sw) + friction_series_section(sw) + band_section(sw) + grid_section(sw)
+    out = a.out or a.dir / "table.md"
+    tmp = out.with_name(out.name + ".tmp")
+    try:
+        tmp.write_text("\n".join(text))
+        tmp.replace(out)  # a failed write leaves the last table in place
+    except OSError as e:
+        print(f"paper_table: cannot write {out}: {e}", file=sys.stderr)
+        return 1
+    print(f"paper_table: {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,96 @@
+"""paper_table.py on synthetic sweeps of known laws (pytest; needs paper_sweep_fit: RHEODEM_SWEEP_FIT).
+
+A sweep whose runs follow the paper's laws exactly must agree on every claim it tests, and one
+whose frictionless gamma is off must be told so; the frictional gamma, one law of exponent 0.95
+at every I, agrees below I = 0.1 and differs from the paper's "about 0.4" above. The paper's own
+crossover curve 0.25 (1 + 1.5 / I^0.52), fitted by a pure power law over I < 0.07, has an
+exponent of 0.47, not 0.52 (the constant a flattens it), and the table says so.
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import paper_table  # noqa: E402
+from test_figures import write_run  # noqa: E402
+
+TOOL = os.environ.get("RHEODEM_SWEEP_FIT", str(HERE.parents[1] / "build/examples/paper_sweep/paper_sweep_fit"))
+PAPER_FL = dict(mu_c=0.1, A=0.5, gamma=0.40, phi_c=0.64, B=0.12, alpha=0.73)
+PAPER_FR = dict(mu_c=0.38, A=0.6, gamma=0.95, phi_c=0.6, B=0.1, alpha=0.89)
+
+
+def make_sweep(d: Path, fl_law: dict) -> Path:
+    d.mkdir()
+    (d / "sweep.json").write_text(json.dumps({"scale": "grid", "description": "synthetic", "runs": {}}))
+    for k in range(10):  # I = 0.01 ... 0.38
+        write_run(d / "runs", "frictionless", k, law=fl_law, lc_law=(0.25, 1.5, 0.52), tau_c=0.26, I0=0.01)
+        write_run(d / "runs", "frictional", k, law=PAPER_FR, lc_law=(0.25, 1.5, 0.52), tau_c=0.26, I0=0.01)
+    for cmd in ("collect", "figures"):
+        p = subprocess.run([sys.executable, str(HERE / "sweep.py"), cmd, "--dir", str(d), "--fit-tool", TOOL],
+                           capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+    p = subprocess.run([sys.executable, str(HERE / "paper_table.py"), "--dir", str(d)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    return d / "table.md"
+
+
+def cells(table: Path) -> dict:
+    """{quantity: its row's cells} from the claims table."""
+    out = {}
+    for line in table.read_text().splitlines():
+        c = [x.strip() for x in line.strip("|").split("|")]
+        if len(c) == 6 and c[0] not in ("quantity", "---"):
+            out[c[0]] = c
+    return out
+
+
+def verdicts(table: Path) -> dict:
+    """{quantity: verdict} from the claims table."""
+    return {q: c[4] for q, c in cells(table).items()}
+
+
+needs_tool = pytest.mark.skipif(not Path(TOOL).is_file(), reason="paper_sweep_fit not built")
+
+
+@needs_tool
+def test_a_sweep_on_the_papers_laws_agrees_with_every_claim(tmp_path):
+    pytest.importorskip("matplotlib")
+    table = make_sweep(tmp_path / "paper", PAPER_FL)
+    v = verdicts(table)
+    for q in ("frictionless: γ", "frictionless: μ_c", "frictionless: φ_c", "frictionless: α", "frictional: φ_c",
+              "frictional: α", "frictional γ, I < 0.1", "crossover a in a(1 + b/I^β)",
+              "crossover b in a(1 + b/I^β)", "crossover β in a(1 + b/I^β)", "frictional: l_c/d over the paper's curve",
+              "frictionless: l_c/d over the paper's curve", "frictional: c in τ = c d/(l_c γ̇)",
+              "frictionless: c in τ = c d/(l_c γ̇)", "frictional: μ_bulk / tan θ"):
+        assert v.get(q, "").startswith("agrees"), (q, v.get(q))
+    # one law of exponent 0.95 at every I is not the paper's "about 0.4" above I = 0.1
+    assert v["frictional γ, I ≥ 0.1"].startswith("**differs**")
+    assert v["Kubo D_z / MSD D_z"] == "not tested"  # the synthetic runs have no Kubo value
+    # the crossover curve's local slope over I = 0.01-0.05: 0.475 (a least-squares line in log-log)
+    beta_low = float(cells(table)["β, l_c/d ~ I^−β, I < 0.07"][2].split("±")[0])
+    assert 0.465 < beta_low < 0.485 and v["β, l_c/d ~ I^−β, I < 0.07"].startswith("**differs**")
+
+
+@needs_tool
+def test_a_sweep_with_another_gamma_is_told_it_differs(tmp_path):
+    pytest.importorskip("matplotlib")
+    v = verdicts(make_sweep(tmp_path / "off", {**PAPER_FL, "gamma": 0.55}))
+    assert v["frictionless: γ"].startswith("**differs**")
+    assert v["frictionless: μ_c"].startswith("agrees")
+
+
+def test_the_verdict_rule():
+    assert paper_table.verdict(0.53, 0.01, 0.52, 0.01).startswith("agrees")
+    assert paper_table.verdict(0.60, 0.01, 0.52, 0.01) == "**differs** (5.7σ)"
+    assert paper_table.verdict(float("nan"), 0.1, 0.52) == "not tested"
+    assert paper_table.rounding("0.64") == 0.005 and paper_table.rounding("0.1") == 0.05
+
+
+def test_a_sweep_without_collect_is_refused_with_the_command_to_run(tmp_path):
+    p = subprocess.run([sys.executable, str(HERE / "paper_table.py"), "--dir", str(tmp_path)], capture_output=True, text=True)
+    assert p.returncode != 0 and "sweep.py collect" in p.stderr and not (tmp_path / "table.md").exists()
