@@ -291,6 +291,9 @@ def cmd_figures(args):
         for lab, rs in (("frictional", fr), ("frictionless", fl)):
             if len(rs) >= 4:
                 fits_1c[lab] = fit(f"fig1c_{lab}", "above", col(rs, "I_bulk"), [mu_of(r) for r in rs])
+            for H, rh in by_H(rs).items():  # per thickness too: a local mu(I) would not depend on H_i
+                if len(by_H(rs)) > 1 and len(rh) >= 4:
+                    fit(f"fig1c_{lab}_H{H:g}", "above", col(rh, "I_bulk"), [mu_of(r) for r in rh])
             small = [r for r in rs if fnum(r["I_bulk"]) < PAPER_GAMMA_I_SPLIT]
             large = [r for r in rs if fnum(r["I_bulk"]) >= PAPER_GAMMA_I_SPLIT]
             if lab == "frictional" and len(small) >= 4 and len(small) < len(rs):

@@ -178,6 +178,13 @@ def claims_section(sw: Sweep) -> list:
     mc, mce = sw.param("fig1c_frictional", "threshold")
     rows.append(f"| frictional γ, all I (μ_c) | — | {fmt(v, e)} (μ_c = {fmt(mc, mce)}) | {sw.fit_span('fig1c_frictional')} | — | "
                 "one law over both regimes |")
+    per_h = [k.removeprefix("fig1c_").split("_H") for k in sw.fits if k.startswith("fig1c_") and "_H" in k]
+    for lab, H in sorted(per_h, key=lambda p: (p[0], fnum(p[1]))):
+        key = f"fig1c_{lab}_H{H}"
+        v, e = sw.param(key, "exponent")
+        mc, mce = sw.param(key, "threshold")
+        rows.append(f"| {lab} γ at H_i = {H} d alone (μ_c) | one law for every H_i | {fmt(v, e)} (μ_c = {fmt(mc, mce)}) | "
+                    f"{sw.fit_span(key)} | — | a local μ(I) does not depend on H_i |")
     for lab in ("frictional", "frictionless"):
         v, e = sw.param(f"fig1d_{lab}", "threshold")
         pt = f"{PAPER_PHI_C[lab]:g}"
