@@ -25,7 +25,7 @@ from pathlib import Path
 # 5 % polydisperse, H_i = 8 d).
 FRICTIONAL_COARSE = {10: range(20, 41, 4), 20: range(20, 41, 4), 30: range(16, 37, 4), 40: range(16, 33, 4),
                      60: range(16, 29, 4)}
-FRICTIONLESS_H = (10, 20)
+FRICTIONLESS_H = (10, 20, 30)  # 30 d: where the frictionless gamma, 0.54 at 10 d and 0.46 at 20 d, goes
 MU_S_SERIES = (0.3, 0.7, 1.0)  # at H_i = 20 d (the paper's Fig. S1); mu_s = 0.5 is the main series
 
 GEOMETRY = dict(lx=20, ly=20, measure=2.0, max_transient=20.0, blocks=8)
@@ -40,11 +40,12 @@ def families():
         out.append((f"fr_H{H}", dict(friction="frictional", mu_s=0.5, mu_r=0.01, H=H), list(coarse), "main",
                     FINE if H <= 20 else COARSER))
     for H in FRICTIONLESS_H:
+        steps = FINE if H <= 20 else COARSER
         out.append((f"flp5_H{H}", dict(friction="frictionless", mu_s=0.0, mu_r=0.0, H=H, poly=0.05),
-                    list(range(8, 25, 4)), "frictionless_poly", FINE))
+                    list(range(8, 25, 4)), "frictionless_poly", steps))
         # monodisperse frictionless layers, where they do not order (the structure rule flags those)
         out.append((f"fl_H{H}", dict(friction="frictionless", mu_s=0.0, mu_r=0.0, H=H),
-                    [12, 16, 20], "frictionless", FINE))
+                    [12, 16, 20], "frictionless", steps))
     for mus in MU_S_SERIES:
         out.append((f"fr_mus{mus:g}_H20", dict(friction="frictional", mu_s=mus, mu_r=0.01, H=20),
                     list(range(16, 41, 6)), "mu_s", COARSER))
