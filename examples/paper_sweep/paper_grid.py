@@ -11,7 +11,7 @@ every machine (it depends on the finished runs' states alone):
              (H_i >= 30 d) and the friction series every 2 deg on the arrest side and every 4 deg
              over the band (which adds no angle to a 4 deg coarse scan), and the upper edge;
   3. seeds:  seeds 2 at the two lowest and the highest steady angles (within 1 deg of the band's
-             edges, and the lowest-I points, which the low-I exponents use).
+             edges) and at every steady angle with I < 0.1 (the points the low-I exponents use).
 """
 from __future__ import annotations
 
@@ -95,13 +95,17 @@ def fill_angles(coarse, states, steps=FINE):
     return sorted(a for a in fill if a not in coarse)
 
 
+LOW_I = 0.1  # the low-I fits: the frictional gamma (I < 0.1) and beta (I < 0.07)
+
+
 def seed_angles(steady_with_i):
     """Stage 3 angles: (theta, I) of the steady runs -> the two lowest angles (the band's arrest
-    edge, the lowest I) and the highest."""
+    edge), the highest, and every angle whose flow has I < LOW_I (the points of the low-I fits)."""
     th = sorted(a for a, _ in steady_with_i)
     if not th:
         return []
-    return sorted(set(th[:2] + th[-1:]))
+    low = [a for a, i in steady_with_i if i is not None and i < LOW_I]
+    return sorted(set(th[:2] + th[-1:] + low))
 
 
 def build(add, runs_dir: Path, name_of):

@@ -134,6 +134,8 @@ def main():
         for th in fills:
             finish(th, "arrested" if th <= 22 else "steady")
         check(h10_angles()[1] == [23, 24, 34], f"paper grid: second seeds at the band's edges ({h10_angles()[1]})")
+        finish(26, "steady", I=0.08)  # a point of the low-I fits gets its second seed too
+        check(h10_angles()[1] == [23, 24, 26, 34], f"paper grid: a second seed at every I < 0.1 ({h10_angles()[1]})")
         check(any(r.name == "fr_mus0.5_mur0.01_H10_th23_s2" and "--seed" in r.incline_args() and
                   r.incline_args()[r.incline_args().index("--seed") + 1] == "2" and
                   r.incline_args()[r.incline_args().index("--blocks") + 1] == "8"
