@@ -296,12 +296,13 @@ def cmd_figures(args):
                     fit(f"fig1c_{lab}_H{H:g}", "above", col(rh, "I_bulk"), [mu_of(r) for r in rh])
             small = [r for r in rs if fnum(r["I_bulk"]) < PAPER_GAMMA_I_SPLIT]
             large = [r for r in rs if fnum(r["I_bulk"]) >= PAPER_GAMMA_I_SPLIT]
-            if lab == "frictional" and len(small) >= 4 and len(small) < len(rs):
-                fits_1c["frictional_I<0.1"] = fit("fig1c_frictional_I_lt_0.1", "above", col(small, "I_bulk"),
-                                                  [mu_of(r) for r in small])
-            if lab == "frictional" and len(large) >= 4 and len(large) < len(rs):  # the paper's regime change
-                fits_1c["frictional_I>=0.1"] = fit("fig1c_frictional_I_ge_0.1", "above", col(large, "I_bulk"),
-                                                   [mu_of(r) for r in large])
+            # the paper's change of exponent (frictional grains); the frictionless split for comparison
+            if len(small) >= 4 and len(small) < len(rs):
+                fits_1c[f"{lab}_I<0.1"] = fit(f"fig1c_{lab}_I_lt_0.1", "above", col(small, "I_bulk"),
+                                              [mu_of(r) for r in small])
+            if len(large) >= 4 and len(large) < len(rs):
+                fits_1c[f"{lab}_I>=0.1"] = fit(f"fig1c_{lab}_I_ge_0.1", "above", col(large, "I_bulk"),
+                                               [mu_of(r) for r in large])
         fig, ax = plt.subplots(figsize=(5, 4))
         rows_1c = []
         for lab, rs, sty, ls in (("frictional", fr, FR, "-"), ("frictionless", fl, FL, "--")):

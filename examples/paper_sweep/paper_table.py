@@ -199,6 +199,11 @@ def claims_section(sw: Sweep) -> list:
     v, e = sw.param("fig1c_frictionless", "exponent")
     claim("frictionless: γ", f"{PAPER_GAMMA['frictionless']} ± 0.01", v, e, sw.fit_span("fig1c_frictionless"),
           PAPER_GAMMA["frictionless"], 0.01)
+    for part, key in ((f"I < {PAPER_GAMMA_I_SPLIT:g}", "lt"), (f"I ≥ {PAPER_GAMMA_I_SPLIT:g}", "ge")):
+        k = f"fig1c_frictionless_I_{key}_{PAPER_GAMMA_I_SPLIT:g}"
+        v, e = sw.param(k, "exponent")
+        claim(f"frictionless: γ, {part}", f"{PAPER_GAMMA['frictionless']} ± 0.01 (one law)", v, e, sw.fit_span(k),
+              PAPER_GAMMA["frictionless"], 0.01)
     pa, pb, pbeta = PAPER_LC
     v, e = sw.param("fig2a_power_low_I", "exponent")
     span = sw.fit_span("fig2a_power_low_I")

@@ -62,7 +62,8 @@ def test_a_sweep_on_the_papers_laws_agrees_with_every_claim(tmp_path):
     pytest.importorskip("matplotlib")
     table = make_sweep(tmp_path / "paper", PAPER_FL)
     v = verdicts(table)
-    for q in ("frictionless: γ", "frictionless: μ_c", "frictionless: φ_c", "frictionless: α", "frictional: φ_c",
+    for q in ("frictionless: γ", "frictionless: γ, I < 0.1", "frictionless: γ, I ≥ 0.1", "frictionless: μ_c",
+              "frictionless: φ_c", "frictionless: α", "frictional: φ_c",
               "frictional: α", "frictional γ, I < 0.1", "crossover a in a(1 + b/I^β)",
               "crossover b in a(1 + b/I^β)", "crossover β in a(1 + b/I^β)", "frictional: l_c/d over the paper's curve",
               "frictionless: l_c/d over the paper's curve", "frictional: c in τ = c d/(l_c γ̇)",
