@@ -88,13 +88,17 @@ int start(const incline::Options& o, const fs::path& out, io::ByteReader* saved,
     s = ParticleStore::placeholder(n, nm);
   } else {
     io::ProgressBar bar(o.quiet);
-    bar.begin("base", 0, 0);
     setup::GrainParams base_grains = o.grains;  // --base-size: a rougher (or finer) glued layer
     base_grains.diameter *= o.base_size;
-    st.base = setup::make_rough_base(base_grains, lx, ly, o.seed, o.dt);
+    bar.begin("base", 0, setup::rough_base_pour_count(base_grains, lx, ly));
+    double pour_time = 0;
+    st.base = setup::make_rough_base(base_grains, lx, ly, o.seed, o.dt, [&](std::uint64_t steps, double t) {
+      pour_time = t;
+      bar.update(steps, t, "pouring");
+    });
     char note[96];
     std::snprintf(note, sizeof note, "%zu glued grains, coverage %.3f", st.base.grains.size(), st.base.coverage);
-    bar.finish(0, note);
+    bar.finish(pour_time, note);
     s = setup::make_layer(o.grains, o.geometry, st.base, o.seed);
   }
   boundary::PeriodicXY b(Vec3::Zero(), Vec3(lx, ly, 0));

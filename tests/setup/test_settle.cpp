@@ -4,6 +4,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "rheodem/setup/rough_base.hpp"
 #include "rheodem/setup/settle.hpp"
@@ -39,6 +42,20 @@ TEST_CASE("a dropped grain settles on the plate at the default and at tiny time 
     CHECK(t < 1.0);                      // and came to rest before the limit
     CHECK(z == doctest::Approx(1.0).epsilon(0.02));  // resting on the plate, not in the air
   }
+}
+
+TEST_CASE("a rough base's pour reports its progress at each energy test, up to the time it settled") {
+  const GrainParams g;
+  const real dt = checked_time_step(g, 0, 1.0);
+  std::vector<std::pair<std::uint64_t, real>> calls;
+  make_rough_base(g, 4 * g.diameter, 4 * g.diameter, 7, dt,
+                  [&](std::uint64_t steps, real t) { calls.push_back({steps, t}); });
+  REQUIRE(calls.size() > 10);
+  for (std::size_t k = 0; k < calls.size(); ++k) {
+    CHECK(calls[k].first == (k + 1) * settle_test_steps(g.diameter, dt));  // every test, none skipped
+    CHECK(calls[k].second == doctest::Approx(static_cast<double>(calls[k].first) * dt).epsilon(1e-9));
+  }
+  CHECK(calls.back().second < 1.0);  // it settled before the limit
 }
 
 TEST_CASE("the energy test interval: 200 steps at the paper's time step, 0.05 sqrt(d/g) at tiny ones") {

@@ -54,12 +54,19 @@ inline RoughBase summarise_base(std::vector<std::pair<Vec3, real>> grains, real 
   return b;
 }
 
-// The rough base: pours ~2 layers on a flat frictional plate (z = 0), settles them with friction,
-// keeps every grain touching the plate (centre within 2 % of its radius of the plate).
-inline RoughBase make_rough_base(const GrainParams& g, real lx, real ly, std::uint64_t seed, real dt) {
-  std::mt19937_64 rng(seed ^ 0x5eedba5eULL);
+// Grains poured for a rough base on lx x ly: about two layers at volume fraction 0.6.
+inline std::size_t rough_base_pour_count(const GrainParams& g, real lx, real ly) {
   const real v_grain = std::numbers::pi / 6.0 * g.diameter * g.diameter * g.diameter;
-  const auto count = static_cast<std::size_t>(2.0 * 0.6 * lx * ly * g.diameter / v_grain);
+  return static_cast<std::size_t>(2.0 * 0.6 * lx * ly * g.diameter / v_grain);
+}
+
+// The rough base: pours ~2 layers on a flat frictional plate (z = 0), settles them with friction,
+// keeps every grain touching the plate (centre within 2 % of its radius of the plate). `progress`
+// hears of the pour's settle (steps, simulated time) at each of its energy tests.
+inline RoughBase make_rough_base(const GrainParams& g, real lx, real ly, std::uint64_t seed, real dt,
+                                 const SettleProgress& progress = {}) {
+  std::mt19937_64 rng(seed ^ 0x5eedba5eULL);
+  const auto count = rough_base_pour_count(g, lx, ly);
   const auto pos = random_insertion(g, count, Vec3(0, 0, 0), Vec3(lx, ly, 8.0 * g.diameter), rng);
   ParticleStore s;
   for (const auto& [x, r] : pos) s.add({.x = x, .radius = r, .density = g.density});
@@ -71,7 +78,7 @@ inline RoughBase make_rough_base(const GrainParams& g, real lx, real ly, std::ui
   pour.mu_r = std::max(g.mu_r, real(0.01));
   presets::FrictionalHertz sim(std::move(s), MaterialTable(pour.material(), pour.pair()), b,
                                SimulatorOptions{.dt = dt, .skin = 0.1 * g.diameter});
-  settle(sim, g, 1e-5, 1.0);
+  settle(sim, g, 1e-5, 1.0, progress);
   std::vector<std::pair<Vec3, real>> keep;
   const auto& p = sim.particles();
   for (std::size_t i = 0; i < p.size(); ++i)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
 #include <random>
 #include <string>
@@ -21,17 +22,23 @@ inline std::uint64_t settle_test_steps(real diameter, real dt, std::uint64_t min
   return std::max<std::uint64_t>(min_steps, static_cast<std::uint64_t>(std::ceil(t / dt)));
 }
 
+// Called after each energy test of a settle with the steps and simulated time spent so far.
+using SettleProgress = std::function<void(std::uint64_t steps, real time)>;
+
 // Runs `sim` until the mean kinetic energy per mobile grain is below `ke_fraction` m g d (the
 // kinetic energy of a fall through ke_fraction grain diameters), testing every
 // settle_test_steps(d, dt) steps; stops at max_time. Returns the time spent.
 template <class Sim>
-real settle(Sim& sim, const GrainParams& g, real ke_fraction, real max_time) {
+real settle(Sim& sim, const GrainParams& g, real ke_fraction, real max_time, const SettleProgress& progress = {}) {
   const real t0 = sim.time();
   const real n = static_cast<real>(std::max<std::size_t>(1, sim.particles().n_mobile()));
   const real threshold = ke_fraction * g.mass() * standard_gravity * g.diameter;
-  const auto every = static_cast<std::size_t>(settle_test_steps(g.diameter, sim.options().dt));
+  const auto every = settle_test_steps(g.diameter, sim.options().dt);
+  std::uint64_t steps = 0;
   while (sim.time() - t0 < max_time) {
-    sim.run(every);
+    sim.run(static_cast<std::size_t>(every));
+    steps += every;
+    if (progress) progress(steps, sim.time() - t0);
     if (sim.kinetic_energy() / n < threshold) break;
   }
   return sim.time() - t0;
