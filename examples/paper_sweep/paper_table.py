@@ -271,17 +271,38 @@ def friction_series_section(sw: Sweep) -> list:
     return out + ["", "The paper: μ_c grows with μ_s, the exponents do not change.", ""]
 
 
+def arrest_bracket(states_by_theta: str) -> str:
+    """'A–L': the highest arrested angle below the lowest steady one L (a first h_stop: the layer
+    stops somewhere in between), from steady_ranges.csv's 'theta:state' list."""
+    pairs = [p.split(":") for p in states_by_theta.split() if ":" in p]
+    steady = [fnum(a) for a, st in pairs if st == "steady"]
+    if not steady:
+        return "—"
+    lo = min(steady)
+    if any(st == "arrested" and fnum(a) == lo for a, st in pairs):
+        return f"at {lo:g} (seeds differ)"
+    arrested = [fnum(a) for a, st in pairs if st == "arrested" and fnum(a) < lo]
+    return f"{max(arrested):g}–{lo:g}" if arrested else f"below {lo:g}"
+
+
 def band_section(sw: Sweep) -> list:
     f = sw.d / "steady_ranges.csv"
-    out = ["## The steady band", "", "| family | H_i (d) | steady θ (deg) | states by θ |", "|---|---|---|---|"]
+    out = ["## The steady band", "",
+           "| family | H_i (d) | steady θ (deg) | stops between (deg) | smallest steady I | states by θ |",
+           "|---|---|---|---|---|---|"]
     if f.is_file():
         with open(f) as h:
             for r in csv.DictReader(h):
                 fam = family({**r, "mu_r": r.get("mu_r", "0.01")})
                 lo, hi = r["theta_steady_min"], r["theta_steady_max"]
                 band = f"{fnum(lo):g}–{fnum(hi):g}" if lo and hi else "none"
-                out.append(f"| {fam} | {fnum(r['H_i_d']):g} | {band} | {r['states_by_theta']} |")
-    return out + [""]
+                runs = [x for x in sw.rows if x["in_fits"] == "True" and family(x) == fam and
+                        fnum(x["H_i_d"]) == fnum(r["H_i_d"])]
+                i_min = min((fnum(x["I_bulk"]) for x in runs), default=NAN)
+                out.append(f"| {fam} | {fnum(r['H_i_d']):g} | {band} | {arrest_bracket(r['states_by_theta'])} | "
+                           f"{fmt(i_min)} | {r['states_by_theta']} |")
+    return out + ["", "'stops between': the highest arrested angle below the lowest steady one, a first h_stop(θ) "
+                  "(each run starts from a fresh fill, first tilted at the start-up angle, --tilt-angle).", ""]
 
 
 def main(argv=None) -> int:

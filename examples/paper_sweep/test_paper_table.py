@@ -92,6 +92,13 @@ def test_the_verdict_rule():
     assert paper_table.rounding("0.64") == 0.005 and paper_table.rounding("0.1") == 0.05
 
 
+def test_the_arrest_bracket_is_below_the_lowest_steady_angle():
+    assert paper_table.arrest_bracket("16:arrested 20:arrested 21:steady 22:steady 30:failed") == "20–21"
+    assert paper_table.arrest_bracket("20:steady 24:steady 28:accelerating") == "below 20"
+    assert paper_table.arrest_bracket("16:arrested 20:undetermined") == "—"
+    assert paper_table.arrest_bracket("21:arrested 21:steady 22:steady") == "at 21 (seeds differ)"
+
+
 def test_a_sweep_without_collect_is_refused_with_the_command_to_run(tmp_path):
     p = subprocess.run([sys.executable, str(HERE / "paper_table.py"), "--dir", str(tmp_path)], capture_output=True, text=True)
     assert p.returncode != 0 and "sweep.py collect" in p.stderr and not (tmp_path / "table.md").exists()
