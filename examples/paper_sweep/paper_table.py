@@ -30,14 +30,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from figures import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
                      PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU)
 
+from sweep import fnum  # noqa: E402
+
 NAN = float("nan")
-
-
-def fnum(v) -> float:
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        return NAN
 
 
 def rounding(text: str) -> float:
