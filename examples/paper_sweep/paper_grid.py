@@ -25,7 +25,7 @@ from pathlib import Path
 # 5 % polydisperse, H_i = 8 d).
 FRICTIONAL_COARSE = {10: range(20, 41, 4), 20: range(20, 41, 4), 30: range(16, 37, 4), 40: range(16, 33, 4),
                      60: range(16, 29, 4)}
-FRICTIONLESS_H = (10, 20, 30)  # 30 d: where the frictionless gamma, 0.54 at 10 d and 0.46 at 20 d, goes
+FRICTIONLESS_H = (10, 20, 30)  # 30 d: where the frictionless gamma, about 0.54 at 10 d and 0.47 at 20 d, goes
 MU_S_SERIES = (0.3, 0.7, 1.0)  # at H_i = 20 d (the paper's Fig. S1); mu_s = 0.5 is the main series
 
 GEOMETRY = dict(lx=20, ly=20, measure=2.0, max_transient=20.0, blocks=8)

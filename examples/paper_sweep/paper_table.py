@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The paper's claims against a sweep: one Markdown table with a verdict per claim.
 
-    paper_table.py --dir SWEEP_DIR [--out FILE.md]
+    paper_table.py --dir SWEEP_DIR [--out FILE.md] [--doc PAGE.md]
 
 Reads what `sweep.py collect` and `sweep.py figures` wrote in SWEEP_DIR (results.csv,
 steady_ranges.csv, figures/fits.json, figures/fit_inputs/) and each run's summary.json, and writes
@@ -14,7 +14,8 @@ steady_ranges.csv, figures/fits.json, figures/fit_inputs/) and each run's summar
   with the distance in sigma otherwise; "not tested" where the sweep has too few runs;
 - the steady band of angles per family and H_i.
 No fit is made here: the numbers are those of `figures` (docs/sweep.md), so the table and the
-figures always agree.
+figures always agree. With --doc, the claims table also replaces what stands between the lines
+DOC_BEGIN and DOC_END of PAGE.md, so a page that quotes it never lags the runs.
 """
 from __future__ import annotations
 
@@ -33,6 +34,8 @@ from figures import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_S
 from sweep import fnum  # noqa: E402
 
 NAN = float("nan")
+DOC_BEGIN = "<!-- paper_table.py: the claims table, written from the runs -->"
+DOC_END = "<!-- end of the claims table -->"
 
 
 def rounding(text: str) -> float:
@@ -42,13 +45,18 @@ def rounding(text: str) -> float:
 
 
 def verdict(ours: float, err: float, paper: float, paper_err: float = 0.0) -> str:
+    """'agrees (nσ)' within 2 sigma, '**differs** (nσ)' beyond; 'not tested' without a value or
+    without an error bar of ours (a single run, a fit that gave none)."""
     if not math.isfinite(ours):
         return "not tested"
-    s = math.hypot(err if math.isfinite(err) else 0.0, paper_err)
+    if not math.isfinite(err):
+        return "not tested (no error bar)"
+    s = math.hypot(err, paper_err)
     if s == 0:
-        return "agrees" if ours == paper else "**differs**"
+        return "agrees (exactly)" if ours == paper else "**differs**"
     n = abs(ours - paper) / s
-    return f"agrees ({n:.1f}σ)" if n <= 2 else f"**differs** ({n:.1f}σ)"
+    shown = f"{n:.2f}" if 1.95 <= n < 2.05 else f"{n:.1f}"  # two digits where one would round to the cut
+    return f"agrees ({shown}σ)" if n <= 2 else f"**differs** ({shown}σ)"
 
 
 def fmt(v: float, e: float = NAN, digits: int = 3) -> str:
@@ -89,7 +97,7 @@ class Sweep:
         f = self.fits.get(key) or {}
         if not f.get("ok"):
             return NAN, NAN
-        p = f["params"].get(name) or {}
+        p = (f.get("params") or {}).get(name) or {}
         return fnum(p.get("value")), fnum(p.get("error"))
 
     def fit_span(self, key: str) -> str:
@@ -163,12 +171,12 @@ def claims_section(sw: Sweep) -> list:
     for lab, rs in (("frictional", fr), ("frictionless", fl)):
         ratio_claim(f"{lab}: μ_bulk / tan θ", "1 (momentum balance)", rs,
                     lambda r: fnum(r["mu_bulk"]) / fnum(r["tan_theta"]))
-    v, e = sw.param("fig1c_frictional_I_lt_0.1", "exponent")
+    lt, ge = f"fig1c_frictional_I_lt_{PAPER_GAMMA_I_SPLIT:g}", f"fig1c_frictional_I_ge_{PAPER_GAMMA_I_SPLIT:g}"
+    v, e = sw.param(lt, "exponent")
     claim(f"frictional γ, I < {PAPER_GAMMA_I_SPLIT:g}", f"{PAPER_GAMMA['frictional']} ± 0.01", v, e,
-          sw.fit_span("fig1c_frictional_I_lt_0.1"), PAPER_GAMMA["frictional"], 0.01, "μ − μ_c = A I^γ")
-    v, e = sw.param("fig1c_frictional_I_ge_0.1", "exponent")
-    claim(f"frictional γ, I ≥ {PAPER_GAMMA_I_SPLIT:g}", "about 0.4 (large θ)", v, e,
-          sw.fit_span("fig1c_frictional_I_ge_0.1"), 0.4, rounding("0.4"))
+          sw.fit_span(lt), PAPER_GAMMA["frictional"], 0.01, "μ − μ_c = A I^γ")
+    v, e = sw.param(ge, "exponent")
+    claim(f"frictional γ, I ≥ {PAPER_GAMMA_I_SPLIT:g}", "about 0.4 (large θ)", v, e, sw.fit_span(ge), 0.4, rounding("0.4"))
     v, e = sw.param("fig1c_frictional", "exponent")
     mc, mce = sw.param("fig1c_frictional", "threshold")
     rows.append(f"| frictional γ, all I (μ_c) | — | {fmt(v, e)} (μ_c = {fmt(mc, mce)}) | {sw.fit_span('fig1c_frictional')} | — | "
@@ -202,15 +210,17 @@ def claims_section(sw: Sweep) -> list:
     pa, pb, pbeta = PAPER_LC
     v, e = sw.param("fig2a_power_low_I", "exponent")
     span = sw.fit_span("fig2a_power_low_I")
-    low_note = "both families" if span == "—" or float(span.split("–")[-1]) < PAPER_BETA_I_MAX else \
-        f"too few runs below I = {PAPER_BETA_I_MAX:g}: the smallest I instead"
+    below = [r for r in fr + fl if 0 < fnum(r["I_bulk"]) < PAPER_BETA_I_MAX and fnum(r["lc_over_d"]) > 0]
+    n_fr = sum(1 for r in below if r["friction"] != "frictionless")
+    low_note = (f"{n_fr} frictional and {len(below) - n_fr} frictionless runs" if len(below) >= 3 else
+                f"too few runs below I = {PAPER_BETA_I_MAX:g}: the smallest I instead")
     claim(f"β, l_c/d ~ I^−β, I < {PAPER_BETA_I_MAX:g}", f"{pbeta} ± 0.01", v, e, span, pbeta, 0.01, low_note)
     for name, pv_ in (("a", pa), ("b", pb), ("beta", pbeta)):
         v, e = sw.param("fig2a_crossover", name)
         claim(f"crossover {name.replace('beta', 'β')} in a(1 + b/I^β)", f"{pv_:g}", v, e, sw.fit_span("fig2a_crossover"),
               pv_, rounding(f"{pv_:g}"), "both families, every I")
     curve = lambda r: pa * (1 + pb * fnum(r["I_bulk"]) ** -pbeta)  # noqa: E731
-    lc = [r for r in fr + fl if fnum(r["lc_over_d"]) > 0]
+    lc = [r for r in fr + fl if fnum(r["lc_over_d"]) > 0 and fnum(r["I_bulk"]) > 0]
     for lab in ("frictional", "frictionless"):
         ratio_claim(f"{lab}: l_c/d over the paper's curve", f"1 ({pa:g}(1 + {pb:g}/I^{pbeta:g}))",
                     [r for r in lc if (r["friction"] == "frictionless") == (lab == "frictionless")],
@@ -244,7 +254,9 @@ def scaling_rows(sw: Sweep) -> list:
         parts.append(f"{x['name']}: {lo:.2f}–{hi:.2f}")
         if math.isfinite(lo) and math.isfinite(hi):
             ranges.append((lo, hi))
-    common = ranges and max(r[0] for r in ranges) <= min(r[1] for r in ranges)
+    if not ranges:
+        return ["| scaling model ν from α, β, γ | ν = 0.5–0.6 from all three | n/a | — | not tested | |"]
+    common = max(r[0] for r in ranges) <= min(r[1] for r in ranges)
     in_paper = common and max(r[0] for r in ranges) <= 0.6 and min(r[1] for r in ranges) >= 0.5
     v = "agrees" if in_paper else ("a common ν outside 0.5–0.6" if common else "**no common ν**")
     return [f"| scaling model: ν implied by α, β, γ (frictionless α, γ; β of both) | 0.5–0.6 from all three | "
@@ -283,7 +295,7 @@ def arrest_bracket(states_by_theta: str) -> str:
 def band_section(sw: Sweep) -> list:
     f = sw.d / "steady_ranges.csv"
     out = ["## The steady band", "",
-           "| family | H_i (d) | steady θ (deg) | stops between (deg) | smallest steady I | states by θ |",
+           "| family | H_i (d) | steady θ (deg) | stops between (deg) | smallest I in the fits | states by θ |",
            "|---|---|---|---|---|---|"]
     if f.is_file():
         with open(f) as h:
@@ -300,10 +312,23 @@ def band_section(sw: Sweep) -> list:
                   "(each run starts from a fresh fill, first tilted at the start-up angle, --tilt-angle).", ""]
 
 
+def replace_in_doc(page: Path, table: list) -> None:
+    """The claims table into PAGE between DOC_BEGIN and DOC_END (through a temporary file)."""
+    text = page.read_text()
+    if text.count(DOC_BEGIN) != 1 or text.count(DOC_END) != 1 or text.index(DOC_BEGIN) > text.index(DOC_END):
+        raise SystemExit(f"paper_table: {page} needs one line '{DOC_BEGIN}' and, below it, one '{DOC_END}'")
+    head, rest = text.split(DOC_BEGIN)
+    tail = rest.split(DOC_END)[1]
+    tmp = page.with_name(page.name + ".tmp")
+    tmp.write_text(head + DOC_BEGIN + "\n" + "\n".join(table) + "\n" + DOC_END + tail)
+    tmp.replace(page)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dir", required=True, type=Path, help="a sweep directory after collect and figures")
     ap.add_argument("--out", type=Path, help="the Markdown file (default DIR/table.md)")
+    ap.add_argument("--doc", type=Path, help="also put the claims table into this page, between its marker lines")
     a = ap.parse_args(argv)
     sw = Sweep(a.dir)
     text = ["# The paper's claims against this sweep", "",
@@ -312,7 +337,8 @@ def main(argv=None) -> int:
             "error, or half a unit of the last digit of a value the paper gives as 'about'). "
             "Dumont et al., *Microscopic foundation of the μ(I) rheology for dense granular flows on inclined planes*.",
             ""]
-    text += claims_section(sw) + friction_series_section(sw) + band_section(sw) + grid_section(sw)
+    claims = claims_section(sw)
+    text += claims + friction_series_section(sw) + band_section(sw) + grid_section(sw)
     out = a.out or a.dir / "table.md"
     tmp = out.with_name(out.name + ".tmp")
     try:
@@ -322,6 +348,13 @@ def main(argv=None) -> int:
         print(f"paper_table: cannot write {out}: {e}", file=sys.stderr)
         return 1
     print(f"paper_table: {out}")
+    if a.doc:
+        try:
+            replace_in_doc(a.doc, [ln for ln in claims if ln.startswith("|")])
+        except OSError as e:
+            print(f"paper_table: cannot update {a.doc}: {e}", file=sys.stderr)
+            return 1
+        print(f"paper_table: the claims table in {a.doc}")
     return 0
 
 

@@ -42,7 +42,8 @@ def make_sweep(d: Path, fl_law: dict) -> Path:
 def cells(table: Path) -> dict:
     """{quantity: its row's cells} from the claims table."""
     out = {}
-    for line in table.read_text().splitlines():
+    claims = table.read_text().split("## The paper's claims")[1].split("\n## ")[0]
+    for line in claims.splitlines():
         c = [x.strip() for x in line.strip("|").split("|")]
         if len(c) == 6 and c[0] not in ("quantity", "---"):
             out[c[0]] = c
@@ -89,6 +90,8 @@ def test_the_verdict_rule():
     assert paper_table.verdict(0.53, 0.01, 0.52, 0.01).startswith("agrees")
     assert paper_table.verdict(0.60, 0.01, 0.52, 0.01) == "**differs** (5.7σ)"
     assert paper_table.verdict(float("nan"), 0.1, 0.52) == "not tested"
+    assert paper_table.verdict(0.9998, float("nan"), 1.0) == "not tested (no error bar)"  # one run: no spread
+    assert paper_table.verdict(0.52 + 2.04 * 0.01, 0.01, 0.52) == "**differs** (2.04σ)"  # two digits at the cut
     assert paper_table.rounding("0.64") == 0.005 and paper_table.rounding("0.1") == 0.05
 
 
@@ -97,6 +100,38 @@ def test_the_arrest_bracket_is_below_the_lowest_steady_angle():
     assert paper_table.arrest_bracket("20:steady 24:steady 28:accelerating") == "below 20"
     assert paper_table.arrest_bracket("16:arrested 20:undetermined") == "—"
     assert paper_table.arrest_bracket("21:arrested 21:steady 22:steady") == "at 21 (seeds differ)"
+
+
+def test_one_run_missing_rows_and_absent_fits_are_not_tested(tmp_path):
+    """A sweep of one finished run and one not yet run, with no fit at all: every claim says 'not
+    tested' (one run has no spread, a missing fit no value), nothing is called agreeing or not."""
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "fits.json").write_text(json.dumps({"fits": {"fig1c_frictionless": {"ok": True}}}))
+    cols = ["name", "friction", "mu_s", "mu_r", "polydispersity", "H_i_d", "theta_deg", "status", "state", "in_fits",
+            "ordered", "I_bulk", "mu_bulk", "tan_theta", "lc_over_d", "tau_exp_s",
+            "tau_predicted_0.26_d_over_lc_gammadot_s", "D_z_msd_diffusive", "D_z_msd_m2_per_s", "D_z_kubo_m2_per_s",
+            "bagnold_relative_residual", "wall_time_s"]
+    one = ["fr_H20_th24", "frictional", "0.5", "0.01", "0", "20", "24", "done", "steady", "True", "False", "0.2",
+           "0.4448", "0.4452", "0.8", "0.002", "0.008", "True", "1.7e-6", "1.8e-6", "0.03", "600"]
+    missing = ["fr_H20_th28", "frictional", "0.5", "0.01", "0", "20", "28", "missing"] + [""] * (len(cols) - 8)
+    (tmp_path / "results.csv").write_text("\n".join(",".join(r) for r in (cols, one, missing)) + "\n")
+    p = subprocess.run([sys.executable, str(HERE / "paper_table.py"), "--dir", str(tmp_path)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    table = tmp_path / "table.md"
+    v = verdicts(table)
+    assert v and all(x.startswith("not tested") or x == "—" for x in v.values()), v
+    assert "not run yet 1" in table.read_text()
+
+
+def test_the_claims_table_goes_into_a_page_between_its_markers(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text(f"before\n{paper_table.DOC_BEGIN}\nold table\n{paper_table.DOC_END}\nafter\n")
+    paper_table.replace_in_doc(page, ["| a | b |", "|---|---|"])
+    assert page.read_text() == f"before\n{paper_table.DOC_BEGIN}\n| a | b |\n|---|---|\n{paper_table.DOC_END}\nafter\n"
+    page.write_text("no markers\n")
+    with pytest.raises(SystemExit):
+        paper_table.replace_in_doc(page, ["| a |"])
+    assert page.read_text() == "no markers\n"
 
 
 def test_a_sweep_without_collect_is_refused_with_the_command_to_run(tmp_path):

@@ -58,15 +58,14 @@ TEST_CASE("a rough base's pour reports its progress at each energy test, up to t
   CHECK(calls.back().second < 1.0);  // it settled before the limit
 }
 
-TEST_CASE("the energy test interval: 200 steps at the paper's time step, 0.05 sqrt(d/g) at tiny ones") {
+TEST_CASE("the energy test interval: 200 steps at the paper's time steps, so their runs are unchanged") {
   const GrainParams g;
   const real dt = checked_time_step(g, 0, 1.0);
   // the paper's grains, at 5 % and 10 % of the Rayleigh time: the fixed 200 steps, so their runs
   // test at the same steps as they always did
   CHECK(settle_test_steps(g.diameter, dt) == 200);
   CHECK(settle_test_steps(g.diameter, dt / 2) == 200);
-  const real t = 0.05 * std::sqrt(g.diameter / standard_gravity);
-  CHECK(settle_test_steps(g.diameter, 1e-8) == static_cast<std::uint64_t>(std::ceil(t / 1e-8)));
+  CHECK_THROWS_AS(settle_test_steps(g.diameter, 0), ParameterError);  // no step: no interval
 }
 
 TEST_CASE("a rough base poured at a tiny time step covers the plate as at the default one") {

@@ -86,8 +86,11 @@ inline RoughBase make_rough_base(const GrainParams& g, real lx, real ly, std::ui
   RoughBase base = summarise_base(std::move(keep), lx, ly);
   // a settled pour covers about 0.65 of the plate; far less means the grains never came down
   if (base.coverage < 0.3)
-    throw std::runtime_error("the rough base covers only " + std::to_string(base.coverage) +
-                             " of the plate (a settled pour covers about 0.65): its grains did not settle");
+    throw std::runtime_error("the rough base covers only " + detail::format_short(base.coverage) +
+                             " of the plate, where a settled pour covers about 0.65 (time step " +
+                             detail::format_short(dt) + " s, base " + detail::format_short(lx / g.diameter) + " d x " +
+                             detail::format_short(ly / g.diameter) +
+                             " d): its pour has most likely not come down within the 1 s it is given");
   return base;
 }
 

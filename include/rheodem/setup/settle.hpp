@@ -18,6 +18,8 @@ namespace rheodem::setup {
 // energy of 1.25e-3 m g d, far above the settle thresholds; a test after a fixed number of tiny
 // steps (stiff grains: dt ~ 1e-8 s for E = 70 GPa) would find them still at rest and stop.
 inline std::uint64_t settle_test_steps(real diameter, real dt, std::uint64_t min_steps = 200) {
+  require_positive("dt", dt, "s");
+  require_positive("diameter", diameter, "m");
   const real t = 0.05 * std::sqrt(diameter / standard_gravity);
   return std::max<std::uint64_t>(min_steps, static_cast<std::uint64_t>(std::ceil(t / dt)));
 }
