@@ -374,6 +374,14 @@ def run_grid(runs: list, dir, **options) -> dict:
     return python_grid.run_grid(runs, dir, **options)
 
 
+def queue_order(item) -> tuple:
+    """The adaptive grid's order: every first seed before any second one (the grid's shape, the
+    steady bands, comes first), and within each, cheapest first (a family's cheap coarse stage
+    finishes early and its next stage starts)."""
+    r = item[0]
+    return (r.seed > 1, r.est_cpu_s())
+
+
 def run_batch(args, d: Path, g: dict, engine) -> int:
     runs = g["runs"]
     if args.only:
@@ -398,8 +406,8 @@ def run_batch(args, d: Path, g: dict, engine) -> int:
     running = {}  # engine job -> (run, status at its start)
     queue = list(todo)
     adaptive = g["scale"] == "full"
-    if adaptive:  # cheapest first: a family's cheap coarse stage finishes early and its next stage starts
-        queue.sort(key=lambda x: x[0].est_cpu_s())
+    if adaptive:
+        queue.sort(key=queue_order)
     stop = {"flag": False}
 
     def on_signal(signum, frame):
@@ -464,7 +472,7 @@ def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, 
                     g = load_grid(args, d, write=True)
                     new = [(q, run_status(d / "runs" / q.name)) for q in g["runs"] if q.name not in known]
                     if new:
-                        queue = sorted(queue + new, key=lambda x: x[0].est_cpu_s())
+                        queue = sorted(queue + new, key=queue_order)
                         prog.total += len(new)
                         cost_left += sum(q.est_cpu_s() for q, _ in new)
             elif rc == 130 or (rc != 3 and ck.is_file() and "run stopped:" not in why):

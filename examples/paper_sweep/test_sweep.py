@@ -141,6 +141,12 @@ def main():
                   r.incline_args()[r.incline_args().index("--blocks") + 1] == "8"
                   for r in sw.make_grid("full", Path(tmp))["runs"]), "paper grid: a second seed is named _s2, 8 blocks")
 
+    # The run order: first seeds before second ones, cheapest first within each
+    runs = [sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=H, theta=24, seed=sd, **sw.paper_grid.GEOMETRY)
+            for H, sd in ((60, 1), (10, 2), (20, 1), (10, 1))]
+    got = [(r.H, r.seed) for r, _ in sorted([(r, None) for r in runs], key=sw.queue_order)]
+    check(got == [(10, 1), (20, 1), (60, 1), (10, 2)], f"run order: first seeds by cost, then second seeds ({got})")
+
     # The coarser fill of the thick layers and the friction series: every 2 deg on the arrest side,
     # every 4 deg over the rest of the band (nothing new on a 4 deg scan), 2 deg above the band.
     st = {16: "arrested", 20: "steady", 24: "steady", 28: "steady", 32: "accelerating"}
