@@ -13,8 +13,8 @@ steady_ranges.csv, figures/fits.json, figures/fit_inputs/) and each run's summar
   (a value the paper gives as "about x" counts with half a unit of its last digit); "differs"
   with the distance in sigma otherwise; "not tested" where the sweep has too few runs;
 - the steady band of angles per family and H_i.
-No fit is made here: the numbers are those of `figures` (docs/sweep.md), so the table and the
-figures always agree. With --doc, the claims table also replaces what stands between the lines
+Its numbers are those of `figures` (docs/sweep.md), so the table and the figures always agree;
+its one fit of its own is a line in log-log with μ_c imposed (the section "γ with μ_c imposed"). With --doc, the claims table also replaces what stands between the lines
 DOC_BEGIN and DOC_END of PAGE.md, so a page that quotes it never lags the runs.
 """
 from __future__ import annotations
@@ -263,6 +263,52 @@ def scaling_rows(sw: Sweep) -> list:
             f"{'; '.join(parts)} | — | {v} | each exponent ± its error |"]
 
 
+def loglog_line(xs: list, ys: list):
+    """Least-squares line through (log x, log y): (slope, rms residual); nan for fewer than 3 points."""
+    pts = [(math.log(x), math.log(y)) for x, y in zip(xs, ys) if x > 0 and y > 0]
+    if len(pts) < 3 or len(pts) < len(xs):
+        return NAN, NAN
+    mx, my = statistics.fmean(p[0] for p in pts), statistics.fmean(p[1] for p in pts)
+    sxx = sum((p[0] - mx) ** 2 for p in pts)
+    if sxx == 0:
+        return NAN, NAN
+    slope = sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx
+    res = [p[1] - my - slope * (p[0] - mx) for p in pts]
+    return slope, math.sqrt(sum(r * r for r in res) / len(res))
+
+
+def imposed_mu_c_section(sw: Sweep) -> list:
+    """γ of each family and H_i with μ_c imposed: separates a change of μ_c from one of γ, which
+    the three-parameter fit trades against each other."""
+    steady = [r for r in sw.rows if r["in_fits"] == "True" and fnum(r["I_bulk"]) > 0 and math.isfinite(fnum(r["mu_bulk"]))]
+    groups = {}
+    for r in steady:
+        groups.setdefault((family(r), fnum(r["H_i_d"])), []).append(r)
+    groups = {k: v for k, v in groups.items() if len(v) >= 4}
+    if not groups:
+        return []
+    imposed = {}
+    for key in ("fig1c_frictional", "fig1c_frictionless"):
+        v, _ = sw.param(key, "threshold")
+        if math.isfinite(v):
+            imposed[key.removeprefix("fig1c_")] = v
+    out = ["## γ with μ_c imposed", "",
+           "μ − μ_c = A I^γ as a line in log-log with μ_c fixed: γ (rms scatter of log(μ − μ_c)). "
+           f"μ_c: 0.07 for frictionless grains (within the paper's 'about {PAPER_MU_C_FRICTIONLESS:g}'), "
+           "the family's pooled fit, and each row's own fit.", "",
+           "| family | H_i (d) | runs | μ_c = 0.07 | pooled μ_c | own μ_c |", "|---|---|---|---|---|---|"]
+    for (fam, H), rs in sorted(groups.items()):
+        I, mu = [fnum(r["I_bulk"]) for r in rs], [fnum(r["mu_bulk"]) for r in rs]
+        lab = "frictionless" if fam.startswith("frictionless") else "frictional"
+        own, _ = sw.param(f"fig1c_{lab}_H{H:g}", "threshold")
+        cells = []
+        for mc in (0.07 if lab == "frictionless" else NAN, imposed.get(lab, NAN), own):
+            g, rms = loglog_line(I, [m - mc for m in mu]) if math.isfinite(mc) else (NAN, NAN)
+            cells.append(f"{g:.3f} ({rms:.3f}) at {mc:.3g}" if math.isfinite(g) else "—")
+        out.append(f"| {fam} | {H:g} | {len(rs)} | " + " | ".join(cells) + " |")
+    return out + [""]
+
+
 def friction_series_section(sw: Sweep) -> list:
     out = ["## The μ_s series (Fig. S1)", "", "| μ_s | steady runs | μ_c (linear, I < 0.1) | γ (all I) |", "|---|---|---|---|"]
     found = False
@@ -338,7 +384,7 @@ def main(argv=None) -> int:
             "Dumont et al., *Microscopic foundation of the μ(I) rheology for dense granular flows on inclined planes*.",
             ""]
     claims = claims_section(sw)
-    text += claims + friction_series_section(sw) + band_section(sw) + grid_section(sw)
+    text += claims + imposed_mu_c_section(sw) + friction_series_section(sw) + band_section(sw) + grid_section(sw)
     out = a.out or a.dir / "table.md"
     tmp = out.with_name(out.name + ".tmp")
     try:

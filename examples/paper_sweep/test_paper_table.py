@@ -7,6 +7,7 @@ crossover curve 0.25 (1 + 1.5 / I^0.52), fitted by a pure power law over I < 0.0
 exponent of 0.47, not 0.52 (the constant a flattens it), and the table says so.
 """
 import json
+import math
 import os
 import subprocess
 import sys
@@ -73,6 +74,10 @@ def test_a_sweep_on_the_papers_laws_agrees_with_every_claim(tmp_path):
     # one law of exponent 0.95 at every I is not the paper's "about 0.4" above I = 0.1
     assert v["frictional γ, I ≥ 0.1"].startswith("**differs**")
     assert v["Kubo D_z / MSD D_z"] == "not tested"  # the synthetic runs have no Kubo value
+    # gamma with the pooled mu_c imposed: the law's own exponent
+    section = table.read_text().split("## γ with μ_c imposed")[1].split("\n## ")[0]
+    imposed = [ln for ln in section.splitlines() if ln.startswith("| frictionless")]
+    assert len(imposed) == 1 and imposed[0].split("|")[5].strip().startswith("0.400"), imposed
     # the crossover curve's local slope over I = 0.01-0.05: 0.475 (a least-squares line in log-log)
     beta_low = float(cells(table)["β, l_c/d ~ I^−β, I < 0.07"][2].split("±")[0])
     assert 0.465 < beta_low < 0.485 and v["β, l_c/d ~ I^−β, I < 0.07"].startswith("**differs**")
@@ -84,6 +89,12 @@ def test_a_sweep_with_another_gamma_is_told_it_differs(tmp_path):
     v = verdicts(make_sweep(tmp_path / "off", {**PAPER_FL, "gamma": 0.55}))
     assert v["frictionless: γ"].startswith("**differs**")
     assert v["frictionless: μ_c"].startswith("agrees")
+
+
+def test_a_line_in_log_log():
+    slope, rms = paper_table.loglog_line([0.01, 0.1, 1.0], [0.2, 0.2 * 10 ** 0.4, 0.2 * 100 ** 0.4])
+    assert abs(slope - 0.4) < 1e-12 and rms < 1e-12
+    assert math.isnan(paper_table.loglog_line([0.01, 0.1, 1.0], [0.1, -0.1, 0.2])[0])  # mu below mu_c: no line
 
 
 def test_the_verdict_rule():
