@@ -293,16 +293,28 @@ def imposed_mu_c_section(sw: Sweep) -> list:
         if math.isfinite(v):
             imposed[key.removeprefix("fig1c_")] = v
     out = ["## γ with μ_c imposed", "",
-           "μ − μ_c = A I^γ as a line in log-log with μ_c fixed: γ (rms scatter of log(μ − μ_c)). "
+           "μ − μ_c = A I^γ as a line in log-log with μ_c fixed: γ (rms scatter of log(μ − μ_c) about the line, "
+           "over the n points; '—' where a point has μ ≤ μ_c). "
            f"μ_c: 0.07 for frictionless grains (within the paper's 'about {PAPER_MU_C_FRICTIONLESS:g}'), "
            "the family's pooled fit, and each row's own fit.", "",
            "| family | H_i (d) | runs | μ_c = 0.07 | pooled μ_c | own μ_c |", "|---|---|---|---|---|---|"]
+    # the families `figures` fits: the main frictional series, and the polydisperse frictionless
+    # one where it has steady runs (else the monodisperse one)
+    poly = any(family(r) == "frictionless, 5 % polydisperse" for r in steady)
+    fitted = {"frictional": "frictional",
+              ("frictionless, 5 % polydisperse" if poly else "frictionless, monodisperse"): "frictionless"}
+    heights = {}  # every thickness of a family's steady runs
+    for r in steady:
+        heights.setdefault(family(r), set()).add(fnum(r["H_i_d"]))
     for (fam, H), rs in sorted(groups.items()):
         I, mu = [fnum(r["I_bulk"]) for r in rs], [fnum(r["mu_bulk"]) for r in rs]
-        lab = "frictionless" if fam.startswith("frictionless") else "frictional"
-        own, _ = sw.param(f"fig1c_{lab}_H{H:g}", "threshold")
+        lab = fitted.get(fam)
+        pooled = imposed.get(lab, NAN) if lab else NAN
+        own, _ = sw.param(f"fig1c_{lab}_H{H:g}", "threshold") if lab else (NAN, NAN)
+        if not math.isfinite(own) and len(heights[fam]) == 1:
+            own = pooled  # one thickness: the pooled fit is its own
         cells = []
-        for mc in (0.07 if lab == "frictionless" else NAN, imposed.get(lab, NAN), own):
+        for mc in (0.07 if fam.startswith("frictionless") else NAN, pooled, own):
             g, rms = loglog_line(I, [m - mc for m in mu]) if math.isfinite(mc) else (NAN, NAN)
             cells.append(f"{g:.3f} ({rms:.3f}) at {mc:.3g}" if math.isfinite(g) else "—")
         out.append(f"| {fam} | {H:g} | {len(rs)} | " + " | ".join(cells) + " |")

@@ -78,6 +78,7 @@ def test_a_sweep_on_the_papers_laws_agrees_with_every_claim(tmp_path):
     section = table.read_text().split("## γ with μ_c imposed")[1].split("\n## ")[0]
     imposed = [ln for ln in section.splitlines() if ln.startswith("| frictionless")]
     assert len(imposed) == 1 and imposed[0].split("|")[5].strip().startswith("0.400"), imposed
+    assert imposed[0].split("|")[6].strip().startswith("0.400"), imposed  # one thickness: its own mu_c is the pooled one
     # the crossover curve's local slope over I = 0.01-0.05: 0.475 (a least-squares line in log-log)
     beta_low = float(cells(table)["β, l_c/d ~ I^−β, I < 0.07"][2].split("±")[0])
     assert 0.465 < beta_low < 0.485 and v["β, l_c/d ~ I^−β, I < 0.07"].startswith("**differs**")
