@@ -51,6 +51,8 @@ def verdict(ours: float, err: float, paper: float, paper_err: float = 0.0) -> st
         return "not tested"
     if not math.isfinite(err):
         return "not tested (no error bar)"
+    if paper != 0 and err >= abs(paper):  # e.g. a free threshold over less than a factor 2 in I
+        return "not tested (our error exceeds the value)"
     s = math.hypot(err, paper_err)
     if s == 0:
         return "agrees (exactly)" if ours == paper else "**differs**"

@@ -103,6 +103,7 @@ def test_the_verdict_rule():
     assert paper_table.verdict(0.60, 0.01, 0.52, 0.01) == "**differs** (5.7σ)"
     assert paper_table.verdict(float("nan"), 0.1, 0.52) == "not tested"
     assert paper_table.verdict(0.9998, float("nan"), 1.0) == "not tested (no error bar)"  # one run: no spread
+    assert paper_table.verdict(0.009, 50.0, 0.95, 0.01) == "not tested (our error exceeds the value)"  # no information
     assert paper_table.verdict(0.52 + 2.04 * 0.01, 0.01, 0.52) == "**differs** (2.04σ)"  # two digits at the cut
     assert paper_table.rounding("0.64") == 0.005 and paper_table.rounding("0.1") == 0.05
 
