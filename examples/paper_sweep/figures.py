@@ -70,7 +70,7 @@ def pv(fit, name):
     """(value, error) of a parameter, or (nan, nan)."""
     if not fit or not fit.get("ok"):
         return float("nan"), float("nan")
-    q = fit["params"].get(name, {})
+    q = (fit.get("params") or {}).get(name) or {}
     v, e = q.get("value"), q.get("error")
     return (float("nan") if v is None else v), (float("nan") if e is None else e)
 
@@ -291,18 +291,18 @@ def cmd_figures(args):
         for lab, rs in (("frictional", fr), ("frictionless", fl)):
             if len(rs) >= 4:
                 fits_1c[lab] = fit(f"fig1c_{lab}", "above", col(rs, "I_bulk"), [mu_of(r) for r in rs])
-            for H, rh in by_H(rs).items():  # per thickness too: a local mu(I) would not depend on H_i
-                if len(by_H(rs)) > 1 and len(rh) >= 4:
+            per_h = by_H(rs)
+            for H, rh in per_h.items():  # per thickness too: a local mu(I) would not depend on H_i
+                if len(per_h) > 1 and len(rh) >= 4:
                     fit(f"fig1c_{lab}_H{H:g}", "above", col(rh, "I_bulk"), [mu_of(r) for r in rh])
             small = [r for r in rs if fnum(r["I_bulk"]) < PAPER_GAMMA_I_SPLIT]
             large = [r for r in rs if fnum(r["I_bulk"]) >= PAPER_GAMMA_I_SPLIT]
             # the paper's change of exponent (frictional grains); the frictionless split for comparison
-            if len(small) >= 4 and len(small) < len(rs):
-                fits_1c[f"{lab}_I<0.1"] = fit(f"fig1c_{lab}_I_lt_0.1", "above", col(small, "I_bulk"),
-                                              [mu_of(r) for r in small])
-            if len(large) >= 4 and len(large) < len(rs):
-                fits_1c[f"{lab}_I>=0.1"] = fit(f"fig1c_{lab}_I_ge_0.1", "above", col(large, "I_bulk"),
-                                               [mu_of(r) for r in large])
+            for part, op, sel in (("lt", "<", small), ("ge", ">=", large)):  # fits.json: fig1c_FAMILY_I_lt_0.1, ...
+                if len(sel) >= 4 and len(sel) < len(rs):
+                    cut = f"{PAPER_GAMMA_I_SPLIT:g}"
+                    fits_1c[f"{lab}_I{op}{cut}"] = fit(f"fig1c_{lab}_I_{part}_{cut}", "above", col(sel, "I_bulk"),
+                                                       [mu_of(r) for r in sel])
         fig, ax = plt.subplots(figsize=(5, 4))
         rows_1c = []
         for lab, rs, sty, ls in (("frictional", fr, FR, "-"), ("frictionless", fl, FL, "--")):
@@ -326,13 +326,14 @@ def cmd_figures(args):
                 gam, _ = pv(f, "exponent")
                 xs = Ispan(rs)
                 ax.plot(xs, A * xs ** gam, ls, color=sty["color"], label=f"fit: $\\gamma$ = {pm(f, 'exponent')}")
-        f = fits_1c.get("frictional_I<0.1")
+        f = fits_1c.get(f"frictional_I<{PAPER_GAMMA_I_SPLIT:g}")
         if f and f.get("ok"):
             muc, _ = pv(f, "threshold")
             A, _ = pv(f, "amplitude")
             gam, _ = pv(f, "exponent")
-            xs = Ispan([r for r in fr if fnum(r["I_bulk"]) < 0.1])
-            ax.plot(xs, A * xs ** gam, ":", color="C0", label=f"frictional, $I$ < 0.1: $\\gamma$ = {pm(f, 'exponent')}")
+            xs = Ispan([r for r in fr if fnum(r["I_bulk"]) < PAPER_GAMMA_I_SPLIT])
+            ax.plot(xs, A * xs ** gam, ":", color="C0",
+                    label=f"frictional, $I$ < {PAPER_GAMMA_I_SPLIT:g}: $\\gamma$ = {pm(f, 'exponent')}")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("$I$")

@@ -29,7 +29,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from figures import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
-                     PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU)
+                     PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU, pv)
 
 from sweep import fnum  # noqa: E402
 
@@ -77,30 +77,10 @@ class Sweep:
         with open(d / "results.csv") as f:
             self.rows = list(csv.DictReader(ln for ln in f if not ln.startswith("#")))
         self.fits = json.loads((d / "figures" / "fits.json").read_text()).get("fits", {})
-        self.summaries = {}
-
-    def summary(self, name: str) -> dict:
-        if name not in self.summaries:
-            try:
-                self.summaries[name] = json.loads((self.d / "runs" / name / "summary.json").read_text())
-            except (OSError, ValueError):
-                self.summaries[name] = {}
-        return self.summaries[name]
-
-    def err(self, r: dict, key: str) -> float:
-        s = self.summary(r["name"])
-        for part in ("results", "microscopic"):
-            v = (s.get(part) or {}).get(key)
-            if v is not None:
-                return fnum(v)
-        return NAN
 
     def param(self, key: str, name: str):
-        f = self.fits.get(key) or {}
-        if not f.get("ok"):
-            return NAN, NAN
-        p = (f.get("params") or {}).get(name) or {}
-        return fnum(p.get("value")), fnum(p.get("error"))
+        """(value, error) of a parameter of the fit `key`, (nan, nan) where it has none."""
+        return pv(self.fits.get(key), name)
 
     def fit_span(self, key: str) -> str:
         """'N runs, I = lo-hi' of a fit, from its input file."""
@@ -120,11 +100,18 @@ def family(r: dict) -> str:
     return f"frictional, μ_s = {fnum(r['mu_s']):g}"
 
 
+def final_state(r: dict) -> str:
+    """A results.csv row's state for the grid table: the flow state, 'ordered' for a steady layered
+    flow, or why there is none ('failed', 'not run yet')."""
+    if r["status"] != "done":
+        return {"missing": "not run yet"}.get(r["status"], r["status"])
+    return "ordered" if r["state"] == "steady" and r.get("ordered") == "True" else r["state"]
+
+
 def grid_section(sw: Sweep) -> list:
     groups = {}
     for r in sw.rows:
-        state = {"missing": "not run yet"}.get(r["status"], r["status"]) if r["status"] != "done" else ("ordered" if r.get("ordered") == "True" and r["state"] == "steady"
-                                                           else r["state"])
+        state = final_state(r)
         g = groups.setdefault((family(r), fnum(r["H_i_d"])), {"n": 0, "states": {}, "wall": 0.0})
         g["n"] += 1
         g["states"][state] = g["states"].get(state, 0) + 1
@@ -149,11 +136,6 @@ def ratio_stats(values: list):
     if len(v) < 2:
         return (v[0] if v else NAN), NAN, len(v), v
     return statistics.fmean(v), statistics.stdev(v), len(v), v
-
-
-def i_span(rs: list) -> str:
-    xs = [fnum(r["I_bulk"]) for r in rs]
-    return f"{len(xs)} runs, I = {min(xs):.3g}–{max(xs):.3g}" if xs else "—"
 
 
 def claims_section(sw: Sweep) -> list:
