@@ -224,7 +224,7 @@ class InclineRun {
   void settle_chunk() {
     if (st_.phase_steps == 0 && !bar_started_) begin_bar(0);
     bar_started_ = true;
-    const double threshold = 1e-5 * o_.grains.mass() * setup::standard_gravity * o_.grains.diameter;
+    const double threshold = setup::settle_energy_threshold(o_.grains, 1e-5);
     const std::uint64_t max_steps = steps_of(2.0 + 0.05 * o_.geometry.h_i_d);
     // the energy test falls on every settle_test_steps-th step of the phase, counted from its
     // start, so a run resumed from a checkpoint at any step tests at the same steps as one that

@@ -24,6 +24,12 @@ inline std::uint64_t settle_test_steps(real diameter, real dt, std::uint64_t min
   return std::max<std::uint64_t>(min_steps, static_cast<std::uint64_t>(std::ceil(t / dt)));
 }
 
+// The mean kinetic energy per grain below which a settle stops: that of a fall through
+// `ke_fraction` grain diameters, ke_fraction m g d.
+inline real settle_energy_threshold(const GrainParams& g, real ke_fraction) {
+  return ke_fraction * g.mass() * standard_gravity * g.diameter;
+}
+
 // Called after each energy test of a settle with the steps and simulated time spent so far.
 using SettleProgress = std::function<void(std::uint64_t steps, real time)>;
 
@@ -34,7 +40,7 @@ template <class Sim>
 real settle(Sim& sim, const GrainParams& g, real ke_fraction, real max_time, const SettleProgress& progress = {}) {
   const real t0 = sim.time();
   const real n = static_cast<real>(std::max<std::size_t>(1, sim.particles().n_mobile()));
-  const real threshold = ke_fraction * g.mass() * standard_gravity * g.diameter;
+  const real threshold = settle_energy_threshold(g, ke_fraction);
   const auto every = settle_test_steps(g.diameter, sim.options().dt);
   std::uint64_t steps = 0;
   while (sim.time() - t0 < max_time) {
