@@ -351,13 +351,6 @@ inline std::vector<std::string> stored_arguments(std::vector<std::string> args, 
   }
   return args;
 }
-// A checkpoint's stored arguments without --dt come from a version that did not store it, whose
-// default dt was 5 % of the limiting time, half of today's: that dt is made explicit (the same
-// double: halving is exact).
-inline std::vector<std::string> with_legacy_dt(std::vector<std::string> stored, double default_dt_now) {
-  return stored_arguments(std::move(stored), 0.5 * default_dt_now);
-}
-
 inline Options merge_restart(const Options& stored, const Options& now) {
   static const std::set<std::string> allowed = {"--quiet", "--no-plots", "--threads", "--checkpoint-every", "--stop-at-step",
                                                 "--restart"};

@@ -76,6 +76,31 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
   return 0;
 }
 
+// The simulator of a layer: periodic in x and y, gravity along -z, the plate under the glued grains.
+template <class Sim>
+Sim make_sim(const incline::Options& o, ParticleStore s) {
+  boundary::PeriodicXY b(Vec3::Zero(), Vec3(o.geometry.lx_d * o.grains.diameter, o.geometry.ly_d * o.grains.diameter, 0));
+  b.set_gravity(Vec3(0, 0, -setup::standard_gravity));
+  b.add_wall({0.0, +1, 0});
+  return Sim(std::move(s), MaterialTable(o.grains.material(), o.grains.pair()), b,
+             SimulatorOptions{.dt = o.dt, .skin = 0.1 * o.grains.diameter, .threads = o.threads});
+}
+
+// Whether a checkpoint's state (r: after its arguments and grain counts) loads with options o and
+// its clock ran at o.dt: the simulator's time is a sum of its steps of dt, so time / steps is dt
+// to rounding.
+template <class Sim>
+bool checkpoint_runs_at(const incline::Options& o, io::ByteReader r, std::size_t n, std::size_t nm) {
+  RunState st;
+  Sim sim = make_sim<Sim>(o, ParticleStore::placeholder(n, nm));
+  try {
+    InclineRun<Sim>(o, sim, st, fs::path()).load_rest(r);
+  } catch (const io::CheckpointError&) {
+    return false;
+  }
+  return sim.step_count() > 0 && std::abs(sim.time() / static_cast<double>(sim.step_count()) - o.dt) <= 1e-9 * o.dt;
+}
+
 // saved: a checkpoint to continue (--restart), or with parent a finished run's state to start
 // from (--continue-from), positioned after its stored arguments and grain counts n, nm.
 template <class Sim>
@@ -101,11 +126,7 @@ int start(const incline::Options& o, const fs::path& out, io::ByteReader* saved,
     bar.finish(pour_time, note);
     s = setup::make_layer(o.grains, o.geometry, st.base, o.seed);
   }
-  boundary::PeriodicXY b(Vec3::Zero(), Vec3(lx, ly, 0));
-  b.set_gravity(Vec3(0, 0, -setup::standard_gravity));
-  b.add_wall({0.0, +1, 0});  // the plate under the glued grains
-  Sim sim(std::move(s), MaterialTable(o.grains.material(), o.grains.pair()), b,
-          SimulatorOptions{.dt = o.dt, .skin = 0.1 * o.grains.diameter, .threads = o.threads});
+  Sim sim = make_sim<Sim>(o, std::move(s));
   if (parent) {
     InclineRun<Sim>(*parent, sim, st, out).load_rest(*saved);  // the parent's whole state, as its restart reads it
     begin_continuation(o, sim, st, fs::absolute(o.continue_from).lexically_normal().string());
@@ -123,6 +144,14 @@ inline const std::vector<std::string>& composition_kinds() {
 }
 inline std::size_t composition_index(const incline::Options& o) {
   return (o.contact == "consistent" ? 2 : 0) + (o.friction == "frictional" ? 0 : 1);
+}
+inline bool checkpoint_runs_at(const incline::Options& o, const io::ByteReader& r, std::size_t n, std::size_t nm) {
+  switch (composition_index(o)) {
+    case 0: return checkpoint_runs_at<FrictionalSim>(o, r, n, nm);
+    case 1: return checkpoint_runs_at<FrictionlessSim>(o, r, n, nm);
+    case 2: return checkpoint_runs_at<ConsistentFrictionalSim>(o, r, n, nm);
+    default: return checkpoint_runs_at<ConsistentFrictionlessSim>(o, r, n, nm);
+  }
 }
 
 
@@ -196,13 +225,33 @@ inline int run(const std::vector<std::string>& args) {
                                   std::to_string(reader->remaining()) + " bytes)");
     };
     if (!o.restart.empty()) {
-      auto stored = open_saved(o.restart);
-      if (std::find(stored.begin(), stored.end(), "--dt") == stored.end())
-        stored = incline::with_legacy_dt(stored, incline::parse(stored).dt);
-      run_config = incline::parse(stored);
-      o = incline::merge_restart(run_config, o);
-      o.args = stored;
+      const incline::Options given = o;
+      const auto saved = open_saved(o.restart);
+      auto resume_at = [&](double dt) {  // the run's options from its checkpoint, its dt explicit
+        const auto stored = incline::stored_arguments(saved, dt);
+        run_config = incline::parse(stored);
+        o = incline::merge_restart(run_config, given);
+        o.args = stored;
+      };
+      const double default_dt = incline::parse(saved).dt;  // the stored --dt, or this version's default
+      resume_at(default_dt);
       check_composition(o, o.restart);
+      if (std::find(saved.begin(), saved.end(), "--dt") == saved.end()) {
+        // written by a version that did not store its dt, whose default was 10 % or 5 % of the
+        // limiting time: the checkpoint's own clock says which
+        double dt = default_dt;
+        if (!checkpoint_runs_at(o, *reader, n, nm)) {
+          dt = 0.5 * default_dt;  // (halving is exact: the same double as that version's)
+          resume_at(dt);
+          if (!checkpoint_runs_at(o, *reader, n, nm))
+            throw io::CheckpointError(o.restart + ": its arguments have no --dt (an older version's), and its clock " +
+                                      "matches neither default such versions had (" +
+                                      rheodem::detail::format_real(default_dt) + " or " +
+                                      rheodem::detail::format_real(dt) + " s)");
+        }
+        std::fprintf(stderr, "incline: note: %s stores no --dt (an older version's); its clock says dt = %.9g s\n",
+                     o.restart.c_str(), dt);
+      }
       // the run continues next to its checkpoint, whatever directory it was started from or
       // the stored --out says: its dump and outputs are there
       const fs::path ckpt = fs::weakly_canonical(fs::absolute(o.restart));

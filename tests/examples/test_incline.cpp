@@ -476,7 +476,7 @@ void write_saved(const std::string& path, const SavedCheckpoint& s) {
 }
 }  // namespace
 
-TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older version's, whose default was 5 %) restarts at 5 %") {
+TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older version's, whose default was 5 % or 10 %) restarts at the dt its clock ran at") {
   const std::string common = " --lx 6 --ly 6 --H 6 --tilt-duration 0.1 --max-transient 0.3 --measure 0.1 --no-plots --quiet --overwrite";
   const std::string a = workdir() + "/dt5_straight", b = workdir() + "/dt5_legacy", c = workdir() + "/dt_default";
   // the default dt's checkpoint names it, to the bit
@@ -506,4 +506,21 @@ TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older versi
   REQUIRE(resumed.exit_code == 0);
   CHECK(json_number(read_file(b + "/summary.json"), {"parameters", "dt_s"}) == 0.5 * dt_default);
   CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
+  // the same at the default dt (the versions between the change of default and the stored dt):
+  // it restarts at the default, not at 5 %
+  const std::string a10 = workdir() + "/dt10_straight", b10 = workdir() + "/dt10_legacy";
+  REQUIRE(run_command(exe + common + " --out " + a10).exit_code == 0);
+  fs::remove_all(b10);
+  CHECK(run_command(exe + common + " --out " + b10 + " --stop-at-step 20000").exit_code == 130);
+  SavedCheckpoint old10 = read_saved(b10 + "/checkpoint.ckpt");
+  const auto d10 = std::find(old10.args.begin(), old10.args.end(), "--dt");
+  REQUIRE(d10 != old10.args.end());
+  old10.args.erase(d10, d10 + 2);
+  write_saved(b10 + "/checkpoint.ckpt", old10);
+  const auto resumed10 = run_command(exe + " --restart " + b10 + "/checkpoint.ckpt --quiet --no-plots");
+  INFO(resumed10.output);
+  REQUIRE(resumed10.exit_code == 0);
+  CHECK(resumed10.output.find("its clock says dt") != std::string::npos);
+  CHECK(json_number(read_file(b10 + "/summary.json"), {"parameters", "dt_s"}) == dt_default);
+  CHECK(read_file(a10 + "/profiles.csv") == read_file(b10 + "/profiles.csv"));
 }
