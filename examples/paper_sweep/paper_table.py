@@ -28,8 +28,8 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from figures import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
-                     PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU, pv)
+from figure_kit import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
+                        PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU, pv)
 
 from sweep import fnum  # noqa: E402
 
