@@ -32,6 +32,7 @@ struct Options {
   double measure = 1.0;                 // s of averaging in the steady state
   double dt = 0;                        // s; 0 = default (the 10 % Rayleigh-time guideline)
   std::string dt_warning;               // set when dt is above the guideline (printed by main)
+  double max_overlap = 0.3;             // stop when an overlap exceeds this fraction of the smaller radius
   double sample_every = 0.005;          // s between profile samples
   double base_size = 1.0;               // diameter of the glued grains relative to the flowing ones
   double corr_every = 0.0005;           // s between MSD / velocity-correlation samples
@@ -117,6 +118,11 @@ inline const std::vector<cli::Flag<Options>>& flags() {
               "it runs with a warning; refused above 20 %, where a collision's restitution is\n"
               "off by more than 5 % (docs/timestep.md)",
               [](auto& o) -> auto& { return o.dt; }),
+      real<O>("--max-overlap", num, "X",
+              "stop the run when two grains (or a grain and the plate) overlap by more than X\n"
+              "of the smaller radius, (0, 1] (default 0.3); the default grains (e = 0.5) hitting\n"
+              "a glued grain head on reach 0.18 at 1 m/s, 0.31 at 2 m/s (docs/incline.md)",
+              [](auto& o) -> auto& { return o.max_overlap; }),
       integer<O>("--seed", num, "N", "random seed (base, insertion), >= 0 (default 1)", [](auto& o) -> auto& { return o.seed; }, 0,
                  LLONG_MAX, ">= 0"),
       real<O>("--sample-every", num, "S", "time between profile samples, s, > 0 and at most --measure (default 0.005)",
@@ -295,6 +301,7 @@ inline void check(Options& o) {
   require_range("--corr-every", o.corr_every, 0.0, o.measure, true, false, "s (at most --measure)");
   require_range("--dump-every", o.dump_every, 0.0, 1e5, false, false, "s");
   require_range("--dt", o.dt, 0.0, 1.0, false, false, "s");
+  require_range("--max-overlap", o.max_overlap, 0.0, 1.0, true, false, "(a fraction of the smaller radius)");
   require_range("--checkpoint-every", o.checkpoint_every, 0.0, 1e7, false, false, "s");
   if (o.out.empty()) throw ParameterError("--out", "''", "a directory path");
   if (o.given.count("--export-liggghts")) check_export_dir(o, false);

@@ -107,6 +107,7 @@ int InclineRun<Sim>::write_outputs() const {
   par["max_transient_s"] = o_.protocol.max_transient;
   par["measure_s"] = o_.measure;
   par["dt_s"] = o_.dt;
+  par["max_overlap_fraction"] = o_.max_overlap;
   par["seed"] = static_cast<long long>(o_.seed);
   par["sample_every_s"] = o_.sample_every;
   par["corr_every_s"] = o_.corr_every;

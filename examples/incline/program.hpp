@@ -53,6 +53,9 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
     if (run.exported()) return kExported;
   } catch (const SimulationFault& e) {
     report("\nincline: run stopped: %s\n", e.what());
+    if (std::string(e.what()).find("above the limit of") != std::string::npos)
+      report("(the limit is --max-overlap, now %g: soft grains in a fast flow overlap that much with any dt; "
+             "docs/incline.md)\n", o.max_overlap);
     if (fs::exists(out / "checkpoint.ckpt"))
       report("the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
     // what the run measured up to the fault (its time series shows e.g. a flow that accelerated);
@@ -83,7 +86,8 @@ Sim make_sim(const incline::Options& o, ParticleStore s) {
   b.set_gravity(Vec3(0, 0, -setup::standard_gravity));
   b.add_wall({0.0, +1, 0});
   return Sim(std::move(s), MaterialTable(o.grains.material(), o.grains.pair()), b,
-             SimulatorOptions{.dt = o.dt, .skin = 0.1 * o.grains.diameter, .threads = o.threads});
+             SimulatorOptions{.dt = o.dt, .skin = 0.1 * o.grains.diameter, .threads = o.threads,
+                              .max_overlap_fraction = o.max_overlap});
 }
 
 // Whether a checkpoint's state (r: after its arguments and grain counts) loads with options o and

@@ -4,49 +4,54 @@ from __future__ import annotations
 
 import math
 
-from figure_kit import FigureKit, col, pm, pv, read_table, write_csv
+from figure_kit import FigureKit, col, main_fr, pm, pv, read_table, write_csv
 from sweep import fnum, why_excluded
 
 
 def figS1(kit: FigureKit):
-    """Fig. S1: mu - mu_c and phi_c - phi for the mu_s series, linear fits at small I."""
+    """Fig. S1: mu - mu_c and phi_c - phi for the mu_s series at H_i = 20 d (the main series' runs
+    there are its mu_s = 0.5), monodisperse and polydisperse apart, linear fits at small I."""
     plt, np, out, fit, msg, steady = kit.plt, kit.np, kit.out, kit.fit, kit.msg, kit.steady
-    ser = [r for r in steady if "mu_s" in str(r["series"]).split("+") or (r["series"] == "extra" and r["friction"] == "frictional")]
-    by_mus = {}
+    ser = [r for r in steady if "mu_s" in str(r["series"]).split("+") or (r["series"] == "extra" and r["friction"] == "frictional")
+           or (main_fr(r) and fnum(r["H_i_d"]) == 20)]
+    groups = {}  # (mu_s, polydispersity) -> runs
     for r in ser:
-        by_mus.setdefault(fnum(r["mu_s"]), []).append(r)
+        poly = fnum(r["polydispersity"])
+        groups.setdefault((fnum(r["mu_s"]), poly if math.isfinite(poly) else 0.0), []).append(r)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 4))
     rows_s1, fits_s1 = [], {}
-    for k, (mus, rs) in enumerate(sorted(by_mus.items())):
+    for k, ((mus, poly), rs) in enumerate(sorted(groups.items())):
         c = f"C{k % 10}"
+        tag = f"{mus:g}" + (f"_p{100 * poly:g}" if poly > 0 else "")  # the fits' keys: figS1_mu_linear_mus0.3_p5, ...
+        lab = f"$\\mu_s$ = {mus:g}" + (f", {100 * poly:g} % polydisperse" if poly > 0 else "")
         I = col(rs, "I_bulk")
         small = [r for r in rs if fnum(r["I_bulk"]) < 0.1]
         base = small if len(small) >= 3 else rs
         if len(base) < 3:
             for r in rs:
-                rows_s1.append([r["name"], mus, r["theta_deg"], fnum(r["I_bulk"]), kit.mu_of(r), "", fnum(r["phi_bulk"]), ""])
-            a1.plot(I, [kit.mu_of(r) for r in rs], "o", color=c, label=f"$\\mu_s$ = {mus:g} (too few runs to fit)")
+                rows_s1.append([r["name"], mus, poly, r["theta_deg"], fnum(r["I_bulk"]), kit.mu_of(r), "", fnum(r["phi_bulk"]), ""])
+            a1.plot(I, [kit.mu_of(r) for r in rs], "o", color=c, label=f"{lab} (too few runs to fit)")
             continue
-        fm = fit(f"figS1_mu_linear_mus{mus:g}", "linear", col(base, "I_bulk"), [kit.mu_of(r) for r in base])
-        fp = fit(f"figS1_phi_linear_mus{mus:g}", "linear", col(base, "I_bulk"), col(base, "phi_bulk"))
-        fits_s1[mus] = (fm, fp)
+        fm = fit(f"figS1_mu_linear_mus{tag}", "linear", col(base, "I_bulk"), [kit.mu_of(r) for r in base])
+        fp = fit(f"figS1_phi_linear_mus{tag}", "linear", col(base, "I_bulk"), col(base, "phi_bulk"))
+        fits_s1[tag] = (fm, fp)
         if len(rs) >= 4:
-            fits_s1[mus] += (fit(f"figS1_mu_power_mus{mus:g}", "above", I, [kit.mu_of(r) for r in rs]),
-                             fit(f"figS1_phi_power_mus{mus:g}", "below", I, col(rs, "phi_bulk")))
+            fits_s1[tag] += (fit(f"figS1_mu_power_mus{tag}", "above", I, [kit.mu_of(r) for r in rs]),
+                             fit(f"figS1_phi_power_mus{tag}", "below", I, col(rs, "phi_bulk")))
         muc, _ = pv(fm, "intercept")
         phic, _ = pv(fp, "intercept")
         kit.points(a1, rs, "I_bulk", [kit.mu_of(r) - muc for r in rs], [kit.mu_err(r) for r in rs], fmt="o", color=c,
-                label=f"$\\mu_s$ = {mus:g}: $\\mu_c$ = {muc:.3f}, slope {pm(fm, 'slope')}")
-        kit.points(a2, rs, "I_bulk", [phic - fnum(r["phi_bulk"]) for r in rs], [kit.err(r, "phi_bulk_error") for r in rs], fmt="o", color=c,
-                label=f"$\\mu_s$ = {mus:g}: $\\phi_c$ = {phic:.3f}, slope {pm(fp, 'slope')}")
+                   label=f"{lab}: $\\mu_c$ = {muc:.3f}, slope {pm(fm, 'slope')}")
+        kit.points(a2, rs, "I_bulk", [phic - fnum(r["phi_bulk"]) for r in rs], [kit.err(r, "phi_bulk_error") for r in rs], fmt="o",
+                   color=c, label=f"{lab}: $\\phi_c$ = {phic:.3f}, slope {pm(fp, 'slope')}")
         xs = np.linspace(0, max(I) * 1.1, 10)
         s1, _ = pv(fm, "slope")
         s2, _ = pv(fp, "slope")
         a1.plot(xs, s1 * xs, "-", color=c, lw=0.8)
         a2.plot(xs, -s2 * xs, "-", color=c, lw=0.8)
         for r in rs:
-            rows_s1.append([r["name"], mus, r["theta_deg"], fnum(r["I_bulk"]), kit.mu_of(r), kit.mu_of(r) - muc, fnum(r["phi_bulk"]),
-                            phic - fnum(r["phi_bulk"])])
+            rows_s1.append([r["name"], mus, poly, r["theta_deg"], fnum(r["I_bulk"]), kit.mu_of(r), kit.mu_of(r) - muc,
+                            fnum(r["phi_bulk"]), phic - fnum(r["phi_bulk"])])
     a1.set_xlabel("$I$")
     a1.set_ylabel(r"$\mu - \mu_c$")
     a2.set_xlabel("$I$")
@@ -54,11 +59,12 @@ def figS1(kit: FigureKit):
     for a in (a1, a2):
         if a.get_legend_handles_labels()[0]:
             a.legend(fontsize=7)
-    a1.set_title("Fig. S1a: friction series, linear fits at small I", fontsize=9)
+    a1.set_title("Fig. S1a: friction series at $H_i$ = 20 d, linear fits at small I", fontsize=9)
     a2.set_title("Fig. S1b", fontsize=9)
     kit.save(fig, "figS1_friction_series")
-    write_csv(out / "figS1_friction_series.csv", ["name", "mu_s", "theta_deg", "I", "mu", "mu_minus_mu_c", "phi", "phi_c_minus_phi"],
-              rows_s1, notes=[f"mu_s = {m:g}: mu = mu_c + b I: mu_c = {pm(v[0], 'intercept', 4)}, b = {pm(v[0], 'slope', 3)}; "
+    write_csv(out / "figS1_friction_series.csv", ["name", "mu_s", "polydispersity", "theta_deg", "I", "mu", "mu_minus_mu_c", "phi",
+                                                 "phi_c_minus_phi"],
+              rows_s1, notes=[f"mu_s = {m}: mu = mu_c + b I: mu_c = {pm(v[0], 'intercept', 4)}, b = {pm(v[0], 'slope', 3)}; "
                               f"phi = phi_c - b' I: phi_c = {pm(v[1], 'intercept', 4)}, slope {pm(v[1], 'slope', 3)}"
                               + (f"; power laws: gamma = {pm(v[2], 'exponent', 3)}, alpha = {pm(v[3], 'exponent', 3)}"
                                  if len(v) > 2 else "") for m, v in sorted(fits_s1.items())] + [msg])

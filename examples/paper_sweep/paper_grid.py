@@ -12,6 +12,9 @@ every machine (it depends on the finished runs' states alone):
              over the band (which adds no angle to a 4 deg coarse scan), and the upper edge;
   3. seeds:  seeds 2 at the two lowest and the highest steady angles (within 1 deg of the band's
              edges) and at every steady angle with I < 0.1 (the points the low-I exponents use).
+A run of the main frictional series that the overlap limit stopped is run again with
+--max-overlap OVERLAP_PROBE: soft grains in a fast flow overlap beyond the default 0.3 at any time
+step (docs/incline.md), and the paper's band reaches 40 deg.
 """
 from __future__ import annotations
 
@@ -27,6 +30,10 @@ FRICTIONAL_COARSE = {10: range(20, 41, 4), 20: range(20, 41, 4), 30: range(16, 3
                      60: range(16, 29, 4)}
 FRICTIONLESS_H = (10, 20, 30)  # 30 d: where the frictionless gamma, about 0.54 at 10 d and 0.47 at 20 d, goes
 MU_S_SERIES = (0.3, 0.7, 1.0)  # at H_i = 20 d (the paper's Fig. S1); mu_s = 0.5 is the main series
+# ... and 5 % polydisperse where the monodisperse layers crystallise (mu_s = 0.3: crystal fraction
+# 0.95-0.99 at 16-22 deg, H_i = 20 d)
+MU_S_POLY_SERIES = (0.3,)
+OVERLAP_PROBE = 0.6  # --max-overlap of the main series' reruns (a head-on impact on a glued grain at 4 m/s: 0.55)
 
 GEOMETRY = dict(lx=20, ly=20, measure=2.0, max_transient=20.0, blocks=8)
 FINE = (1, 2)    # fill steps (deg): arrest side, rest of the band
@@ -49,7 +56,18 @@ def families():
     for mus in MU_S_SERIES:
         out.append((f"fr_mus{mus:g}_H20", dict(friction="frictional", mu_s=mus, mu_r=0.01, H=20),
                     list(range(16, 41, 6)), "mu_s", COARSER))
+    for mus in MU_S_POLY_SERIES:
+        out.append((f"frp5_mus{mus:g}_H20", dict(friction="frictional", mu_s=mus, mu_r=0.01, H=20, poly=0.05),
+                    list(range(16, 41, 6)), "mu_s", COARSER))
     return out
+
+
+def overlap_stopped(runs_dir: Path, name: str) -> bool:
+    """Whether a failed run was stopped by the overlap limit (its sweep_failed.txt holds the message)."""
+    try:
+        return "above the limit of" in (runs_dir / name / "sweep_failed.txt").read_text()
+    except OSError:
+        return False
 
 
 def state_of(runs_dir: Path, name: str):
@@ -111,8 +129,8 @@ def seed_angles(steady_with_i):
 def build(add, runs_dir: Path, name_of):
     """Adds the grid's runs known so far; add(series, **Run keywords), name_of(**Run keywords) -> name."""
     for key, kind, coarse, series, steps in families():
-        def run(theta, seed=1, stage=None):
-            kw = dict(kind, theta=theta, seed=seed, **GEOMETRY)
+        def run(theta, seed=1, options=None):
+            kw = dict(kind, theta=theta, seed=seed, **GEOMETRY, **({"options": options} if options else {}))
             add(series, **kw)
             return name_of(**kw)
         names = {a: run(a) for a in coarse}
@@ -124,6 +142,9 @@ def build(add, runs_dir: Path, name_of):
         states.update({a: state_of(runs_dir, names[a]) for a in fills})
         if any(s is None for s in states.values()):
             continue
+        if series == "main":
+            for a in sorted(a for a in names if states[a] == "failed" and overlap_stopped(runs_dir, names[a])):
+                run(a, options={"max_overlap": OVERLAP_PROBE})
         steady = [(a, inertial_number(runs_dir, names[a])) for a in names if states[a] == "steady"]
         for a in seed_angles(steady):
             run(a, seed=2)

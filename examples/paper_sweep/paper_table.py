@@ -92,12 +92,19 @@ class Sweep:
         return f"{len(xs)} runs, I = {min(xs):.3g}–{max(xs):.3g}" if xs else "—"
 
 
+def poly_of(r: dict) -> float:
+    """A results.csv row's polydispersity, 0 where it has none."""
+    p = fnum(r["polydispersity"])
+    return p if math.isfinite(p) else 0.0
+
+
 def family(r: dict) -> str:
     if r["friction"] == "frictionless":
         return "frictionless, 5 % polydisperse" if fnum(r["polydispersity"]) > 0 else "frictionless, monodisperse"
     if abs(fnum(r["mu_s"]) - 0.5) < 1e-9 and abs(fnum(r["mu_r"]) - 0.01) < 1e-9:
         return "frictional"
-    return f"frictional, μ_s = {fnum(r['mu_s']):g}"
+    poly = poly_of(r)
+    return f"frictional, μ_s = {fnum(r['mu_s']):g}" + (f", {100 * poly:g} % polydisperse" if poly > 0 else "")
 
 
 def final_state(r: dict) -> str:
@@ -309,15 +316,18 @@ def friction_series_section(sw: Sweep) -> list:
     out = ["## The μ_s series (Fig. S1)", "", "| μ_s | steady runs | μ_c (linear, I < 0.1) | γ (all I) |", "|---|---|---|---|"]
     found = False
     for key in sorted(k for k in sw.fits if k.startswith("figS1_mu_linear_mus")):
-        mus = key.removeprefix("figS1_mu_linear_mus")
+        tag = key.removeprefix("figS1_mu_linear_mus")  # 0.3, or 0.3_p5 for 5 % polydisperse grains
+        mus, _, poly = tag.partition("_p")
         mc, mce = sw.param(key, "intercept")
-        g, ge = sw.param(f"figS1_mu_power_mus{mus}", "exponent")
-        n = sum(1 for r in sw.rows if r["in_fits"] == "True" and r["friction"] == "frictional" and f"{fnum(r['mu_s']):g}" == mus)
-        out.append(f"| {mus} | {n} | {fmt(mc, mce)} | {fmt(g, ge)} |")
+        g, ge = sw.param(f"figS1_mu_power_mus{tag}", "exponent")
+        n = sum(1 for r in sw.rows if r["in_fits"] == "True" and r["friction"] == "frictional" and fnum(r["H_i_d"]) == 20
+                and f"{fnum(r['mu_s']):g}" == mus and f"{100 * poly_of(r):g}" == (poly or "0"))
+        out.append(f"| {mus}{f' ({poly} % polydisperse)' if poly else ''} | {n} | {fmt(mc, mce)} | {fmt(g, ge)} |")
         found = True
     if not found:
         out.append("| — | not enough steady runs per μ_s to fit | | |")
-    return out + ["", "The paper: μ_c grows with μ_s, the exponents do not change.", ""]
+    return out + ["", "At H_i = 20 d; μ_s = 0.5 is the main series there. The paper: μ_c grows with μ_s, the exponents do "
+                  "not change.", ""]
 
 
 def arrest_bracket(states_by_theta: str) -> str:

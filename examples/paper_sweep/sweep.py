@@ -80,7 +80,8 @@ class Run:
         if self.friction == "frictionless":
             p = f"_p{100 * self.poly:g}" if self.poly > 0 else ""
             return f"fl{p}_H{self.H:g}_th{self.theta:g}{s}{user_grid.options_tag(self.options)}"
-        return f"fr_mus{self.mu_s:g}_mur{self.mu_r:g}_H{self.H:g}_th{self.theta:g}{s}{user_grid.options_tag(self.options)}"
+        p = f"_p{100 * self.poly:g}" if self.poly > 0 else ""
+        return f"fr{p}_mus{self.mu_s:g}_mur{self.mu_r:g}_H{self.H:g}_th{self.theta:g}{s}{user_grid.options_tag(self.options)}"
 
     def incline_args(self) -> list:
         a = ["--theta", f"{self.theta:g}", "--H", f"{self.H:g}", "--lx", f"{self.lx:g}", "--ly", f"{self.ly:g}",
@@ -528,7 +529,7 @@ def cmd_joblist(args):
 # ---------------------------------------------------------------------------------------------
 COLUMNS = [
     "name", "series", "friction", "mu_s", "mu_r", "H_i_d", "theta_deg", "lx_d", "ly_d", "measure_s", "max_transient_s",
-    "seed", "polydispersity", "status", "state", "interrupted", "in_fits", "mobile_grains", "H_i_settled_d", "H_d", "phi_bulk", "I_bulk",
+    "seed", "polydispersity", "max_overlap_fraction", "status", "state", "interrupted", "in_fits", "mobile_grains", "H_i_settled_d", "H_d", "phi_bulk", "I_bulk",
     "mu_bulk", "tan_theta", "gammadot_bulk_per_s", "dvx2_bulk_m2_per_s2", "v_surface_m_per_s", "bagnold_A_dimensionless",
     "bagnold_relative_residual", "lc_over_d", "dv_bulk_m_per_s", "D_z_msd_m2_per_s", "D_z_msd_error", "D_z_msd_diffusive",
     "D_z_kubo_m2_per_s", "D_z_kubo_error", "tau_exp_s", "tau_exp_error", "tau_integral_s",
@@ -556,6 +557,8 @@ def row_from_summary(s: dict) -> dict:
         "theta_deg": p.get("theta_deg"), "lx_d": p.get("lx_d"), "ly_d": p.get("ly_d"), "measure_s": p.get("measure_s"),
         "max_transient_s": p.get("max_transient_s"), "seed": p.get("seed"), "polydispersity": p.get("polydispersity"),
         "diameter_m": p.get("diameter_m"), "density_kg_per_m3": p.get("density_kg_per_m3"),
+        # (summaries written before --max-overlap: the limit was 0.3 for every run)
+        "max_overlap_fraction": p.get("max_overlap_fraction", 0.3) if p else None,
         "state": pr.get("state"), "interrupted": pr.get("interrupted"), "steady_since_s": steady if steady is None or steady >= 0 else None,
         "end_s": pr.get("end_s"), "restarts": restarts(pr), "mobile_grains": sy.get("mobile_grains"), "H_i_settled_d": sy.get("H_i_settled_d"),
         **{k: re.get(k) for k in ("H_d", "phi_bulk", "I_bulk", "mu_bulk", "tan_theta", "gammadot_bulk_per_s",

@@ -100,7 +100,7 @@ def main():
     spec.loader.exec_module(sw)
     for scale in ("quick", "full"):
         runs = sw.make_grid(scale)["runs"]
-        poly = [r for r in runs if r.poly > 0]
+        poly = [r for r in runs if r.poly > 0 and r.friction == "frictionless"]
         mono_fl = [r for r in runs if r.friction == "frictionless" and r.poly == 0]
         check(len(poly) >= 5 and all(r.name.startswith("fl_p5_") and "--polydispersity" in r.incline_args() and
                                      r.incline_args()[r.incline_args().index("--polydispersity") + 1] == "0.05"
@@ -140,6 +140,36 @@ def main():
                   r.incline_args()[r.incline_args().index("--seed") + 1] == "2" and
                   r.incline_args()[r.incline_args().index("--blocks") + 1] == "8"
                   for r in sw.make_grid("full", Path(tmp))["runs"]), "paper grid: a second seed is named _s2, 8 blocks")
+
+    # A main-series run stopped by the overlap limit is run again with the raised limit (one stopped
+    # otherwise is not); the polydisperse mu_s series is named and run apart from the monodisperse one.
+    with tempfile.TemporaryDirectory() as tmp:
+        rd = Path(tmp) / "runs"
+
+        def put(theta, state=None, failed=None):
+            n = sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=10, theta=theta, **sw.paper_grid.GEOMETRY).name
+            (rd / n).mkdir(parents=True, exist_ok=True)
+            if failed:
+                (rd / n / "sweep_failed.txt").write_text(f"exit 3\nincline: run stopped: {failed}\n")
+            else:
+                (rd / n / "summary.json").write_text(json.dumps({"protocol": {"interrupted": False, "state": state},
+                                                                 "results": {"I_bulk": 0.2}}))
+        for th in (20, 21, 22):
+            put(th, "arrested")
+        for th in (23, 24, 25, 26, 27, 28, 30, 32, 34):
+            put(th, "steady")
+        put(36, failed="overlap of grains 1 and 2 reached 30.1 % of the smaller radius at step 9 (t = 1 s), above the limit of 30 %: ...")
+        put(40, failed="grain 7 has a non-finite position at step 9 (t = 1 s): ...")
+        probes = [r for r in sw.make_grid("full", Path(tmp))["runs"] if r.H == 10 and r.options]
+        args = probes[0].incline_args() if probes else []
+        check([r.theta for r in probes] == [36] and args[args.index("--max-overlap") + 1] == "0.6" and
+              probes[0].name != sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=10, theta=36, **sw.paper_grid.GEOMETRY).name,
+              f"paper grid: the overlap-stopped run alone is run again with --max-overlap 0.6 ({[r.name for r in probes]})")
+        ser = [r for r in sw.make_grid("full", Path(tmp))["runs"] if "mu_s" in r.series and r.mu_s == 0.3]
+        poly, mono = [r for r in ser if r.poly > 0], [r for r in ser if r.poly == 0]
+        check(poly and mono and all(r.name.startswith("fr_p5_mus0.3_") and "--polydispersity" in r.incline_args() for r in poly)
+              and not {r.name for r in poly} & {r.name for r in mono},
+              f"paper grid: the polydisperse mu_s = 0.3 series fr_p5_* beside the monodisperse one ({[r.name for r in poly][:2]})")
 
     # The run order: first seeds before second ones, cheapest first within each
     runs = [sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=H, theta=24, seed=sd, **sw.paper_grid.GEOMETRY)

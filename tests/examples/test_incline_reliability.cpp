@@ -281,6 +281,40 @@ TEST_CASE("a run stopped by a fault exits 3 with its outputs up to the fault and
   CHECK(read_file(d + "/timeseries.csv").size() > 100);
   // the fault's message stays the last line: a job list reads it there
   CHECK(r.output.find("transient: H =") == std::string::npos);
+  CHECK(r.output.find("the limit is --max-overlap, now 0.3") != std::string::npos);
+  CHECK(json_number(js, {"parameters", "max_overlap_fraction"}) == 0.3);
+}
+
+TEST_CASE("--max-overlap sets the overlap that stops a run, within (0, 1]") {
+  const std::string soft = " --E 30000 --H 6 --lx 6 --ly 6 --theta 40 --tilt-duration 0.05 --max-transient 2 --measure 0.2"
+                           " --no-plots --quiet";
+  const std::string a = workdir() + "/overlap_default", b = workdir() + "/overlap_raised";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  REQUIRE(run_command(exe + soft + " --out " + a).exit_code == 3);
+  const auto raised = run_command(exe + soft + " --max-overlap 0.6 --out " + b);
+  CAPTURE(raised.output);
+  REQUIRE(raised.exit_code == 3);
+  // the same flow goes on past the default's stop, to the raised limit
+  const std::string fa = read_file(a + "/summary.json"), fb = read_file(b + "/summary.json");
+  std::smatch ma, mb;
+  const std::regex at_step(R"(above the limit of ([0-9.]+) %)"), steps(R"(at step ([0-9]+))");
+  REQUIRE(std::regex_search(fb, mb, at_step));
+  CHECK(mb[1].str() == "60");
+  REQUIRE(std::regex_search(fa, ma, steps));
+  REQUIRE(std::regex_search(fb, mb, steps));
+  CHECK(std::stoll(mb[1].str()) > std::stoll(ma[1].str()));
+  CHECK(json_number(fb, {"parameters", "max_overlap_fraction"}) == 0.6);
+  // outside (0, 1]: refused before anything is written, naming the flag and the range
+  for (const char* bad : {"0", "1.5", "-0.1"}) {
+    const std::string c = workdir() + "/overlap_bad";
+    fs::remove_all(c);
+    const auto r = run_command(exe + soft + " --max-overlap " + bad + " --out " + c);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("--max-overlap") != std::string::npos);
+    CHECK(r.output.find("allowed: (0, 1]") != std::string::npos);
+    CHECK(!fs::exists(c));
+  }
 }
 
 TEST_CASE("a limit printed in a message, passed back as the value, is accepted") {
