@@ -313,7 +313,8 @@ def imposed_mu_c_section(sw: Sweep) -> list:
 
 
 def friction_series_section(sw: Sweep) -> list:
-    out = ["## The μ_s series (Fig. S1)", "", "| μ_s | steady runs | μ_c (linear, I < 0.1) | γ (all I) |", "|---|---|---|---|"]
+    out = ["## The μ_s series (Fig. S1)", "",
+           "| μ_s | steady runs | μ_c (μ = μ_c + b I) | its runs (I < 0.1 where 3 or more) | γ (all I) |", "|---|---|---|---|---|"]
     found = False
     for key in sorted(k for k in sw.fits if k.startswith("figS1_mu_linear_mus")):
         tag = key.removeprefix("figS1_mu_linear_mus")  # 0.3, or 0.3_p5 for 5 % polydisperse grains
@@ -322,12 +323,22 @@ def friction_series_section(sw: Sweep) -> list:
         g, ge = sw.param(f"figS1_mu_power_mus{tag}", "exponent")
         n = sum(1 for r in sw.rows if r["in_fits"] == "True" and r["friction"] == "frictional" and fnum(r["H_i_d"]) == 20
                 and f"{fnum(r['mu_s']):g}" == mus and f"{100 * poly_of(r):g}" == (poly or "0"))
-        out.append(f"| {mus}{f' ({poly} % polydisperse)' if poly else ''} | {n} | {fmt(mc, mce)} | {fmt(g, ge)} |")
+        out.append(f"| {mus}{f' ({poly} % polydisperse)' if poly else ''} | {n} | {fmt(mc, mce)} | {sw.fit_span(key)} | "
+                   f"{fmt(g, ge)} |")
         found = True
     if not found:
-        out.append("| — | not enough steady runs per μ_s to fit | | |")
+        out.append("| — | not enough steady runs per μ_s to fit | | | |")
+    ordered = {}  # the series' layers the structure rule calls ordered: left out of the fits
+    for r in sw.rows:
+        if "mu_s" in str(r.get("series", "")).split("+") and r.get("ordered") == "True" and r.get("status") == "done":
+            ordered.setdefault(family(r), []).append(r)
+    notes = []
+    for fam, rs in sorted(ordered.items()):
+        angles = ", ".join(f"{a:g}" for a in sorted(fnum(r["theta_deg"]) for r in rs))
+        cf = [fnum(r["crystal_fraction_above_5d"]) for r in rs]
+        notes.append(f"{fam}: {angles}° (crystal fraction {min(cf):.2f}–{max(cf):.2f})")
     return out + ["", "At H_i = 20 d; μ_s = 0.5 is the main series there. The paper: μ_c grows with μ_s, the exponents do "
-                  "not change.", ""]
+                  "not change." + (" Left out as ordered (crystallised layers): " + "; ".join(notes) + "." if notes else ""), ""]
 
 
 def arrest_bracket(states_by_theta: str) -> str:
