@@ -375,6 +375,45 @@ def band_section(sw: Sweep) -> list:
                   "(each run starts from a fresh fill, first tilted at the start-up angle, --tilt-angle).", ""]
 
 
+def fault_reading(run_dir: Path) -> str:
+    """What a faulted run's time series (written up to the fault) shows: the steady-state
+    detector's state then, and <v_x> over the last second before it."""
+    try:
+        with open(run_dir / "timeseries.csv") as h:
+            ts = [(fnum(r["t_s"]), fnum(r["mean_vx_m_per_s"]), r["state"]) for r in csv.DictReader(h)]
+    except (OSError, KeyError):
+        return "no time series"
+    if len(ts) < 2:
+        return "no time series"
+    t1, v1, state = ts[-1]
+    t0, v0, _ = min(ts, key=lambda x: abs(x[0] - (t1 - 1.0)))
+    grow = (v1 - v0) / (t1 - t0) / v1 if t1 > t0 and v1 > 0 else NAN
+    return (f"t = {t1:.2f} s, detector: {state}, ⟨v_x⟩ {v0:.2f} → {v1:.2f} m/s over the last {t1 - t0:.1f} s "
+            f"({100 * grow:+.1f} %/s)")
+
+
+def faults_section(sw: Sweep) -> list:
+    """The runs a fault stopped, with what their time series show: a flow that still accelerated, or
+    one the detector had called steady (a limit stopped it, not the physics)."""
+    out = ["## Runs stopped by a fault", "", "| run | fault | at the fault |", "|---|---|---|"]
+    n = 0
+    for r in sw.rows:
+        if r.get("status") != "failed":
+            continue
+        try:
+            msg = (sw.d / "runs" / r["name"] / "sweep_failed.txt").read_text()
+        except OSError:
+            msg = ""
+        kind = ("overlap limit " + f"{fnum(r.get('max_overlap_fraction')):g}" if "above the limit of" in msg else
+                "non-finite value" if "non-finite" in msg else "other (sweep_failed.txt)")
+        out.append(f"| {r['name']} | {kind} | {fault_reading(sw.d / 'runs' / r['name'])} |")
+        n += 1
+    if not n:
+        out.append("| — | none | |")
+    return out + ["", "A detector state 'steady' at the fault: the flow had a steady state when the limit stopped it; "
+                  "'transient' with ⟨v_x⟩ still growing by several % per second: it was accelerating.", ""]
+
+
 def replace_in_doc(page: Path, table: list) -> None:
     """The claims table into PAGE between DOC_BEGIN and DOC_END (through a temporary file)."""
     text = page.read_text()
@@ -401,7 +440,7 @@ def main(argv=None) -> int:
             "Dumont et al., *Microscopic foundation of the μ(I) rheology for dense granular flows on inclined planes*.",
             ""]
     claims = claims_section(sw)
-    text += claims + imposed_mu_c_section(sw) + friction_series_section(sw) + band_section(sw) + grid_section(sw)
+    text += claims + imposed_mu_c_section(sw) + friction_series_section(sw) + band_section(sw) + faults_section(sw) + grid_section(sw)
     out = a.out or a.dir / "table.md"
     tmp = out.with_name(out.name + ".tmp")
     try:

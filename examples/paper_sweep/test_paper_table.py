@@ -150,3 +150,22 @@ def test_the_claims_table_goes_into_a_page_between_its_markers(tmp_path):
 def test_a_sweep_without_collect_is_refused_with_the_command_to_run(tmp_path):
     p = subprocess.run([sys.executable, str(HERE / "paper_table.py"), "--dir", str(tmp_path)], capture_output=True, text=True)
     assert p.returncode != 0 and "sweep.py collect" in p.stderr and not (tmp_path / "table.md").exists()
+
+
+def test_fault_reading_tells_an_accelerating_flow_from_a_steady_one(tmp_path):
+    """A faulted run's time series: the detector's state at the fault and <v_x>'s growth over the
+    last second, from the file the run wrote up to the fault."""
+    def series(name, v_of_t, state_at_end):
+        d = tmp_path / name
+        d.mkdir()
+        rows = ["t_s,phase,theta_deg,mean_vx_m_per_s,ke_per_grain_J,state"]
+        for k in range(301):  # 3 s every 0.01 s
+            t = 0.01 * k
+            rows.append(f"{t},transient,32,{v_of_t(t)},1e-6,{state_at_end if k == 300 else 'transient'}")
+        (d / "timeseries.csv").write_text("\n".join(rows) + "\n")
+        return paper_table.fault_reading(d)
+    steady = series("steady", lambda t: 2.0, "steady")
+    assert "detector: steady" in steady and "2.00 → 2.00 m/s" in steady and "(+0.0 %/s)" in steady
+    accel = series("accelerating", lambda t: 1.0 + t, "transient")  # 3 -> 4 m/s in the last second: +25 %/s of 4
+    assert "detector: transient" in accel and "3.00 → 4.00 m/s over the last 1.0 s" in accel and "(+25.0 %/s)" in accel
+    assert paper_table.fault_reading(tmp_path / "none") == "no time series"
