@@ -14,7 +14,8 @@ import sys
 import traceback
 from pathlib import Path
 
-from sweep import REPO, fnum, why_excluded
+from collect import fnum, why_excluded
+from sweep import REPO
 
 # The paper's published values, marked where the figures compare with them (docs/reproduction.md).
 PAPER = "Dumont et al."

@@ -11,7 +11,8 @@ from figure_kit import FigureKit, Fitter, find_fit_tool, pmg, pv
 import figures_fig1
 import figures_fig2
 import figures_supplement
-from sweep import collect, load_grid, sweep_dir
+from collect import collect
+from sweep import load_grid, sweep_dir
 
 
 def cmd_figures(args):

@@ -6,7 +6,7 @@ import math
 
 from figure_kit import (FL, FR, PAPER, PAPER_ALPHA, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_MU_C_FRICTIONLESS,
                         PAPER_PHI_C, FigureKit, by_H, col, pm, pv, write_csv)
-from sweep import fnum
+from collect import fnum
 
 
 def fig1b(kit: FigureKit):

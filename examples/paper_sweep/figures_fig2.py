@@ -6,7 +6,7 @@ import math
 
 from figure_kit import (FL, FR, PAPER, PAPER_BETA_I_MAX, PAPER_LC, PAPER_TAU, FigureKit, col, is_fl, pm, pmg, pv,
                         read_table, write_csv)
-from sweep import fnum, why_excluded
+from collect import fnum, why_excluded
 
 
 def fig2a(kit: FigureKit, fits: dict):

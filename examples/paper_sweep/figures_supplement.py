@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from figure_kit import FigureKit, col, main_fr, pm, pv, read_table, write_csv
-from sweep import fnum, why_excluded
+from collect import fnum, why_excluded
 
 
 def figS1(kit: FigureKit):

@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from figure_kit import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
                         PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU, pv)
 
-from sweep import fnum  # noqa: E402
+from collect import fnum  # noqa: E402
 
 NAN = float("nan")
 DOC_BEGIN = "<!-- paper_table.py: the claims table, written from the runs -->"
