@@ -23,6 +23,7 @@ import argparse
 import csv
 import json
 import math
+import re
 import statistics
 import sys
 from pathlib import Path
@@ -404,7 +405,8 @@ def faults_section(sw: Sweep) -> list:
             msg = (sw.d / "runs" / r["name"] / "sweep_failed.txt").read_text()
         except OSError:
             msg = ""
-        kind = ("overlap limit " + f"{fnum(r.get('max_overlap_fraction')):g}" if "above the limit of" in msg else
+        limit = re.search(r"above the limit of ([0-9.]+) %", msg)
+        kind = (f"overlap limit {limit.group(1)} %" if limit else
                 "non-finite value" if "non-finite" in msg else "other (sweep_failed.txt)")
         out.append(f"| {r['name']} | {kind} | {fault_reading(sw.d / 'runs' / r['name'])} |")
         n += 1
