@@ -318,10 +318,11 @@ def run_grid(runs: list, dir, **options) -> dict:
 
 def queue_order(item) -> tuple:
     """The adaptive grid's order: every first seed before any second one (the grid's shape, the
-    steady bands, comes first), and within each, cheapest first (a family's cheap coarse stage
-    finishes early and its next stage starts)."""
+    steady bands, comes first); within each, the main frictional series before the other families
+    (its thick layers hold the paper's central claims: gamma at I < 0.1, Fig. 2b at 60 d), and
+    cheapest first (a family's cheap coarse stage finishes early and its next stage starts)."""
     r = item[0]
-    return (r.seed > 1, r.est_cpu_s())
+    return (r.seed > 1, "main" not in r.series, r.est_cpu_s())
 
 
 def run_batch(args, d: Path, g: dict, engine) -> int:

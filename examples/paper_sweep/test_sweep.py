@@ -171,11 +171,13 @@ def main():
               and not {r.name for r in poly} & {r.name for r in mono},
               f"paper grid: the polydisperse mu_s = 0.3 series fr_p5_* beside the monodisperse one ({[r.name for r in poly][:2]})")
 
-    # The run order: first seeds before second ones, cheapest first within each
-    runs = [sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=H, theta=24, seed=sd, **sw.paper_grid.GEOMETRY)
+    # The run order: first seeds before second ones, the main series first, cheapest first within each
+    runs = [sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=H, theta=24, seed=sd, series=["main"], **sw.paper_grid.GEOMETRY)
             for H, sd in ((60, 1), (10, 2), (20, 1), (10, 1))]
-    got = [(r.H, r.seed) for r, _ in sorted([(r, None) for r in runs], key=sw.queue_order)]
-    check(got == [(10, 1), (20, 1), (60, 1), (10, 2)], f"run order: first seeds by cost, then second seeds ({got})")
+    runs.append(sw.Run(friction="frictional", mu_s=0.3, mu_r=0.01, H=20, theta=24, series=["mu_s"], **sw.paper_grid.GEOMETRY))
+    got = [(r.H, r.seed, r.mu_s) for r, _ in sorted([(r, None) for r in runs], key=sw.queue_order)]
+    check(got == [(10, 1, 0.5), (20, 1, 0.5), (60, 1, 0.5), (20, 1, 0.3), (10, 2, 0.5)],
+          f"run order: first seeds, the main series first, by cost, then second seeds ({got})")
 
     # The coarser fill of the thick layers and the friction series: every 2 deg on the arrest side,
     # every 4 deg over the rest of the band (nothing new on a 4 deg scan), 2 deg above the band.
