@@ -348,14 +348,26 @@ inline Options parse(const std::vector<std::string>& args) {
 
 namespace incline {
 // With --restart, the run's own arguments come from the checkpoint; only these may be added.
+// Where --dt's value is in parsed arguments (each flag once, "--flag value"), or npos.
+inline std::size_t dt_value_at(const std::vector<std::string>& args) {
+  const auto at = std::find(args.begin(), args.end(), "--dt");
+  return at == args.end() || at + 1 == args.end() ? std::string::npos : static_cast<std::size_t>(at - args.begin()) + 1;
+}
+// Whether parsed arguments name the time step (a --dt of 0 asks for the default: it names none).
+inline bool names_dt(const std::vector<std::string>& args) {
+  const std::size_t k = dt_value_at(args);
+  return k != std::string::npos && std::strtod(args[k].c_str(), nullptr) != 0;
+}
 // The arguments a checkpoint stores: the run's own, with the time step it runs at made explicit
 // (exact to the bit), so that a restart runs at that dt whatever the program's default is then.
 inline std::vector<std::string> stored_arguments(std::vector<std::string> args, double dt) {
-  if (std::find(args.begin(), args.end(), "--dt") == args.end()) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.17g", dt);
+  if (names_dt(args)) return args;
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", dt);
+  if (const std::size_t k = dt_value_at(args); k != std::string::npos)
+    args[k] = text;
+  else
     args.insert(args.end(), {"--dt", text});
-  }
   return args;
 }
 inline Options merge_restart(const Options& stored, const Options& now) {

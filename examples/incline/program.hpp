@@ -54,7 +54,7 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
   } catch (const SimulationFault& e) {
     report("\nincline: run stopped: %s\n", e.what());
     if (std::string(e.what()).find("above the limit of") != std::string::npos)
-      report("(the limit is --max-overlap, now %g: soft grains in a fast flow overlap that much with any dt; "
+      report("(the limit is --max-overlap, here %g: soft grains in a fast flow overlap that much with any dt; "
              "docs/incline.md)\n", o.max_overlap);
     if (fs::exists(out / "checkpoint.ckpt"))
       report("the last good checkpoint is kept: %s\n", (out / "checkpoint.ckpt").c_str());
@@ -90,19 +90,23 @@ Sim make_sim(const incline::Options& o, ParticleStore s) {
                               .max_overlap_fraction = o.max_overlap});
 }
 
-// Whether a checkpoint's state (r: after its arguments and grain counts) loads with options o and
-// its clock ran at o.dt: the simulator's time is a sum of its steps of dt, so time / steps is dt
-// to rounding.
+// What a checkpoint's own clock says of the time step it ran at: its simulated time over its steps
+// (the time is a sum of the steps of dt; NaN at step 0), read by loading its state (r: after its
+// arguments and grain counts) with options o; or why the state did not load.
+struct CheckpointClock {
+  double time_per_step = NAN;
+  std::string error;
+};
 template <class Sim>
-bool checkpoint_runs_at(const incline::Options& o, io::ByteReader r, std::size_t n, std::size_t nm) {
+CheckpointClock checkpoint_clock(const incline::Options& o, io::ByteReader r, std::size_t n, std::size_t nm) {
   RunState st;
   Sim sim = make_sim<Sim>(o, ParticleStore::placeholder(n, nm));
   try {
     InclineRun<Sim>(o, sim, st, fs::path()).load_rest(r);
-  } catch (const io::CheckpointError&) {
-    return false;
+  } catch (const io::CheckpointError& e) {
+    return {NAN, e.what()};
   }
-  return sim.step_count() > 0 && std::abs(sim.time() / static_cast<double>(sim.step_count()) - o.dt) <= 1e-9 * o.dt;
+  return {sim.step_count() > 0 ? sim.time() / static_cast<double>(sim.step_count()) : NAN, ""};
 }
 
 // saved: a checkpoint to continue (--restart), or with parent a finished run's state to start
@@ -149,12 +153,12 @@ inline const std::vector<std::string>& composition_kinds() {
 inline std::size_t composition_index(const incline::Options& o) {
   return (o.contact == "consistent" ? 2 : 0) + (o.friction == "frictional" ? 0 : 1);
 }
-inline bool checkpoint_runs_at(const incline::Options& o, const io::ByteReader& r, std::size_t n, std::size_t nm) {
+inline CheckpointClock checkpoint_clock(const incline::Options& o, const io::ByteReader& r, std::size_t n, std::size_t nm) {
   switch (composition_index(o)) {
-    case 0: return checkpoint_runs_at<FrictionalSim>(o, r, n, nm);
-    case 1: return checkpoint_runs_at<FrictionlessSim>(o, r, n, nm);
-    case 2: return checkpoint_runs_at<ConsistentFrictionalSim>(o, r, n, nm);
-    default: return checkpoint_runs_at<ConsistentFrictionlessSim>(o, r, n, nm);
+    case 0: return checkpoint_clock<FrictionalSim>(o, r, n, nm);
+    case 1: return checkpoint_clock<FrictionlessSim>(o, r, n, nm);
+    case 2: return checkpoint_clock<ConsistentFrictionalSim>(o, r, n, nm);
+    default: return checkpoint_clock<ConsistentFrictionlessSim>(o, r, n, nm);
   }
 }
 
@@ -240,21 +244,30 @@ inline int run(const std::vector<std::string>& args) {
       const double default_dt = incline::parse(saved).dt;  // the stored --dt, or this version's default
       resume_at(default_dt);
       check_composition(o, o.restart);
-      if (std::find(saved.begin(), saved.end(), "--dt") == saved.end()) {
+      if (!incline::names_dt(saved)) {
         // written by a version that did not store its dt, whose default was 10 % or 5 % of the
-        // limiting time: the checkpoint's own clock says which
-        double dt = default_dt;
-        if (!checkpoint_runs_at(o, *reader, n, nm)) {
-          dt = 0.5 * default_dt;  // (halving is exact: the same double as that version's)
-          resume_at(dt);
-          if (!checkpoint_runs_at(o, *reader, n, nm))
-            throw io::CheckpointError(o.restart + ": its arguments have no --dt (an older version's), and its clock " +
-                                      "matches neither default such versions had (" +
-                                      rheodem::detail::format_real(default_dt) + " or " +
-                                      rheodem::detail::format_real(dt) + " s)");
+        // limiting time: the checkpoint's own clock says which (the two differ by a factor 2)
+        const double five = 0.5 * default_dt;  // (halving is exact: the same double as that version's)
+        CheckpointClock clock = checkpoint_clock(o, *reader, n, nm);
+        if (!clock.error.empty()) {  // (a state that loads only with the accumulators of 5 %)
+          resume_at(five);
+          clock = checkpoint_clock(o, *reader, n, nm);
         }
-        std::fprintf(stderr, "incline: note: %s stores no --dt (an older version's); its clock says dt = %.9g s\n",
-                     o.restart.c_str(), dt);
+        if (!clock.error.empty()) throw io::CheckpointError(clock.error);
+        const double c = clock.time_per_step;
+        const double dt = std::isfinite(c) && std::abs(c / five - 1) < std::abs(c / default_dt - 1) ? five : default_dt;
+        if (std::isfinite(c) && std::abs(c / dt - 1) > 1e-3)
+          throw io::CheckpointError(o.restart + ": its arguments have no --dt (an older version's), and its clock (" +
+                                    rheodem::detail::format_real(c) + " s per step) matches neither default such "
+                                    "versions had (" + rheodem::detail::format_real(five) + " or " +
+                                    rheodem::detail::format_real(default_dt) + " s)");
+        resume_at(dt);
+        if (std::isfinite(c))
+          std::fprintf(stderr, "incline: note: %s stores no --dt (an older version's); its clock says dt = %.9g s\n",
+                       o.restart.c_str(), dt);
+        else  // at step 0 nothing ran yet: the clock cannot tell, and either dt starts the run
+          std::fprintf(stderr, "incline: note: %s stores no --dt (an older version's) and was written at step 0, where "
+                       "its clock cannot tell the dt: it runs at this version's default, %.9g s\n", o.restart.c_str(), dt);
       }
       // the run continues next to its checkpoint, whatever directory it was started from or
       // the stored --out says: its dump and outputs are there

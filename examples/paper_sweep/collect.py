@@ -57,7 +57,7 @@ def row_from_summary(s: dict) -> dict:
         "theta_deg": p.get("theta_deg"), "lx_d": p.get("lx_d"), "ly_d": p.get("ly_d"), "measure_s": p.get("measure_s"),
         "max_transient_s": p.get("max_transient_s"), "seed": p.get("seed"), "polydispersity": p.get("polydispersity"),
         "diameter_m": p.get("diameter_m"), "density_kg_per_m3": p.get("density_kg_per_m3"),
-        # (summaries written before --max-overlap: the limit was 0.3 for every run)
+        # (a summary without the field: 0.3, the program's default and its only value there)
         "max_overlap_fraction": p.get("max_overlap_fraction", 0.3) if p else None,
         "state": pr.get("state"), "interrupted": pr.get("interrupted"), "steady_since_s": steady if steady is None or steady >= 0 else None,
         "end_s": pr.get("end_s"), "restarts": restarts(pr), "mobile_grains": sy.get("mobile_grains"), "H_i_settled_d": sy.get("H_i_settled_d"),

@@ -127,6 +127,14 @@ def main_fr(r):
     return r["friction"] == "frictional" and abs(fnum(r["mu_s"]) - 0.5) < 1e-9 and abs(fnum(r["mu_r"]) - 0.01) < 1e-9
 
 
+def friction_series_runs(rows) -> list:
+    """The runs of Fig. S1: the frictional runs with mu_r = 0.01 at the thickness of the mu_s
+    series (its runs' H_i; the main series' runs there are its mu_s = 0.5)."""
+    Hs = {fnum(r["H_i_d"]) for r in rows if "mu_s" in str(r.get("series", "")).split("+")}
+    return [r for r in rows if r["friction"] == "frictional" and abs(fnum(r["mu_r"]) - 0.01) < 1e-9 and
+            fnum(r["H_i_d"]) in Hs]
+
+
 def col(rs, k):
     return [fnum(r[k]) for r in rs]
 
@@ -175,7 +183,6 @@ class FigureKit:
         self.fl_label = "frictionless, 5 % polydisperse" if fl_poly else "frictionless"
         self.fr_done = [r for r in self.done if main_fr(r)]  # the main series, steady or not (the profile figures)
         self.Hs = sorted({fnum(r["H_i_d"]) for r in self.fr_done if math.isfinite(fnum(r["H_i_d"]))})
-        self.si_runs = []  # the runs of Figs. S2 and S3 (figures_supplement.pick_si_runs)
 
     @contextlib.contextmanager
     def section(self, name):

@@ -4,16 +4,15 @@ from __future__ import annotations
 
 import math
 
-from figure_kit import FigureKit, col, main_fr, pm, pv, read_table, write_csv
+from figure_kit import FigureKit, col, friction_series_runs, pm, pv, read_table, write_csv
 from collect import fnum, why_excluded
 
 
 def figS1(kit: FigureKit):
-    """Fig. S1: mu - mu_c and phi_c - phi for the mu_s series at H_i = 20 d (the main series' runs
-    there are its mu_s = 0.5), monodisperse and polydisperse apart, linear fits at small I."""
+    """Fig. S1: mu - mu_c and phi_c - phi for the mu_s series (figure_kit.friction_series_runs),
+    monodisperse and polydisperse grains apart, linear fits at small I."""
     plt, np, out, fit, msg, steady = kit.plt, kit.np, kit.out, kit.fit, kit.msg, kit.steady
-    ser = [r for r in steady if "mu_s" in str(r["series"]).split("+") or (r["series"] == "extra" and r["friction"] == "frictional")
-           or (main_fr(r) and fnum(r["H_i_d"]) == 20)]
+    ser = friction_series_runs(steady)
     groups = {}  # (mu_s, polydispersity) -> runs
     for r in ser:
         poly = fnum(r["polydispersity"])
@@ -34,9 +33,9 @@ def figS1(kit: FigureKit):
             continue
         fm = fit(f"figS1_mu_linear_mus{tag}", "linear", col(base, "I_bulk"), [kit.mu_of(r) for r in base])
         fp = fit(f"figS1_phi_linear_mus{tag}", "linear", col(base, "I_bulk"), col(base, "phi_bulk"))
-        fits_s1[tag] = (fm, fp)
+        fits_s1[lab.replace("$\\mu_s$", "mu_s")] = (fm, fp)
         if len(rs) >= 4:
-            fits_s1[tag] += (fit(f"figS1_mu_power_mus{tag}", "above", I, [kit.mu_of(r) for r in rs]),
+            fits_s1[lab.replace("$\\mu_s$", "mu_s")] += (fit(f"figS1_mu_power_mus{tag}", "above", I, [kit.mu_of(r) for r in rs]),
                              fit(f"figS1_phi_power_mus{tag}", "below", I, col(rs, "phi_bulk")))
         muc, _ = pv(fm, "intercept")
         phic, _ = pv(fp, "intercept")
@@ -59,12 +58,14 @@ def figS1(kit: FigureKit):
     for a in (a1, a2):
         if a.get_legend_handles_labels()[0]:
             a.legend(fontsize=7)
-    a1.set_title("Fig. S1a: friction series at $H_i$ = 20 d, linear fits at small I", fontsize=9)
+    Hs = sorted({fnum(r["H_i_d"]) for r in ser})
+    a1.set_title("Fig. S1a: friction series" + (f" at $H_i$ = {', '.join(f'{h:g}' for h in Hs)} d" if Hs else "") +
+                 ", linear fits at small I", fontsize=9)
     a2.set_title("Fig. S1b", fontsize=9)
     kit.save(fig, "figS1_friction_series")
     write_csv(out / "figS1_friction_series.csv", ["name", "mu_s", "polydispersity", "theta_deg", "I", "mu", "mu_minus_mu_c", "phi",
                                                  "phi_c_minus_phi"],
-              rows_s1, notes=[f"mu_s = {m}: mu = mu_c + b I: mu_c = {pm(v[0], 'intercept', 4)}, b = {pm(v[0], 'slope', 3)}; "
+              rows_s1, notes=[f"{m}: mu = mu_c + b I: mu_c = {pm(v[0], 'intercept', 4)}, b = {pm(v[0], 'slope', 3)}; "
                               f"phi = phi_c - b' I: phi_c = {pm(v[1], 'intercept', 4)}, slope {pm(v[1], 'slope', 3)}"
                               + (f"; power laws: gamma = {pm(v[2], 'exponent', 3)}, alpha = {pm(v[3], 'exponent', 3)}"
                                  if len(v) > 2 else "") for m, v in sorted(fits_s1.items())] + [msg])
@@ -84,9 +85,9 @@ def pick_si_runs(kit: FigureKit) -> list:
 
 
 def figS2(kit: FigureKit):
-    """Fig. S2: v_x, phi and I profiles at several angles (kit.si_runs, chosen here)."""
+    """Fig. S2: v_x, phi and I profiles at several angles (pick_si_runs)."""
     plt, np, out, d = kit.plt, kit.np, kit.out, kit.d
-    pick = kit.si_runs = pick_si_runs(kit)
+    pick = pick_si_runs(kit)
     fig, axs = plt.subplots(1, 3, figsize=(12, 4))
     rows_s2 = []
     g_ = 9.81
@@ -133,7 +134,8 @@ def figS2(kit: FigureKit):
 
 def figS3(kit: FigureKit):
     """Fig. S3: MSD along z and VACF of w for the runs of Fig. S2."""
-    plt, np, out, d, pick = kit.plt, kit.np, kit.out, kit.d, kit.si_runs
+    plt, np, out, d = kit.plt, kit.np, kit.out, kit.d
+    pick = pick_si_runs(kit)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 4))
     ins = a2.inset_axes([0.5, 0.5, 0.45, 0.45])
     rows_s3 = []

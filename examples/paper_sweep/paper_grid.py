@@ -14,7 +14,8 @@ every machine (it depends on the finished runs' states alone):
              edges) and at every steady angle with I < 0.1 (the points the low-I exponents use).
 A run of the main frictional series that the overlap limit stopped is run again with
 --max-overlap OVERLAP_PROBE: soft grains in a fast flow overlap beyond the default 0.3 at any time
-step (docs/incline.md), and the paper's band reaches 40 deg.
+step (docs/incline.md), and the paper's band reaches 40 deg. A steady rerun counts in stage 3 as
+a steady angle (its second seed has the same limit).
 """
 from __future__ import annotations
 
@@ -142,9 +143,16 @@ def build(add, runs_dir: Path, name_of):
         states.update({a: state_of(runs_dir, names[a]) for a in fills})
         if any(s is None for s in states.values()):
             continue
+        probe = {"max_overlap": OVERLAP_PROBE}
+        probes = {}  # angle -> the rerun of a run the overlap limit stopped
         if series == "main":
             for a in sorted(a for a in names if states[a] == "failed" and overlap_stopped(runs_dir, names[a])):
-                run(a, options={"max_overlap": OVERLAP_PROBE})
+                probes[a] = run(a, options=probe)
         steady = [(a, inertial_number(runs_dir, names[a])) for a in names if states[a] == "steady"]
+        # a steady rerun is a point of the band too; the seeds of both sets, so that a rerun's
+        # result adds seeds (at its own limit) and takes none away
+        probed = {a: inertial_number(runs_dir, n) for a, n in probes.items() if state_of(runs_dir, n) == "steady"}
         for a in seed_angles(steady):
             run(a, seed=2)
+        for a in seed_angles(steady + list(probed.items())):
+            run(a, seed=2, options=probe if a in probed else None)

@@ -30,7 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from figure_kit import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
-                        PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU, pv)
+                        PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU, friction_series_runs, pv)
 
 from collect import fnum  # noqa: E402
 
@@ -322,8 +322,8 @@ def friction_series_section(sw: Sweep) -> list:
         mus, _, poly = tag.partition("_p")
         mc, mce = sw.param(key, "intercept")
         g, ge = sw.param(f"figS1_mu_power_mus{tag}", "exponent")
-        n = sum(1 for r in sw.rows if r["in_fits"] == "True" and r["friction"] == "frictional" and fnum(r["H_i_d"]) == 20
-                and f"{fnum(r['mu_s']):g}" == mus and f"{100 * poly_of(r):g}" == (poly or "0"))
+        n = sum(1 for r in friction_series_runs(sw.rows) if r["in_fits"] == "True" and f"{fnum(r['mu_s']):g}" == mus
+                and f"{100 * poly_of(r):g}" == (poly or "0"))
         out.append(f"| {mus}{f' ({poly} % polydisperse)' if poly else ''} | {n} | {fmt(mc, mce)} | {sw.fit_span(key)} | "
                    f"{fmt(g, ge)} |")
         found = True
@@ -338,7 +338,7 @@ def friction_series_section(sw: Sweep) -> list:
         angles = ", ".join(f"{a:g}" for a in sorted(fnum(r["theta_deg"]) for r in rs))
         cf = [fnum(r["crystal_fraction_above_5d"]) for r in rs]
         notes.append(f"{fam}: {angles}° (crystal fraction {min(cf):.2f}–{max(cf):.2f})")
-    return out + ["", "At H_i = 20 d; μ_s = 0.5 is the main series there. The paper: μ_c grows with μ_s, the exponents do "
+    return out + ["", "At the μ_s series' H_i; μ_s = 0.5 is the main series there. The paper: μ_c grows with μ_s, the exponents do "
                   "not change." + (" Left out as ordered (crystallised layers): " + "; ".join(notes) + "." if notes else ""), ""]
 
 

@@ -379,6 +379,20 @@ def run_batch(args, d: Path, g: dict, engine) -> int:
     return 3 if bad else 0
 
 
+def grow(args, d: Path, g: dict, queue: list, prog, cost_left: float, adaptive: bool):
+    """After a run ended: an adaptive grid's next stage of its family, if now known, joins the queue."""
+    if not adaptive or args.only:
+        return g, queue, cost_left
+    known = {q.name for q in g["runs"]}
+    g = load_grid(args, d, write=True)
+    new = [(q, run_status(d / "runs" / q.name)) for q in g["runs"] if q.name not in known]
+    if new:
+        queue = sorted(queue + new, key=queue_order)
+        prog.total += len(new)
+        cost_left += sum(q.est_cpu_s() for q, _ in new)
+    return g, queue, cost_left
+
+
 def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, adaptive) -> list:
     """Runs the queue, jobs at a time, until it is empty or a stop is asked; (name, outcome) of each run."""
     results = []
@@ -410,14 +424,7 @@ def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, 
                 results.append((r.name, "finished"))
                 if args.keep:
                     keep_outputs(d, Path(args.keep), r.name)
-                if adaptive and not args.only:  # its family's next stage may be known now
-                    known = {q.name for q in g["runs"]}
-                    g = load_grid(args, d, write=True)
-                    new = [(q, run_status(d / "runs" / q.name)) for q in g["runs"] if q.name not in known]
-                    if new:
-                        queue = sorted(queue + new, key=queue_order)
-                        prog.total += len(new)
-                        cost_left += sum(q.est_cpu_s() for q, _ in new)
+                g, queue, cost_left = grow(args, d, g, queue, prog, cost_left, adaptive)
             elif rc == 130 or (rc != 3 and ck.is_file() and "run stopped:" not in why):
                 # 130: interrupted, checkpoint written. Another error with a checkpoint and no
                 # simulation fault (e.g. writing the partial outputs failed) is resumable too.
@@ -429,6 +436,7 @@ def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, 
                 results.append((r.name, f"failed (exit {rc}: {why}; see logs/{r.name}.log)"))
                 if args.keep:
                     keep_outputs(d, Path(args.keep), r.name)
+                g, queue, cost_left = grow(args, d, g, queue, prog, cost_left, adaptive)  # (a fault ends a stage too)
             prog.running = len(running)
         prog.show(cost_left, jobs)
     prog.show(cost_left, jobs, force=True)

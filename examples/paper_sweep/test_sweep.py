@@ -165,6 +165,16 @@ def main():
         check([r.theta for r in probes] == [36] and args[args.index("--max-overlap") + 1] == "0.6" and
               probes[0].name != sw.Run(friction="frictional", mu_s=0.5, mu_r=0.01, H=10, theta=36, **sw.paper_grid.GEOMETRY).name,
               f"paper grid: the overlap-stopped run alone is run again with --max-overlap 0.6 ({[r.name for r in probes]})")
+        # a steady rerun at the band's top: its second seed, at the same limit, joins the seeds already there
+        seeds_before = {r.name for r in sw.make_grid("full", Path(tmp))["runs"] if r.H == 10 and r.seed == 2}
+        pn = probes[0].name
+        (rd / pn).mkdir(parents=True, exist_ok=True)
+        (rd / pn / "summary.json").write_text(json.dumps({"protocol": {"interrupted": False, "state": "steady"},
+                                                          "results": {"I_bulk": 0.6}}))
+        after = [r for r in sw.make_grid("full", Path(tmp))["runs"] if r.H == 10 and r.seed == 2]
+        new = [r for r in after if r.name not in seeds_before]
+        check(seeds_before <= {r.name for r in after} and [(r.theta, r.options) for r in new] == [(36, {"max_overlap": 0.6})],
+              f"paper grid: a steady rerun gets its second seed at its limit, no seed is dropped ({[r.name for r in new]})")
         ser = [r for r in sw.make_grid("full", Path(tmp))["runs"] if "mu_s" in r.series and r.mu_s == 0.3]
         poly, mono = [r for r in ser if r.poly > 0], [r for r in ser if r.poly == 0]
         check(poly and mono and all(r.name.startswith("fr_p5_mus0.3_") and "--polydispersity" in r.incline_args() for r in poly)

@@ -506,8 +506,7 @@ TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older versi
   REQUIRE(resumed.exit_code == 0);
   CHECK(json_number(read_file(b + "/summary.json"), {"parameters", "dt_s"}) == 0.5 * dt_default);
   CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
-  // the same at the default dt (the versions between the change of default and the stored dt):
-  // it restarts at the default, not at 5 %
+  // the same at the default dt: it restarts at the default, not at 5 %
   const std::string a10 = workdir() + "/dt10_straight", b10 = workdir() + "/dt10_legacy";
   REQUIRE(run_command(exe + common + " --out " + a10).exit_code == 0);
   fs::remove_all(b10);
@@ -523,4 +522,26 @@ TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older versi
   CHECK(resumed10.output.find("its clock says dt") != std::string::npos);
   CHECK(json_number(read_file(b10 + "/summary.json"), {"parameters", "dt_s"}) == dt_default);
   CHECK(read_file(a10 + "/profiles.csv") == read_file(b10 + "/profiles.csv"));
+  // --dt 0 asks for the default: the checkpoint stores the dt that default gave, not the 0
+  const std::string z = workdir() + "/dt_zero";
+  fs::remove_all(z);
+  CHECK(run_command(exe + common + " --dt 0 --out " + z + " --stop-at-step 2000").exit_code == 130);
+  const SavedCheckpoint zero = read_saved(z + "/checkpoint.ckpt");
+  const auto zd = std::find(zero.args.begin(), zero.args.end(), "--dt");
+  REQUIRE(zd != zero.args.end());
+  REQUIRE(zd + 1 != zero.args.end());
+  CHECK(std::stod(*(zd + 1)) == dt_default);
+  // a checkpoint without --dt written at step 0, where its clock cannot tell: the default, said so
+  const std::string s0 = workdir() + "/dt_step0";
+  fs::remove_all(s0);
+  CHECK(run_command(exe + common + " --out " + s0 + " --stop-at-step 0").exit_code == 130);
+  SavedCheckpoint at0 = read_saved(s0 + "/checkpoint.ckpt");
+  const auto d0 = std::find(at0.args.begin(), at0.args.end(), "--dt");
+  REQUIRE(d0 != at0.args.end());
+  at0.args.erase(d0, d0 + 2);
+  write_saved(s0 + "/checkpoint.ckpt", at0);
+  const auto resumed0 = run_command(exe + " --restart " + s0 + "/checkpoint.ckpt --quiet --no-plots --stop-at-step 10");
+  INFO(resumed0.output);
+  CHECK(resumed0.exit_code == 130);
+  CHECK(resumed0.output.find("written at step 0") != std::string::npos);
 }

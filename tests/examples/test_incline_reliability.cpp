@@ -281,7 +281,7 @@ TEST_CASE("a run stopped by a fault exits 3 with its outputs up to the fault and
   CHECK(read_file(d + "/timeseries.csv").size() > 100);
   // the fault's message stays the last line: a job list reads it there
   CHECK(r.output.find("transient: H =") == std::string::npos);
-  CHECK(r.output.find("the limit is --max-overlap, now 0.3") != std::string::npos);
+  CHECK(r.output.find("the limit is --max-overlap, here 0.3") != std::string::npos);
   CHECK(json_number(js, {"parameters", "max_overlap_fraction"}) == 0.3);
 }
 
