@@ -34,7 +34,7 @@ COLUMNS = [
     "bagnold_relative_residual", "lc_over_d", "dv_bulk_m_per_s", "D_z_msd_m2_per_s", "D_z_msd_error", "D_z_msd_diffusive",
     "D_z_kubo_m2_per_s", "D_z_kubo_error", "tau_exp_s", "tau_exp_error", "tau_integral_s",
     "tau_predicted_0.26_d_over_lc_gammadot_s", "q6_mean", "layering_above_5d", "crystal_fraction_above_5d",
-    "ordered", "steady_since_s", "end_s", "restarts", "steps", "wall_time_s",
+    "ordered", "measure_accel_over_g_sin_theta", "steady_since_s", "end_s", "restarts", "steps", "wall_time_s",
     "mobile_particle_steps_per_s", "diameter_m", "density_kg_per_m3", "note",
 ]
 
@@ -70,6 +70,29 @@ def row_from_summary(s: dict) -> dict:
         **{k: pe.get(k) for k in ("steps", "wall_time_s", "mobile_particle_steps_per_s")},
         **{k: st.get(k) for k in ("q6_mean", "layering_above_5d", "crystal_fraction_above_5d", "ordered")},
     }
+
+
+G = 9.81  # m/s^2, the incline's gravity (setup::standard_gravity)
+
+
+def measure_acceleration(ts_csv: Path):
+    """The mean acceleration of the layer over the measurement, m/s^2: the least-squares slope of
+    <v_x>(t) over the measure phase (0 for a steady flow). Over g sin(theta) it is the part of the
+    driving that still accelerates the layer, and mu_bulk / tan(theta) falls below 1 by about that
+    much. None without a measure phase of at least 3 samples."""
+    try:
+        with open(ts_csv) as f:
+            pts = [(float(r["t_s"]), float(r["mean_vx_m_per_s"])) for r in csv.DictReader(f) if r.get("phase") == "measure"]
+    except (OSError, KeyError, ValueError):
+        return None
+    if len(pts) < 3:
+        return None
+    tm = sum(t for t, _ in pts) / len(pts)
+    vm = sum(v for _, v in pts) / len(pts)
+    stt = sum((t - tm) ** 2 for t, _ in pts)
+    if stt <= 0:
+        return None
+    return sum((t - tm) * (v - vm) for t, v in pts) / stt
 
 
 def fnum(x):
@@ -118,6 +141,9 @@ def collect(d: Path, g: dict, quiet=False) -> list:
                 row["note"] = f"summary.json unreadable ({e})"
         elif not r:
             continue
+        a, th = measure_acceleration(rd / "timeseries.csv"), fnum(row["theta_deg"])
+        if st == "done" and a is not None and math.isfinite(th) and th > 0:
+            row["measure_accel_over_g_sin_theta"] = a / (G * math.sin(math.radians(th)))
         if st == "failed":
             row["state"] = "failed"
             row["note"] = " ".join((rd / FAILED).read_text(errors="replace").split())

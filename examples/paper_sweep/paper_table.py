@@ -163,6 +163,13 @@ def claims_section(sw: Sweep) -> list:
     for lab, rs in (("frictional", fr), ("frictionless", fl)):
         ratio_claim(f"{lab}: μ_bulk / tan θ", "1 (momentum balance)", rs,
                     lambda r: fnum(r["mu_bulk"]) / fnum(r["tan_theta"]))
+    # a layer that still accelerates by a drives less of its weight through its stress: the
+    # balance with that part, a / (g sin theta) from <v_x>(t) over the measurement, added back
+    for lab, rs in (("frictional", fr), ("frictionless", fl)):
+        acc = [r for r in rs if math.isfinite(fnum(r.get("measure_accel_over_g_sin_theta")))]
+        ratio_claim(f"{lab}: μ_bulk / tan θ + a / (g sin θ)", "1 (momentum balance of an accelerating layer)", acc,
+                    lambda r: fnum(r["mu_bulk"]) / fnum(r["tan_theta"]) + fnum(r["measure_accel_over_g_sin_theta"]),
+                    note="a: the slope of ⟨v_x⟩(t) over the measurement; mean ± standard deviation over the runs")
     lt, ge = f"fig1c_frictional_I_lt_{PAPER_GAMMA_I_SPLIT:g}", f"fig1c_frictional_I_ge_{PAPER_GAMMA_I_SPLIT:g}"
     v, e = sw.param(lt, "exponent")
     claim(f"frictional γ, I < {PAPER_GAMMA_I_SPLIT:g}", f"{PAPER_GAMMA['frictional']} ± 0.01", v, e,

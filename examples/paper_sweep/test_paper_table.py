@@ -169,3 +169,19 @@ def test_fault_reading_tells_an_accelerating_flow_from_a_steady_one(tmp_path):
     accel = series("accelerating", lambda t: 1.0 + t, "transient")  # 3 -> 4 m/s in the last second: +25 %/s of 4
     assert "detector: transient" in accel and "3.00 → 4.00 m/s over the last 1.0 s" in accel and "(+25.0 %/s)" in accel
     assert paper_table.fault_reading(tmp_path / "none") == "no time series"
+
+
+def test_measure_acceleration_is_the_slope_of_vx_over_the_measurement(tmp_path):
+    """collect's residual acceleration: the least-squares slope of <v_x>(t) over the measure phase
+    alone (the transient before it accelerates much faster), None without a measurement."""
+    import collect
+    rows = ["t_s,phase,theta_deg,mean_vx_m_per_s,ke_per_grain_J,state"]
+    rows += [f"{0.01 * k},transient,30,{2.0 * 0.01 * k},1e-6,transient" for k in range(100)]  # 2 m/s^2
+    rows += [f"{1 + 0.01 * k},measure,30,{2.0 + 0.05 * 0.01 * k + (0.001 if k % 2 else -0.001)},1e-6,steady"
+             for k in range(200)]  # 0.05 m/s^2 and a little noise
+    f = tmp_path / "timeseries.csv"
+    f.write_text("\n".join(rows) + "\n")
+    assert collect.measure_acceleration(f) == pytest.approx(0.05, rel=0.02)
+    f.write_text("\n".join(rows[:101]) + "\n")
+    assert collect.measure_acceleration(f) is None
+    assert collect.measure_acceleration(tmp_path / "none.csv") is None
