@@ -248,14 +248,15 @@ inline int run(const std::vector<std::string>& args) {
         // written by a version that did not store its dt, whose default was 10 % or 5 % of the
         // limiting time: the checkpoint's own clock says which (the two differ by a factor 2)
         const double five = 0.5 * default_dt;  // (halving is exact: the same double as that version's)
+        double loaded_at = default_dt;
         CheckpointClock clock = checkpoint_clock(o, *reader, n, nm);
         if (!clock.error.empty()) {  // (a state that loads only with the accumulators of 5 %)
-          resume_at(five);
+          resume_at(loaded_at = five);
           clock = checkpoint_clock(o, *reader, n, nm);
         }
         if (!clock.error.empty()) throw io::CheckpointError(clock.error);
         const double c = clock.time_per_step;
-        const double dt = std::isfinite(c) && std::abs(c / five - 1) < std::abs(c / default_dt - 1) ? five : default_dt;
+        const double dt = !std::isfinite(c) ? loaded_at : std::abs(c / five - 1) < std::abs(c / default_dt - 1) ? five : default_dt;
         if (std::isfinite(c) && std::abs(c / dt - 1) > 1e-3)
           throw io::CheckpointError(o.restart + ": its arguments have no --dt (an older version's), and its clock (" +
                                     rheodem::detail::format_real(c) + " s per step) matches neither default such "
@@ -267,7 +268,7 @@ inline int run(const std::vector<std::string>& args) {
                        o.restart.c_str(), dt);
         else  // at step 0 nothing ran yet: the clock cannot tell, and either dt starts the run
           std::fprintf(stderr, "incline: note: %s stores no --dt (an older version's) and was written at step 0, where "
-                       "its clock cannot tell the dt: it runs at this version's default, %.9g s\n", o.restart.c_str(), dt);
+                       "its clock cannot tell the dt: it runs at %.9g s, a dt its state loads with\n", o.restart.c_str(), dt);
       }
       // the run continues next to its checkpoint, whatever directory it was started from or
       // the stored --out says: its dump and outputs are there

@@ -155,7 +155,7 @@ class FigureKit:
     the main frictional series and of the frictionless family fitted."""
 
     def __init__(self, d: Path, rows: list, fit: Fitter, out: Path, plt, np):
-        self.d, self.fit, self.out, self.plt, self.np = d, fit, out, plt, np
+        self.d, self.fit, self.out, self.plt, self.np, self.rows = d, fit, out, plt, np, rows
         self.notes = []
         self.drawn, self.failed = {}, {}  # figure -> its legend texts; figure -> why it could not be drawn
         self.summaries = {}

@@ -12,7 +12,8 @@ def figS1(kit: FigureKit):
     """Fig. S1: mu - mu_c and phi_c - phi for the mu_s series (figure_kit.friction_series_runs),
     monodisperse and polydisperse grains apart, linear fits at small I."""
     plt, np, out, fit, msg, steady = kit.plt, kit.np, kit.out, kit.fit, kit.msg, kit.steady
-    ser = friction_series_runs(steady)
+    in_fits = {r["name"] for r in steady}
+    ser = [r for r in friction_series_runs(kit.rows) if r["name"] in in_fits]  # (the thickness: of all the series' runs)
     groups = {}  # (mu_s, polydispersity) -> runs
     for r in ser:
         poly = fnum(r["polydispersity"])

@@ -15,7 +15,7 @@ every machine (it depends on the finished runs' states alone):
 A run of the main frictional series that the overlap limit stopped is run again with
 --max-overlap OVERLAP_PROBE: soft grains in a fast flow overlap beyond the default 0.3 at any time
 step (docs/incline.md), and the paper's band reaches 40 deg. A steady rerun counts in stage 3 as
-a steady angle (its second seed has the same limit).
+a steady angle (its second seed has the same limit); a second seed the limit stops is not rerun.
 """
 from __future__ import annotations
 

@@ -337,8 +337,8 @@ def friction_series_section(sw: Sweep) -> list:
     if not found:
         out.append("| — | not enough steady runs per μ_s to fit | | | |")
     ordered = {}  # the series' layers the structure rule calls ordered: left out of the fits
-    for r in sw.rows:
-        if "mu_s" in str(r.get("series", "")).split("+") and r.get("ordered") == "True" and r.get("status") == "done":
+    for r in friction_series_runs(sw.rows):
+        if r.get("ordered") == "True" and r.get("status") == "done" and r.get("state") == "steady":
             ordered.setdefault(family(r), []).append(r)
     notes = []
     for fam, rs in sorted(ordered.items()):
@@ -419,7 +419,7 @@ def faults_section(sw: Sweep) -> list:
         n += 1
     if not n:
         out.append("| — | none | |")
-    return out + ["", "A detector state 'steady' at the fault: the flow had a steady state when the limit stopped it; "
+    return out + ["", "A detector state 'steady' at the fault: the detector had called the flow steady when the limit stopped it; "
                   "'transient' with ⟨v_x⟩ still growing by several % per second: it was accelerating.", ""]
 
 
