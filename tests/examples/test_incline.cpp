@@ -474,6 +474,14 @@ void write_saved(const std::string& path, const SavedCheckpoint& s) {
   const auto framed = rheodem::io::frame_checkpoint(s.kind, payload);
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(framed.data()), static_cast<std::streamsize>(framed.size()));
 }
+// A checkpoint rewritten without its stored --dt, as a version that did not store it wrote it.
+void drop_stored_dt(const std::string& path) {
+  SavedCheckpoint s = read_saved(path);
+  const auto d = std::find(s.args.begin(), s.args.end(), "--dt");
+  REQUIRE(d != s.args.end());
+  s.args.erase(d, d + 2);
+  write_saved(path, s);
+}
 }  // namespace
 
 TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older version's, whose default was 5 % or 10 %) restarts at the dt its clock ran at") {
@@ -488,40 +496,25 @@ TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older versi
   REQUIRE(at + 1 != fresh.args.end());
   const double dt_default = std::stod(*(at + 1));
   CHECK(dt_default == json_number(read_file(c + "/summary.json"), {"parameters", "dt_s"}));
-  // a run at 5 % of the limiting time, straight and stopped; its checkpoint rewritten without
-  // --dt, as an older version wrote it, restarts at 5 % and ends where the straight run does
+  // a run straight, and stopped with its checkpoint rewritten without --dt, as an older version
+  // wrote it: the restart must end where the straight run does
+  auto legacy_restart = [&](const std::string& args, const std::string& straight, const std::string& stopped) {
+    REQUIRE(run_command(exe + args + " --out " + straight).exit_code == 0);
+    fs::remove_all(stopped);
+    CHECK(run_command(exe + args + " --out " + stopped + " --stop-at-step 20000").exit_code == 130);
+    drop_stored_dt(stopped + "/checkpoint.ckpt");
+    const auto resumed = run_command(exe + " --restart " + stopped + "/checkpoint.ckpt --quiet --no-plots");
+    INFO(resumed.output);
+    REQUIRE(resumed.exit_code == 0);
+    CHECK(resumed.output.find("its clock says dt") != std::string::npos);
+    CHECK(read_file(straight + "/profiles.csv") == read_file(stopped + "/profiles.csv"));
+    return json_number(read_file(stopped + "/summary.json"), {"parameters", "dt_s"});
+  };
+  // at 5 % of the limiting time (the older default) it restarts at 5 %, at the default at the default
   char five[32];
   std::snprintf(five, sizeof five, "%.17g", 0.5 * dt_default);
-  const std::string at5 = common + " --dt " + five;
-  REQUIRE(run_command(exe + at5 + " --out " + a).exit_code == 0);
-  fs::remove_all(b);
-  CHECK(run_command(exe + at5 + " --out " + b + " --stop-at-step 20000").exit_code == 130);
-  SavedCheckpoint old = read_saved(b + "/checkpoint.ckpt");
-  const auto d = std::find(old.args.begin(), old.args.end(), "--dt");
-  REQUIRE(d != old.args.end());
-  old.args.erase(d, d + 2);
-  write_saved(b + "/checkpoint.ckpt", old);
-  const auto resumed = run_command(exe + " --restart " + b + "/checkpoint.ckpt --quiet --no-plots");
-  INFO(resumed.output);
-  REQUIRE(resumed.exit_code == 0);
-  CHECK(json_number(read_file(b + "/summary.json"), {"parameters", "dt_s"}) == 0.5 * dt_default);
-  CHECK(read_file(a + "/profiles.csv") == read_file(b + "/profiles.csv"));
-  // the same at the default dt: it restarts at the default, not at 5 %
-  const std::string a10 = workdir() + "/dt10_straight", b10 = workdir() + "/dt10_legacy";
-  REQUIRE(run_command(exe + common + " --out " + a10).exit_code == 0);
-  fs::remove_all(b10);
-  CHECK(run_command(exe + common + " --out " + b10 + " --stop-at-step 20000").exit_code == 130);
-  SavedCheckpoint old10 = read_saved(b10 + "/checkpoint.ckpt");
-  const auto d10 = std::find(old10.args.begin(), old10.args.end(), "--dt");
-  REQUIRE(d10 != old10.args.end());
-  old10.args.erase(d10, d10 + 2);
-  write_saved(b10 + "/checkpoint.ckpt", old10);
-  const auto resumed10 = run_command(exe + " --restart " + b10 + "/checkpoint.ckpt --quiet --no-plots");
-  INFO(resumed10.output);
-  REQUIRE(resumed10.exit_code == 0);
-  CHECK(resumed10.output.find("its clock says dt") != std::string::npos);
-  CHECK(json_number(read_file(b10 + "/summary.json"), {"parameters", "dt_s"}) == dt_default);
-  CHECK(read_file(a10 + "/profiles.csv") == read_file(b10 + "/profiles.csv"));
+  CHECK(legacy_restart(common + " --dt " + five, a, b) == 0.5 * dt_default);
+  CHECK(legacy_restart(common, workdir() + "/dt10_straight", workdir() + "/dt10_legacy") == dt_default);
   // --dt 0 asks for the default: the checkpoint stores the dt that default gave, not the 0
   const std::string z = workdir() + "/dt_zero";
   fs::remove_all(z);
@@ -535,11 +528,7 @@ TEST_CASE("a checkpoint stores the dt it runs at; one without it (an older versi
   const std::string s0 = workdir() + "/dt_step0";
   fs::remove_all(s0);
   CHECK(run_command(exe + common + " --out " + s0 + " --stop-at-step 0").exit_code == 130);
-  SavedCheckpoint at0 = read_saved(s0 + "/checkpoint.ckpt");
-  const auto d0 = std::find(at0.args.begin(), at0.args.end(), "--dt");
-  REQUIRE(d0 != at0.args.end());
-  at0.args.erase(d0, d0 + 2);
-  write_saved(s0 + "/checkpoint.ckpt", at0);
+  drop_stored_dt(s0 + "/checkpoint.ckpt");
   const auto resumed0 = run_command(exe + " --restart " + s0 + "/checkpoint.ckpt --quiet --no-plots --stop-at-step 10");
   INFO(resumed0.output);
   CHECK(resumed0.exit_code == 130);
