@@ -17,20 +17,30 @@ def fmt_s(s: float) -> str:
 
 
 class Progress:
-    def __init__(self, total_runs, done_before, cost_left):
+    """ETA: the runs left, by the cost model, times the wall time the finished runs took per
+    estimated CPU second (their summaries' wall_time_s: the grid's whole history, not this
+    invocation's first minutes), over the workers."""
+
+    def __init__(self, total_runs, done_before, cost_left, measured=(0.0, 0.0)):
         self.t0 = time.time()
         self.total, self.done_before = total_runs, done_before
         self.cost_left0 = cost_left  # estimated CPU s of the runs to do
         self.cost_done = 0.0
+        self.wall_measured, self.cost_measured = measured  # finished runs: wall s, estimated CPU s
         self.finished = self.failed = self.running = 0
         self.last = 0.0
         self.tty = sys.stderr.isatty()
 
+    def measured(self, wall_s, est_cpu_s):
+        """A run finished in wall_s (its summary's wall time) against est_cpu_s by the cost model."""
+        if wall_s and wall_s > 0 and est_cpu_s > 0:
+            self.wall_measured += wall_s
+            self.cost_measured += est_cpu_s
+
     def eta(self, cost_left_now, workers):
-        el = time.time() - self.t0
-        if self.cost_done > 0 and el > 0:
-            return cost_left_now * el / self.cost_done  # measured wall per estimated CPU s, this invocation
-        return cost_left_now / max(1, workers)
+        ratio = self.wall_measured / self.cost_measured if self.cost_measured > 0 else 1.0
+        return cost_left_now * ratio / max(1, workers)
+
 
     def show(self, cost_left_now, workers, force=False):
         now = time.time()
@@ -46,3 +56,9 @@ class Progress:
         else:
             sys.stderr.write(line + "\n")
         sys.stderr.flush()
+
+
+def measured_cost(pairs):
+    """(sum of wall s, sum of estimated CPU s) over (wall_s, est_cpu_s) pairs with both positive."""
+    ok = [(w, e) for w, e in pairs if w and w > 0 and e > 0]
+    return sum(w for w, _ in ok), sum(e for _, e in ok)

@@ -38,7 +38,7 @@ import job_list  # noqa: E402
 from keep import keep_outputs, sync_kept  # noqa: E402
 from job_list import write_atomic  # noqa: E402
 import paper_grid  # noqa: E402
-from progress import Progress, fmt_s  # noqa: E402
+from progress import Progress, fmt_s, measured_cost  # noqa: E402
 import user_grid  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -259,6 +259,21 @@ def last_error(log: Path) -> str:
 
 
 # ---------------------------------------------------------------------------------------------
+def wall_time(rd: Path):
+    """A finished run's wall time from its summary (all its processes together), or None."""
+    try:
+        w = json.loads((rd / "summary.json").read_text())["performance"]["wall_time_s"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return w if isinstance(w, (int, float)) else None
+
+
+def history(d: Path, runs: list):
+    """(wall s, estimated CPU s) summed over the grid's finished runs: how the cost model fares."""
+    return measured_cost([(wall_time(d / "runs" / r.name), r.est_cpu_s()) for r in runs
+                          if run_status(d / "runs" / r.name) == "done"])
+
+
 def cmd_plan(args):
     d = sweep_dir(args)
     g = load_grid(args, d, write=False)
@@ -283,6 +298,10 @@ def cmd_plan(args):
     print(f"# {len(runs)} runs ({', '.join(f'{k}: {v}' for k, v in by.items())}); estimated {fmt_s(total)} CPU in all, "
           f"{fmt_s(todo)} left: about {fmt_s(todo / jobs)} on {jobs} cores (estimate: steady flows; arrested runs are "
           f"cheaper, accelerating ones run to the max transient)")
+    wall, est = history(d, runs)
+    if est > 0:
+        print(f"# the finished runs took {wall / est:.2f} times their estimate ({fmt_s(wall)} of wall time against "
+              f"{fmt_s(est)}): at that rate the runs left take about {fmt_s(todo * wall / est / jobs)} on {jobs} cores")
 
 
 def prepare(args):
@@ -345,7 +364,7 @@ def run_batch(args, d: Path, g: dict, engine) -> int:
               + ", ".join(failed_before), file=sys.stderr)
     if not todo:
         return 0
-    prog = Progress(len(runs) - len(failed_before), done_before, sum(r.est_cpu_s() for r, _ in todo))
+    prog = Progress(len(runs) - len(failed_before), done_before, sum(r.est_cpu_s() for r, _ in todo), history(d, runs))
     running = {}  # engine job -> (run, status at its start)
     queue = list(todo)
     adaptive = g["scale"] == "full"
@@ -420,6 +439,7 @@ def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, 
             if rc == 0 and final == "done":
                 prog.finished += 1
                 prog.cost_done += r.est_cpu_s()
+                prog.measured(wall_time(d / "runs" / r.name), r.est_cpu_s())
                 cost_left -= r.est_cpu_s()
                 results.append((r.name, "finished"))
                 if args.keep:

@@ -189,6 +189,14 @@ def main():
     check(got == [(10, 1, 0.5), (20, 1, 0.5), (60, 1, 0.5), (20, 1, 0.3), (10, 2, 0.5)],
           f"run order: first seeds, the main series first, by cost, then second seeds ({got})")
 
+    # The ETA: the cost left times the finished runs' wall time per estimated CPU second, over the workers
+    import progress
+    pr = progress.Progress(10, 0, 1000.0, progress.measured_cost([(300.0, 100.0), (None, 50.0), (100.0, 100.0)]))
+    check(abs(pr.eta(1000.0, 2) - 1000.0) < 1e-9, f"ETA from the finished runs' measured cost ({pr.eta(1000.0, 2)} s)")
+    pr.measured(600.0, 100.0)  # a run this invocation finished: 1000 s of wall per 300 s of estimate now
+    check(abs(pr.eta(300.0, 2) - 500.0) < 1e-9 and abs(progress.Progress(1, 0, 10.0).eta(10.0, 2) - 5.0) < 1e-9,
+          "ETA follows the runs that finish; without any, the cost model over the workers")
+
     # The coarser fill of the thick layers and the friction series: every 2 deg on the arrest side,
     # every 4 deg over the rest of the band (nothing new on a 4 deg scan), 2 deg above the band.
     st = {16: "arrested", 20: "steady", 24: "steady", 28: "steady", 32: "accelerating"}
