@@ -30,7 +30,7 @@ def figS1(kit: FigureKit):
         if len(base) < 3:
             for r in rs:
                 rows_s1.append([r["name"], mus, poly, r["theta_deg"], fnum(r["I_bulk"]), kit.mu_of(r), "", fnum(r["phi_bulk"]), ""])
-            a1.plot(I, [kit.mu_of(r) for r in rs], "o", color=c, label=f"{lab} (too few runs to fit)")
+            a1.plot(I, [kit.mu_of(r) for r in rs], "o", color=c, label=f"{lab}: $\\mu$ itself (too few runs to fit $\\mu_c$)")
             continue
         fm = fit(f"figS1_mu_linear_mus{tag}", "linear", col(base, "I_bulk"), [kit.mu_of(r) for r in base])
         fp = fit(f"figS1_phi_linear_mus{tag}", "linear", col(base, "I_bulk"), col(base, "phi_bulk"))
