@@ -156,9 +156,12 @@ def claims_section(sw: Sweep) -> list:
         rows.append(f"| {q} | {paper_text} | {fmt(ours, err)} | {span} | {verdict(ours, err, paper, paper_err)} | {note} |")
 
     def ratio_claim(q, paper_text, rs, ratio, paper=1.0, note=""):
+        """A per-run quantity the paper gives one value for: the runs' mean against it, with the
+        mean's standard error (a bias common to the runs shows however wide their spread)."""
         m, s, n, v = ratio_stats([ratio(r) for r in rs])
-        span = f"{n} runs" + (f", {min(v):.3g}–{max(v):.3g}" if v else "")
-        claim(q, paper_text, m, s, span, paper, 0.0, note or "mean ± standard deviation over the runs")
+        span = f"{n} runs" + (f", {min(v):.3g}–{max(v):.3g}, sd {s:.2g}" if len(v) > 1 else "")
+        claim(q, paper_text, m, s / math.sqrt(n) if n > 1 else NAN, span, paper, 0.0,
+              (note + "; " if note else "") + "mean ± its standard error over the runs")
 
     for lab, rs in (("frictional", fr), ("frictionless", fl)):
         ratio_claim(f"{lab}: μ_bulk / tan θ", "1 (momentum balance)", rs,
@@ -169,7 +172,7 @@ def claims_section(sw: Sweep) -> list:
         acc = [r for r in rs if math.isfinite(fnum(r.get("measure_accel_over_g_sin_theta")))]
         ratio_claim(f"{lab}: μ_bulk / tan θ + a / (g sin θ)", "1 (momentum balance of an accelerating layer)", acc,
                     lambda r: fnum(r["mu_bulk"]) / fnum(r["tan_theta"]) + fnum(r["measure_accel_over_g_sin_theta"]),
-                    note="a: the slope of ⟨v_x⟩(t) over the measurement; mean ± standard deviation over the runs")
+                    note="a: the slope of ⟨v_x⟩(t) over the measurement")
     lt, ge = f"fig1c_frictional_I_lt_{PAPER_GAMMA_I_SPLIT:g}", f"fig1c_frictional_I_ge_{PAPER_GAMMA_I_SPLIT:g}"
     v, e = sw.param(lt, "exponent")
     claim(f"frictional γ, I < {PAPER_GAMMA_I_SPLIT:g}", f"{PAPER_GAMMA['frictional']} ± 0.01", v, e,
@@ -229,7 +232,7 @@ def claims_section(sw: Sweep) -> list:
         ratio_claim(f"{lab}: c in τ = c d/(l_c γ̇)", f"{PAPER_TAU}",
                     [r for r in ta if (r["friction"] == "frictionless") == (lab == "frictionless")],
                     lambda r: PAPER_TAU * fnum(r["tau_exp_s"]) / fnum(r["tau_predicted_0.26_d_over_lc_gammadot_s"]),
-                    PAPER_TAU, "measured l_c and γ̇ of each run; mean ± standard deviation")
+                    PAPER_TAU, "measured l_c and γ̇ of each run")
     kubo = [r for r in fr + fl if r.get("D_z_msd_diffusive") == "True" and fnum(r["D_z_msd_m2_per_s"]) > 0]
     ratio_claim("Kubo D_z / MSD D_z", "1", kubo, lambda r: fnum(r["D_z_kubo_m2_per_s"]) / fnum(r["D_z_msd_m2_per_s"]),
                 note="runs whose MSD reached its diffusive regime")
@@ -444,7 +447,7 @@ def main(argv=None) -> int:
     sw = Sweep(a.dir)
     text = ["# The paper's claims against this sweep", "",
             f"Written by `examples/paper_sweep/paper_table.py` from `{a.dir.name}/results.csv` and `figures/fits.json`. "
-            "Verdict: agrees where |ours − paper| ≤ 2σ (σ: our fit's or the runs' standard deviation and the paper's "
+            "Verdict: agrees where |ours − paper| ≤ 2σ (σ: our fit's standard error or that of the runs' mean, and the paper's "
             "error, or half a unit of the last digit of a value the paper gives as 'about'). "
             "Dumont et al., *Microscopic foundation of the μ(I) rheology for dense granular flows on inclined planes*.",
             ""]
