@@ -288,8 +288,9 @@ def cmd_plan(args):
         total += c
         if st != "done":
             todo += c
+        extra = " ".join(user_grid.option_args(r.options))  # (a run's further flags, e.g. --max-overlap 0.6)
         print(f"{r.name:34s} {','.join(r.series):18s} {r.friction:12s} {r.mu_s:5g} {r.H:5g} {r.theta:5g} "
-              f"{r.mobile_grains():6.0f} {fmt_s(c):>8s} {st}")
+              f"{r.mobile_grains():6.0f} {fmt_s(c):>8s} {st}" + (f"  {extra}" if extra else ""))
     jobs = args.jobs or os.cpu_count() or 1
     by = {}
     for r in runs:
