@@ -171,7 +171,8 @@ def collect(d: Path, g: dict, quiet=False) -> list:
             continue
         poly = fnum(row["polydispersity"])
         key = (row["friction"], fnum(row["mu_s"]), fnum(row["H_i_d"]), poly if math.isfinite(poly) else 0.0)
-        fam.setdefault(key, []).append((fnum(row["theta_deg"]), row["state"]))
+        ov = fnum(row["max_overlap_fraction"])  # a rerun at a raised overlap limit is marked: 32:steady(overlap 0.6)
+        fam.setdefault(key, []).append((fnum(row["theta_deg"]), row["state"] + (f"(overlap {ov:g})" if ov > 0.3 else "")))
     with open(d / "steady_ranges.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["friction", "mu_s", "H_i_d", "polydispersity", "theta_steady_min", "theta_steady_max",
@@ -179,7 +180,7 @@ def collect(d: Path, g: dict, quiet=False) -> list:
         ranges = []
         for key in sorted(fam):
             pts = sorted(fam[key])
-            steady = [t for t, s in pts if s == "steady"]
+            steady = [t for t, s in pts if s.split("(")[0] == "steady"]
             states = " ".join(f"{t:g}:{s}" for t, s in pts)
             lo, hi = (min(steady), max(steady)) if steady else ("", "")
             w.writerow([key[0], f"{key[1]:g}", f"{key[2]:g}", f"{key[3]:g}", lo, hi, states])

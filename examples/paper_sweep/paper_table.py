@@ -355,7 +355,7 @@ def friction_series_section(sw: Sweep) -> list:
 def arrest_bracket(states_by_theta: str) -> str:
     """'A–L': the highest arrested angle below the lowest steady one L (a first h_stop: the layer
     stops somewhere in between), from steady_ranges.csv's 'theta:state' list."""
-    pairs = [p.split(":") for p in states_by_theta.split() if ":" in p]
+    pairs = [(a, st.split("(")[0]) for a, st in (p.split(":", 1) for p in states_by_theta.split() if ":" in p)]  # (drop "(overlap 0.6)")
     steady = [fnum(a) for a, st in pairs if st == "steady"]
     if not steady:
         return "—"

@@ -113,6 +113,8 @@ def test_the_arrest_bracket_is_below_the_lowest_steady_angle():
     assert paper_table.arrest_bracket("20:steady 24:steady 28:accelerating") == "below 20"
     assert paper_table.arrest_bracket("16:arrested 20:undetermined") == "—"
     assert paper_table.arrest_bracket("21:arrested 21:steady 22:steady") == "at 21 (seeds differ)"
+    # a rerun at a raised overlap limit is marked in the list and counts as its state
+    assert paper_table.arrest_bracket("20:arrested 21:steady(overlap 0.6) 32:failed") == "20–21"
 
 
 def test_one_run_missing_rows_and_absent_fits_are_not_tested(tmp_path):
