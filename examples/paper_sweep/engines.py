@@ -83,9 +83,11 @@ class SubprocessEngine:
     def start(self, run, rd: Path, status: str, log: Path) -> Job:
         cmd = self.command(run, rd, status)
         job = Job(log, header(status, shlex.join(cmd)))
-        # its own process group (setsid): a Ctrl-C in the terminal reaches the driver, which passes it on
+        # its own process group, so that a Ctrl-C in the terminal reaches the driver alone, which
+        # passes it on; not its own session, which would be an autogroup of its own at nice 0 and
+        # take a full share of the cores from a background driver (sweep.py run --idle)
         job.process = subprocess.Popen(cmd, stdout=job.log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                       start_new_session=True)
+                                       process_group=0)
         return job
 
     def poll(self, job: Job):

@@ -93,6 +93,24 @@ def main():
             check(led.stdout.split() == ["True", "19"], f"in a session of its own: SCHED_IDLE, autogroup nice 19 ({led.stdout!r})")
             check(inner.stdout.split() == ["True", mine[0]] and autogroup.read_text().split()[-1] == mine[0],
                   f"in the caller's session: SCHED_IDLE, its autogroup unchanged ({inner.stdout!r})")
+            # a run the engine starts stays in the background driver's autogroup (nice 19), not one of its own
+            with tempfile.TemporaryDirectory() as tmp:
+                stand_in = Path(tmp) / "incline"
+                stand_in.write_text("#!/bin/sh\ncat /proc/self/autogroup\n")
+                stand_in.chmod(0o755)
+                driver = ("import os, sys, time; from pathlib import Path; sys.path.insert(0, %r); import background, engines; "
+                          "background.yield_to_foreground(); "
+                          "R = type('R', (), {'incline_args': lambda self: []}); "
+                          "e = engines.SubprocessEngine(Path(%r), 120.0); j = e.start(R(), Path(%r), 'missing', Path(%r))\n"
+                          "rc = None\nwhile rc is None: time.sleep(0.05); rc = e.poll(j)\n"
+                          "print(open('/proc/self/autogroup').read().strip())"
+                          % (str(SWEEP.parent), str(stand_in), tmp, str(Path(tmp) / "run.log")))
+                dr = subprocess.run([sys.executable, "-c", driver], capture_output=True, text=True, start_new_session=True)
+                log = (Path(tmp) / "run.log").read_text() if (Path(tmp) / "run.log").is_file() else ""
+                child = [ln.strip() for ln in log.splitlines() if ln.startswith("/autogroup")]
+                check(dr.returncode == 0 and dr.stdout.strip().endswith("nice 19") and child == [dr.stdout.strip()],
+                      f"a run started by the engine stays in the driver's autogroup at nice 19 ({child} against "
+                      f"{dr.stdout.strip()!r}; {dr.stderr[-200:]!r})")
     # The grids: the polydisperse frictionless series is named apart and passes --polydispersity.
     spec = importlib.util.spec_from_file_location("sweep", SWEEP)
     sw = importlib.util.module_from_spec(spec)
