@@ -53,7 +53,7 @@ int execute(const incline::Options& o, Sim& sim, RunState& st, const fs::path& o
     if (run.exported()) return kExported;
   } catch (const SimulationFault& e) {
     report("\nincline: run stopped: %s\n", e.what());
-    if (std::string(e.what()).find("above the limit of") != std::string::npos)
+    if (e.kind() == SimulationFault::Kind::overlap)
       report("(the limit is --max-overlap, here %g: soft grains in a fast flow overlap that much with any dt; "
              "docs/incline.md)\n", o.max_overlap);
     if (fs::exists(out / "checkpoint.ckpt"))

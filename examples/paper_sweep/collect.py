@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from pathlib import Path
 
 FAILED = "sweep_failed.txt"  # written in a run's directory when incline stopped on an error (not an interruption)
@@ -40,8 +41,8 @@ COLUMNS = [
 
 
 def restarts(protocol: dict):
-    """How often the run was continued from a checkpoint; summaries of older binaries count the
-    processes that ran it instead ("sessions" = restarts + 1)."""
+    """How often the run was continued from a checkpoint; an older binary's summary has instead
+    the count of the processes that ran it (restarts + 1)."""
     if "restarts" in protocol:
         return protocol["restarts"]
     return protocol["sessions"] - 1 if isinstance(protocol.get("sessions"), int) else None
@@ -70,6 +71,13 @@ def row_from_summary(s: dict) -> dict:
         **{k: pe.get(k) for k in ("steps", "wall_time_s", "mobile_particle_steps_per_s")},
         **{k: st.get(k) for k in ("q6_mean", "layering_above_5d", "crystal_fraction_above_5d", "ordered")},
     }
+
+
+def overlap_limit(message: str):
+    """The overlap limit (a fraction of the radius) that stopped a run, from its fault message
+    (sweep_failed.txt: "... above the limit of 30 %: ..."), or None for another fault."""
+    m = re.search(r"above the limit of ([0-9.]+) %", message)
+    return float(m.group(1)) / 100 if m else None
 
 
 G = 9.81  # m/s^2, the incline's gravity (setup::standard_gravity)

@@ -84,8 +84,8 @@ class SubprocessEngine:
         cmd = self.command(run, rd, status)
         job = Job(log, header(status, shlex.join(cmd)))
         # its own process group, so that a Ctrl-C in the terminal reaches the driver alone, which
-        # passes it on; not its own session, which would be an autogroup of its own at nice 0 and
-        # take a full share of the cores from a background driver (sweep.py run --idle)
+        # passes it on; not a setsid of its own, whose new autogroup would run at nice 0 and take a
+        # full share of the cores from a background driver (sweep.py run --idle)
         job.process = subprocess.Popen(cmd, stdout=job.log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                        process_group=0)
         return job

@@ -126,8 +126,8 @@ class Chains:
             with self.lock:
                 if self.stop.is_set():
                     return 130
-                # a process group of its own, not a session: a session would be an autogroup of its
-                # own at nice 0, outside the --idle driver's (background.py)
+                # a process group of its own, not a setsid: that would be a new autogroup at nice 0,
+                # outside the --idle driver's (background.py)
                 p = subprocess.Popen(cmd, stdout=lg, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                      process_group=0)
                 self.procs.add(p)

@@ -22,6 +22,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from collect import FAILED, overlap_limit
+
 # family key -> (kind, H_i, coarse angles, fill steps). The frictional range is the paper's,
 # 20-40 deg, with 16 deg for the thick layers' arrest side; their upper angles are cut where flows
 # accelerate (an accelerating run costs the whole max transient: 54 min of CPU at H_i = 60 d).
@@ -66,7 +68,7 @@ def families():
 def overlap_stopped(runs_dir: Path, name: str) -> bool:
     """Whether a failed run was stopped by the overlap limit (its sweep_failed.txt holds the message)."""
     try:
-        return "above the limit of" in (runs_dir / name / "sweep_failed.txt").read_text()
+        return overlap_limit((runs_dir / name / FAILED).read_text()) is not None
     except OSError:
         return False
 
@@ -152,7 +154,5 @@ def build(add, runs_dir: Path, name_of):
         # a steady rerun is a point of the band too; the seeds of both sets, so that a rerun's
         # result adds seeds (at its own limit) and takes none away
         probed = {a: inertial_number(runs_dir, n) for a, n in probes.items() if state_of(runs_dir, n) == "steady"}
-        for a in seed_angles(steady):
-            run(a, seed=2)
-        for a in seed_angles(steady + list(probed.items())):
-            run(a, seed=2, options=probe if a in probed else None)
+        for a in sorted(set(seed_angles(steady)) | set(seed_angles(steady + list(probed.items())))):
+            run(a, seed=2, options=probe if a in probed else None)  # (a probed angle has no steady run of its own)

@@ -23,7 +23,6 @@ import argparse
 import csv
 import json
 import math
-import re
 import statistics
 import sys
 from pathlib import Path
@@ -32,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from figure_kit import (PAPER_ALPHA, PAPER_BETA_I_MAX, PAPER_GAMMA, PAPER_GAMMA_I_SPLIT, PAPER_LC,  # noqa: E402
                         PAPER_MU_C_FRICTIONLESS, PAPER_PHI_C, PAPER_TAU, friction_series_runs, pv)
 
-from collect import fnum  # noqa: E402
+from collect import fnum, overlap_limit  # noqa: E402
 
 NAN = float("nan")
 DOC_BEGIN = "<!-- paper_table.py: the claims table, written from the runs -->"
@@ -415,8 +414,8 @@ def faults_section(sw: Sweep) -> list:
             msg = (sw.d / "runs" / r["name"] / "sweep_failed.txt").read_text()
         except OSError:
             msg = ""
-        limit = re.search(r"above the limit of ([0-9.]+) %", msg)
-        kind = (f"overlap limit {limit.group(1)} %" if limit else
+        limit = overlap_limit(msg)
+        kind = (f"overlap limit {100 * limit:g} %" if limit is not None else
                 "non-finite value" if "non-finite" in msg else "other (sweep_failed.txt)")
         out.append(f"| {r['name']} | {kind} | {fault_reading(sw.d / 'runs' / r['name'])} |")
         n += 1

@@ -25,7 +25,6 @@ class Progress:
         self.t0 = time.time()
         self.total, self.done_before = total_runs, done_before
         self.cost_left0 = cost_left  # estimated CPU s of the runs to do
-        self.cost_done = 0.0
         self.wall_measured, self.cost_measured = measured  # finished runs: wall s, estimated CPU s
         self.finished = self.failed = self.running = 0
         self.last = 0.0
@@ -40,7 +39,6 @@ class Progress:
     def eta(self, cost_left_now, workers):
         ratio = self.wall_measured / self.cost_measured if self.cost_measured > 0 else 1.0
         return cost_left_now * ratio / max(1, workers)
-
 
     def show(self, cost_left_now, workers, force=False):
         now = time.time()

@@ -439,7 +439,6 @@ def run_queue(args, d: Path, g: dict, engine, queue, running, stop, prog, jobs, 
             ck = d / "runs" / r.name / "checkpoint.ckpt"
             if rc == 0 and final == "done":
                 prog.finished += 1
-                prog.cost_done += r.est_cpu_s()
                 prog.measured(wall_time(d / "runs" / r.name), r.est_cpu_s())
                 cost_left -= r.est_cpu_s()
                 results.append((r.name, "finished"))

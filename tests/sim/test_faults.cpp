@@ -18,6 +18,15 @@ std::string fault_of(auto&& f) {
   }
   return "no fault";
 }
+// which check stopped it, for a caller that acts on the kind (incline names --max-overlap)
+int kind_of(auto&& f) {
+  try {
+    f();
+  } catch (const SimulationFault& e) {
+    return static_cast<int>(e.kind());
+  }
+  return -1;
+}
 boundary::PeriodicXY box() { return boundary::PeriodicXY(Vec3(-5e-3, -5e-3, 0), Vec3(5e-3, 5e-3, 0)); }
 }  // namespace
 
@@ -27,9 +36,11 @@ TEST_CASE("an exploding overlap (time step far too large) is a fault that says t
   s.add({.x = Vec3(0.6e-3, 0, 0), .v = Vec3(-5, 0, 0)});
   presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), box(),
                                SimulatorOptions{.dt = 2e-5, .skin = 0.2e-3});
+  presets::FrictionalHertz again = sim;
   const std::string msg = fault_of([&] { sim.run(100); });
   CHECK(msg.find("overlap of grains") != std::string::npos);
   CHECK(msg.find("reduce dt") != std::string::npos);
+  CHECK(kind_of([&] { again.run(100); }) == static_cast<int>(SimulationFault::Kind::overlap));
   // a 2 m/s collision with a proper time step runs through (max overlap ~ 0.25 R for E = 1 MPa)
   ParticleStore s2;
   s2.add({.x = Vec3(-0.6e-3, 0, 0), .v = Vec3(1, 0, 0)});
@@ -47,8 +58,10 @@ TEST_CASE("a non-finite position is a fault naming the grain") {
                                SimulatorOptions{.dt = 1e-6, .skin = 0.2e-3});
   sim.run(10);
   sim.particles().v[sim.index_of(1)][2] = std::numeric_limits<double>::quiet_NaN();
+  presets::FrictionalHertz again = sim;
   const std::string msg = fault_of([&] { sim.run(10); });
   CHECK(msg.find("grain 1 has a non-finite position") != std::string::npos);
+  CHECK(kind_of([&] { again.run(10); }) == static_cast<int>(SimulationFault::Kind::non_finite));
 }
 
 TEST_CASE("a grain shot through a flat wall is a fault") {
@@ -58,8 +71,10 @@ TEST_CASE("a grain shot through a flat wall is a fault") {
   b.add_wall({0.0, +1, 0});
   presets::FrictionalHertz sim(std::move(s), MaterialTable(Material{}, PairProps{}), b,
                                SimulatorOptions{.dt = 1e-5, .skin = 0.2e-3, .max_overlap_fraction = 1.0});
+  presets::FrictionalHertz again = sim;
   const std::string msg = fault_of([&] { sim.run(10); });
   CHECK(msg.find("passed through wall 0 (its centre is") != std::string::npos);
+  CHECK(kind_of([&] { again.run(10); }) == static_cast<int>(SimulationFault::Kind::through_wall));
 }
 
 TEST_CASE("with 2 threads a fault stops at the same step, with the same message and the same state, as with 1") {

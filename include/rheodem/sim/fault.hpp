@@ -14,13 +14,18 @@ namespace rheodem {
 // contact laws, a grain through a wall. The message says which grain, when, and what to change.
 class SimulationFault : public std::runtime_error {
  public:
-  SimulationFault(const std::string& what, std::uint64_t step, real time, std::uint32_t grain_id)
-      : std::runtime_error(what), step_(step), time_(time), grain_id_(grain_id) {}
+  // which check stopped the run (an overlap may be physical for soft, fast grains: a caller can
+  // raise SimulatorOptions::max_overlap_fraction; the others are not)
+  enum class Kind { non_finite, diverged, overlap, through_wall };
+  SimulationFault(Kind kind, const std::string& what, std::uint64_t step, real time, std::uint32_t grain_id)
+      : std::runtime_error(what), kind_(kind), step_(step), time_(time), grain_id_(grain_id) {}
+  Kind kind() const { return kind_; }
   std::uint64_t step() const { return step_; }
   real time() const { return time_; }
   std::uint32_t grain_id() const { return grain_id_; }
 
  private:
+  Kind kind_;
   std::uint64_t step_;
   real time_;
   std::uint32_t grain_id_;
@@ -57,27 +62,31 @@ struct FaultPoint {
   }
 
   [[noreturn]] void non_finite(std::uint32_t id) const {
-    throw SimulationFault("grain " + std::to_string(id) + " has a non-finite position at step " + std::to_string(step) +
+    throw SimulationFault(SimulationFault::Kind::non_finite,
+                          "grain " + std::to_string(id) + " has a non-finite position at step " + std::to_string(step) +
                               " (t = " + detail::format_short(time) + " s): " + advice(true),
                           step, time, id);
   }
   // The integration diverged: a grain moved absurdly far in one step.
   [[noreturn]] void diverged(std::uint32_t id, real distance) const {
-    throw SimulationFault("grain " + std::to_string(id) + " moved " + detail::format_short(distance) + " m in one step at step " +
+    throw SimulationFault(SimulationFault::Kind::diverged,
+                          "grain " + std::to_string(id) + " moved " + detail::format_short(distance) + " m in one step at step " +
                               std::to_string(step) + ": the integration diverged; " + advice(false),
                           step, time, id);
   }
   // An overlap beyond the limit (a fraction of the smaller radius); partner: the other grain's id,
   // or "a wall".
   [[noreturn]] void overlap(std::uint32_t id_i, const std::string& partner, real ratio, real limit) const {
-    throw SimulationFault("overlap of grains " + std::to_string(id_i) + " and " + partner + " reached " +
+    throw SimulationFault(SimulationFault::Kind::overlap,
+                          "overlap of grains " + std::to_string(id_i) + " and " + partner + " reached " +
                               detail::format_short(100 * ratio) + " % of the smaller radius at step " + std::to_string(step) +
                               " (t = " + detail::format_short(time) + " s), above the limit of " +
                               detail::format_short(100 * limit) + " %: " + advice(false),
                           step, time, id_i);
   }
   [[noreturn]] void through_wall(std::uint32_t id, std::size_t wall, real beyond) const {
-    throw SimulationFault("grain " + std::to_string(id) + " passed through wall " + std::to_string(wall) + " (its centre is " +
+    throw SimulationFault(SimulationFault::Kind::through_wall,
+                          "grain " + std::to_string(id) + " passed through wall " + std::to_string(wall) + " (its centre is " +
                               detail::format_short(beyond) + " m beyond it) at step " + std::to_string(step) + ": " + advice(false),
                           step, time, id);
   }
